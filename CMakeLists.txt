@@ -1,0 +1,54 @@
+cmake_minimum_required(VERSION 3.25)
+project(drumseg VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "" FORCE)
+endif()
+# -O2 -g is the tested configuration; the engine's hot loops are written for it.
+set(CMAKE_CXX_FLAGS_RELWITHDEBINFO "-O2 -g")
+
+option(DRUMSEG_WERROR "Treat warnings as errors" OFF)
+option(DRUMSEG_NATIVE "Tune for the build machine (-march=native)" ON)
+option(DRUMSEG_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+
+add_compile_options(-Wall -Wextra -Wpedantic -fno-math-errno)
+if(DRUMSEG_WERROR)
+  add_compile_options(-Werror)
+endif()
+if(DRUMSEG_NATIVE)
+  add_compile_options(-march=native)
+endif()
+if(DRUMSEG_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(SUNDIALS 6 REQUIRED)
+find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(OpenMP REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(tomlplusplus REQUIRED)
+find_package(GTest REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)
+pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot-c++)
+
+# Provenance written into every run file.
+execute_process(COMMAND git rev-parse --short=12 HEAD
+  WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} OUTPUT_VARIABLE DRUMSEG_GIT_COMMIT
+  OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT DRUMSEG_GIT_COMMIT)
+  set(DRUMSEG_GIT_COMMIT "unknown")
+endif()
+
+add_subdirectory(fields)
+add_subdirectory(dem)
+add_subdirectory(apps)
+
+enable_testing()
+add_subdirectory(tests)

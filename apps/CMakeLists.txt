@@ -1,0 +1,10 @@
+# The demo's scene is built into the program, so `drumseg demo` runs from any directory.
+file(READ ${CMAKE_SOURCE_DIR}/examples/demo.toml DRUMSEG_DEMO_SCENE)
+configure_file(demo_scene.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/demo_scene.hpp @ONLY)
+
+add_executable(drumseg main.cpp run_command.cpp contacts_command.cpp demo_command.cpp figures.cpp)
+target_include_directories(drumseg PRIVATE ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR})
+target_link_libraries(drumseg PRIVATE drumseg_dem CLI11::CLI11 PkgConfig::PLPLOT)
+target_compile_definitions(drumseg PRIVATE DRUMSEG_GIT_COMMIT="${DRUMSEG_GIT_COMMIT}"
+  DRUMSEG_VERSION="${PROJECT_VERSION}")
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/examples/demo.toml)

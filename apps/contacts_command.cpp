@@ -1,0 +1,83 @@
+#include "apps/commands.hpp"
+
+#include "dem/collision.hpp"
+#include "dem/contact.hpp"
+
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace drumseg::apps {
+
+namespace {
+
+struct ContactsOptions {
+  std::string scene_path;
+  std::vector<std::string> overrides;
+  bool json = false;
+  double speed = 0.2;
+};
+
+void print_contacts(const ContactsOptions& o) {
+  const dem::Scene scene = dem::load_scene(o.scene_path, o.overrides);
+  const dem::ContactTable t = dem::make_contact_table(scene);
+  std::vector<dem::CollisionResult> sim;
+  for (int k = 0; k < 5; ++k) sim.push_back(dem::simulate_collision(scene, static_cast<dem::PairKind>(k), o.speed));
+  if (o.json) {
+    std::printf("{\n  \"scaling\": \"%s\",\n  \"tangential\": \"%s\",\n  \"pairs\": {\n", dem::name(scene.contact.scaling),
+                dem::name(scene.contact.tangential));
+    for (int k = 0; k < 5; ++k) {
+      const dem::PairSummary& p = t.summary[k];
+      std::printf("    \"%s\": {\"r_eff\": %.10g, \"m_eff\": %.10g, \"k\": %.10g, \"gamma\": %.10g, \"mu\": %.10g, "
+                  "\"gamma_t\": %.10g, \"gamma_t_applied\": %.10g, \"t_c\": %.10g, \"t_c_simulated\": %.10g, "
+                  "\"e_analytic\": %.10g, \"e_simulated\": %.10g, \"dt_limit\": %.10g, "
+                  "\"tangential_stiffness\": %.10g}%s\n",
+                  p.name.c_str(), p.r_eff, p.m_eff, p.c.k, p.c.gamma, p.c.mu, p.gamma_t_printed, p.c.gamma_t,
+                  p.t_contact, sim[k].duration, p.e_analytic, sim[k].restitution, p.dt_limit, p.tangential_stiffness,
+                  k < 4 ? "," : "");
+    }
+    std::printf("  },\n  \"dt\": %.10g,\n  \"dt_limit\": %.10g,\n  \"dt_over_limit\": %.10g\n}\n", t.dt, t.dt_limit,
+                t.dt / t.dt_limit);
+    return;
+  }
+  std::printf("contact law of %s: scaling = %s, tangential = %s, impact speed %.3g m/s\n", o.scene_path.c_str(),
+              dem::name(scene.contact.scaling), dem::name(scene.contact.tangential), o.speed);
+  std::printf("pair  R_eff[mm]  m_eff[kg]   k[N/m]    gamma[kg/s]  mu    t_c[ms]  t_c sim  e        e sim    "
+              "dt_lim[ms]  gt*dt/m_t\n");
+  for (int k = 0; k < 5; ++k) {
+    const dem::PairSummary& p = t.summary[k];
+    std::printf("%-4s  %9.3f  %10.4e  %8.2f  %11.4e  %4.2f  %7.4f  %7.4f  %7.5f  %7.5f  %10.4f  %9.2f\n",
+                p.name.c_str(), p.r_eff * 1e3, p.m_eff, p.c.k, p.c.gamma, p.c.mu, p.t_contact * 1e3,
+                sim[k].duration * 1e3, p.e_analytic, sim[k].restitution, p.dt_limit * 1e3, p.tangential_stiffness);
+  }
+  std::printf("dt = %.6g s = t_c,min (%.6g s) x %.6g;  dt_limit = %.6g s;  dt / dt_limit = %.4f\n", t.dt,
+              t.t_contact_min, scene.time.dt_fraction, t.dt_limit, t.dt / t.dt_limit);
+  std::printf("tangential: gamma_t = %.4g kg/s; applied on S-S contacts as %.4g kg/s (%s)\n", scene.contact.gamma_t,
+              t.summary[0].c.gamma_t,
+              scene.contact.tangential == dem::Tangential::implicit ? "backward Euler on the sliding mode"
+                                                                     : "explicit, as printed");
+}
+
+}  // namespace
+
+void add_contacts(CLI::App& app) {
+  auto opt = std::make_shared<ContactsOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "contacts", "Per-pair contact parameters (k, gamma, mu, t_c, e) analytic and simulated, dt and its limit");
+  cmd->add_option("scene", opt->scene_path, "Scene file (TOML)")->required();
+  cmd->add_option("--set", opt->overrides, "Override a scene key: section.key=value (repeatable)");
+  cmd->add_option("--speed", opt->speed, "Impact speed of the simulated collisions (m/s)")->check(CLI::PositiveNumber);
+  cmd->add_flag("--json", opt->json, "Machine-readable output");
+  cmd->callback([opt]() {
+    try {
+      print_contacts(*opt);
+    } catch (const std::exception& e) {
+      std::cerr << "drumseg contacts: " << e.what() << "\n";
+      set_exit_code(2);
+    }
+  });
+}
+
+}  // namespace drumseg::apps

@@ -1,0 +1,73 @@
+#include "apps/figures.hpp"
+
+#include <plplot/plstream.h>
+
+#include <cmath>
+#include <memory>
+#include <sstream>
+#include <stdexcept>
+#include <vector>
+
+namespace drumseg::apps {
+
+namespace {
+
+enum Colour { background = 0, ink = 1, small_colour = 2, large_colour = 3, wall_colour = 4 };
+
+// PLplot defaults to white ink on black; paper figures want the reverse.
+std::unique_ptr<plstream> open_png(const std::string& path, int width, int height) {
+  auto pls = std::make_unique<plstream>();
+  pls->sdev("pngcairo");
+  pls->sfnam(path.c_str());
+  pls->spage(0, 0, width, height, 0, 0);
+  pls->scol0(background, 255, 255, 255);
+  pls->scol0(ink, 0, 0, 0);
+  pls->scol0(small_colour, 230, 120, 20);
+  pls->scol0(large_colour, 40, 90, 200);
+  pls->scol0(wall_colour, 120, 120, 120);
+  pls->init();
+  return pls;
+}
+
+}  // namespace
+
+void write_cross_section(const fields::h5::File& run, const std::string& png_path) {
+  const auto snaps = run.children("/snapshots");
+  if (snaps.empty()) throw std::runtime_error(run.path() + ": no snapshots to draw");
+  const std::string g = "/snapshots/" + snaps.back();
+  const auto x = run.read<double>(g + "/x"), y = run.read<double>(g + "/y"), z = run.read<double>(g + "/z");
+  const auto r = run.read<double>(g + "/radius");
+  const auto sp = run.read<std::uint8_t>(g + "/species");
+  const double rd = run.attr_double("/scene", "drum.radius");
+  const double length = run.attr_double("/scene", "drum.length");
+  const double rl = run.attr_double("/scene", "grains.large_radius");
+  const double rotation = run.attr_double(g, "rotations");
+  const double half_slab = 2 * rl;
+
+  auto pls = open_png(png_path, 800, 820);
+  pls->adv(0);
+  pls->vpas(0.1, 0.9, 0.08, 0.88, 1.0);
+  pls->wind(-rd * 1e3, rd * 1e3, -rd * 1e3, rd * 1e3);
+  pls->col0(ink);
+  pls->box("bcnst", 0, 0, "bcnstv", 0, 0);
+  std::ostringstream title;
+  title << "cross-section at rotation " << std::fixed;
+  title.precision(1);
+  title << rotation << ", |z - l/2| < " << half_slab * 1e3 << " mm";
+  pls->lab("x [mm]", "y [mm]", title.str().c_str());
+  pls->col0(wall_colour);
+  pls->arc(0, 0, rd * 1e3, rd * 1e3, 0, 360, 0, false);
+  for (int pass = 0; pass < 2; ++pass)  // large grains first, small on top
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      const bool is_small = sp[i] == 0;
+      if ((pass == 0) == is_small || std::abs(z[i] - 0.5 * length) > half_slab) continue;
+      pls->col0(is_small ? small_colour : large_colour);
+      pls->arc(x[i] * 1e3, y[i] * 1e3, r[i] * 1e3, r[i] * 1e3, 0, 360, 0, true);
+    }
+  pls->col0(small_colour);
+  pls->mtex("t", 0.6, 0.0, 0.0, "small grains");
+  pls->col0(large_colour);
+  pls->mtex("t", 0.6, 1.0, 1.0, "large grains");
+}
+
+}  // namespace drumseg::apps

@@ -1,0 +1,14 @@
+// PNG figures drawn with PLplot (Debian's libplplot, pngcairo device).
+#pragma once
+
+#include "fields/h5.hpp"
+
+#include <string>
+
+namespace drumseg::apps {
+
+// The drum's cross-section at the last snapshot of a run file: grains whose centres lie in a
+// slab around the drum's mid-length, drawn to scale, small and large in two colours.
+void write_cross_section(const fields::h5::File& run, const std::string& png_path);
+
+}  // namespace drumseg::apps

@@ -1,0 +1,50 @@
+#include "apps/commands.hpp"
+
+#include "dem/run.hpp"
+
+#include <unistd.h>
+
+#include <csignal>
+#include <iostream>
+#include <memory>
+
+namespace drumseg::apps {
+
+namespace {
+int code = 0;
+
+void on_signal(int) { dem::request_stop(); }
+}  // namespace
+
+void set_exit_code(int c) { code = c; }
+int exit_code() { return code; }
+
+void add_run(CLI::App& app) {
+  auto opt = std::make_shared<dem::RunOptions>();
+  CLI::App* cmd = app.add_subcommand("run", "Run the DEM drum of a scene file and write a run file");
+  cmd->add_option("scene", opt->scene_path, "Scene file (TOML, see examples/README.md)")->required();
+  cmd->add_option("-o,--output", opt->output, "Run file to write (HDF5); its checkpoint is OUTPUT.ckpt")->required();
+  cmd->add_option("--set", opt->overrides, "Override a scene key: section.key=value (repeatable)");
+  cmd->add_option("--threads", opt->threads, "OpenMP threads (default: all cores); results do not depend on it")
+      ->check(CLI::Range(1, 1024));
+  cmd->add_flag("--resume", opt->resume,
+                "Continue OUTPUT from its last checkpoint (time.rotations may be raised)");
+  cmd->callback([opt]() {
+    opt->progress_on_terminal = isatty(STDERR_FILENO);
+    std::signal(SIGINT, on_signal);
+    std::signal(SIGTERM, on_signal);
+    try {
+      const dem::RunSummary s = dem::run(*opt, std::cerr);
+      std::cerr << "drumseg run: " << s.grains << " grains, " << s.steps << " steps in " << s.wall_seconds
+                << " s: " << s.particle_steps_per_second << " p-steps/s; wrote " << opt->output << "\n";
+    } catch (const dem::RunError& e) {
+      std::cerr << "drumseg run: " << e.what() << "\n";
+      set_exit_code(e.exit_code());
+    } catch (const std::exception& e) {
+      std::cerr << "drumseg run: " << e.what() << "\n";
+      set_exit_code(1);
+    }
+  });
+}
+
+}  // namespace drumseg::apps

@@ -1,0 +1,101 @@
+// The paper's contact law: a linear spring-dashpot normal force and a regularised Coulomb
+// tangential force without history, over a per-pair parameter table filled once at start.
+//
+//   F_n = k delta + gamma d(delta)/dt,  delta = R_i + R_j - r_ij > 0,
+//   F_t = -min(mu max(F_n, 0), gamma_t' |v_s|) v_s / |v_s|.
+//
+// The paper prints "- gamma d(delta)/dt"; with delta growing on approach that sign feeds energy
+// in (e = 1/0.9635), so the dashpot here opposes the approach, as every spring-dashpot does.
+// gamma_t' is gamma_t or its backward-Euler form (see Tangential). The Coulomb cap uses the
+// compressive part of F_n only: a contact pulling apart carries no friction.
+#pragma once
+
+#include "dem/scene.hpp"
+
+#include <array>
+#include <cmath>
+#include <string>
+
+namespace drumseg::dem {
+
+enum Species : unsigned char { small = 0, large = 1 };
+inline constexpr int species_count = 2;
+
+// Coefficients of one kind of contact (a species pair, or a species against a wall).
+struct PairCoefficients {
+  double k = 0;        // N/m
+  double gamma = 0;    // kg/s, normal dashpot
+  double mu = 0;       // Coulomb friction
+  double gamma_t = 0;  // kg/s, tangential regularisation as applied (after Tangential)
+};
+
+// What a user is shown per pair by `drumseg contacts` (all derived from the table).
+struct PairSummary {
+  std::string name;  // SS, SL, LL, SW, LW
+  double r_eff = 0, m_eff = 0;
+  PairCoefficients c;
+  double gamma_t_printed = 0;     // the scene's gamma_t before the tangential treatment
+  double t_contact = 0;           // s, duration of a head-on collision (damped half period)
+  double e_analytic = 0;          // restitution of the damped oscillator
+  double dt_limit = 0;            // s, velocity-Verlet stability limit of this pair alone
+  double tangential_stiffness = 0;  // gamma_t dt / m_t with the printed gamma_t
+};
+
+struct ContactTable {
+  std::array<std::array<PairCoefficients, species_count>, species_count> pair{};
+  std::array<PairCoefficients, species_count> cylinder{};  // species against the drum's cylinder
+  std::array<PairCoefficients, species_count> cap{};       // species against an end cap
+  std::array<PairSummary, 5> summary{};  // SS, SL, LL, SW, LW
+  double dt = 0;        // s, the run's time step
+  double dt_limit = 0;  // s, the smallest pair stability limit
+  double t_contact_min = 0;
+};
+
+// Radius and mass of one species.
+struct SpeciesProperties {
+  std::array<double, species_count> radius{};
+  std::array<double, species_count> mass{};
+};
+SpeciesProperties species_properties(const Scene& scene);
+
+// Fills the table for the scene's scaling and tangential modes and chooses dt.
+ContactTable make_contact_table(const Scene& scene);
+
+// Damped-oscillator values for a linear spring-dashpot contact of effective mass m.
+double contact_duration(double k, double gamma, double m);
+double restitution(double k, double gamma, double m);
+// gamma that gives restitution e for stiffness k and effective mass m.
+double gamma_for_restitution(double k, double e, double m);
+// Velocity-Verlet stability limit of the damped oscillator: (2/w0)(sqrt(1+z^2) - z).
+double verlet_limit(double k, double gamma, double m);
+
+struct Vec3 {
+  double x = 0, y = 0, z = 0;
+};
+
+// The force on grain i from one contact, and the tangential part that makes the torques.
+// n points from i towards the other body; v is the velocity of i's contact point relative to
+// the other body's contact point.
+struct ContactForce {
+  double fx, fy, fz;  // total force on i
+  double tx, ty, tz;  // n x F_t: torque on i is R_i n x F_t, on j it is R_j n x F_t
+  double fn;          // normal force (positive = repulsive)
+};
+
+inline ContactForce contact_force(const PairCoefficients& c, double delta, double nx, double ny,
+                                  double nz, double vx, double vy, double vz) {
+  const double vn = vx * nx + vy * ny + vz * nz;  // d(delta)/dt
+  const double fn = c.k * delta + c.gamma * vn;
+  const double vtx = vx - vn * nx, vty = vy - vn * ny, vtz = vz - vn * nz;
+  const double vt2 = vtx * vtx + vty * vty + vtz * vtz;
+  const double vt = std::sqrt(vt2);
+  const double coulomb = c.mu * (fn > 0 ? fn : 0.0);
+  const double viscous = c.gamma_t * vt;
+  // Scale s multiplies v_t: -min(coulomb, viscous)/|v_t|, and -gamma_t when v_t -> 0.
+  const double s = viscous <= coulomb ? -c.gamma_t : -coulomb / vt;
+  const double ftx = s * vtx, fty = s * vty, ftz = s * vtz;
+  return {-fn * nx + ftx, -fn * ny + fty, -fn * nz + ftz,
+          ny * ftz - nz * fty, nz * ftx - nx * ftz, nx * fty - ny * ftx, fn};
+}
+
+}  // namespace drumseg::dem

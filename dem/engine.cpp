@@ -1,0 +1,468 @@
+#include "dem/engine.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+namespace drumseg::dem {
+
+namespace {
+// Below this many grains a parallel region costs more than it saves.
+constexpr std::int64_t parallel_threshold = 2048;
+}  // namespace
+
+void Particles::resize(std::size_t n) {
+  for (auto* v : {&x, &y, &z, &vx, &vy, &vz, &wx, &wy, &wz, &fx, &fy, &fz, &tx, &ty, &tz, &radius,
+                  &inv_mass, &inv_inertia})
+    v->resize(n, 0.0);
+  species.resize(n, small);
+  id.resize(n, 0);
+  label.resize(n, 0);
+}
+
+Engine::Engine(EngineConfig config) : cfg_(std::move(config)) {
+  const double r_max = std::max(cfg_.species.radius[small], cfg_.species.radius[large]);
+  const double reach = 2 * r_max + cfg_.skin;
+  const double width = 2 * cfg_.drum_radius;
+  nx_ = ny_ = std::max(1, static_cast<int>(width / reach));
+  cell_w_ = width / nx_;
+  nz_ = std::max(1, static_cast<int>(cfg_.drum_length / reach));
+  cell_wz_ = cfg_.drum_length / nz_;
+  if (cfg_.periodic && nz_ < 3)
+    throw std::invalid_argument("drum.length: a periodic drum must be at least 3 neighbour cells (" +
+                                std::to_string(3 * reach) + " m) long");
+}
+
+int Engine::threads() const { return omp_get_max_threads(); }
+
+void Engine::add(Species s, double x, double y, double z, std::int64_t id) {
+  const std::size_t i = p_.size();
+  p_.resize(i + 1);
+  p_.x[i] = x;
+  p_.y[i] = y;
+  p_.z[i] = z;
+  p_.species[i] = s;
+  p_.id[i] = id;
+  const double r = cfg_.species.radius[s], m = cfg_.species.mass[s];
+  p_.radius[i] = r;
+  p_.inv_mass[i] = 1.0 / m;
+  p_.inv_inertia[i] = 1.0 / (0.4 * m * r * r);
+  force_rebuild_ = true;
+}
+
+int Engine::cell_of(double x, double y, double z) const {
+  const auto clampi = [](int v, int n) { return v < 0 ? 0 : (v >= n ? n - 1 : v); };
+  const int ix = clampi(static_cast<int>((x + cfg_.drum_radius) / cell_w_), nx_);
+  const int iy = clampi(static_cast<int>((y + cfg_.drum_radius) / cell_w_), ny_);
+  const int iz = clampi(static_cast<int>(std::floor(z / cell_wz_)), nz_);
+  return (iz * ny_ + iy) * nx_ + ix;
+}
+
+void Engine::fill_cells(const double* x, const double* y, const double* z,
+                        std::vector<std::int32_t>& cell_id) {
+  const std::size_t n = p_.size();
+  const int cells = nx_ * ny_ * nz_;
+  cell_start_.assign(cells + 1, 0);  // counts first, then starts
+  cell_id.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    cell_id[i] = cell_of(x[i], y[i], z[i]);
+    ++cell_start_[cell_id[i] + 1];
+  }
+  for (int c = 0; c < cells; ++c) cell_start_[c + 1] += cell_start_[c];
+}
+
+void Engine::sort_by_cell() {
+  const std::size_t n = p_.size();
+  if (cfg_.periodic) {
+    const double l = cfg_.drum_length;
+    for (double& z : p_.z) z -= l * std::floor(z / l);
+  }
+  std::vector<std::int32_t> cell_id;
+  fill_cells(p_.x.data(), p_.y.data(), p_.z.data(), cell_id);
+  scratch_index_.resize(n);
+  std::vector<int> fill(cell_start_.begin(), cell_start_.end() - 1);
+  for (std::size_t i = 0; i < n; ++i) scratch_index_[fill[cell_id[i]]++] = static_cast<std::int32_t>(i);
+
+  // Counting sort is stable: an already sorted state maps to itself (resume relies on it).
+  scratch_d_.resize(n);
+  auto permute = [&](auto& v) {
+    using T = typename std::decay_t<decltype(v)>::value_type;
+    std::vector<T> tmp(n);
+    for (std::size_t k = 0; k < n; ++k) tmp[k] = v[scratch_index_[k]];
+    v.swap(tmp);
+  };
+  for (auto* v : {&p_.x, &p_.y, &p_.z, &p_.vx, &p_.vy, &p_.vz, &p_.wx, &p_.wy, &p_.wz, &p_.fx,
+                  &p_.fy, &p_.fz, &p_.tx, &p_.ty, &p_.tz, &p_.radius, &p_.inv_mass, &p_.inv_inertia})
+    permute(*v);
+  permute(p_.species);
+  permute(p_.id);
+  permute(p_.label);
+}
+
+void Engine::build_pairs(const double* px, const double* py, const double* pz) {
+  pair_i_.clear();
+  pair_j_.clear();
+  const double skin = cfg_.skin, l = cfg_.drum_length;
+  const bool periodic = cfg_.periodic;
+  auto consider = [&](int i, int j) {
+    double dx = px[j] - px[i], dy = py[j] - py[i], dz = pz[j] - pz[i];
+    if (periodic) dz -= l * std::nearbyint(dz / l);
+    const double reach = p_.radius[i] + p_.radius[j] + skin;
+    if (dx * dx + dy * dy + dz * dz < reach * reach) {
+      pair_i_.push_back(i);
+      pair_j_.push_back(j);
+    }
+  };
+  for (int cz = 0; cz < nz_; ++cz)
+    for (int cy = 0; cy < ny_; ++cy)
+      for (int cx = 0; cx < nx_; ++cx) {
+        const int c = (cz * ny_ + cy) * nx_ + cx;
+        for (int i = cell_start_[c]; i < cell_start_[c + 1]; ++i) {
+          for (int j = i + 1; j < cell_start_[c + 1]; ++j) consider(i, j);
+          // The 13 forward neighbour cells: each unordered cell pair is visited once.
+          for (int dz = 0; dz <= 1; ++dz)
+            for (int dy = (dz ? -1 : 0); dy <= 1; ++dy)
+              for (int dx = (dz || dy ? -1 : 1); dx <= 1; ++dx) {
+                const int x2 = cx + dx, y2 = cy + dy;
+                int z2 = cz + dz;
+                if (x2 < 0 || x2 >= nx_ || y2 < 0 || y2 >= ny_) continue;
+                if (z2 >= nz_) {
+                  if (!periodic) continue;
+                  z2 -= nz_;
+                }
+                const int c2 = (z2 * ny_ + y2) * nx_ + x2;
+                for (int j = cell_start_[c2]; j < cell_start_[c2 + 1]; ++j) consider(i, j);
+              }
+        }
+      }
+}
+
+void Engine::plan_blocks() {
+  // Pairs that wrap around a periodic axis touch both ends of the particle order; they go to
+  // a last block of their own so the other blocks keep compact buffer ranges.
+  const std::size_t np = pair_i_.size();
+  std::vector<std::int32_t> wrap_i, wrap_j, keep_i, keep_j;
+  if (cfg_.periodic) {
+    for (std::size_t k = 0; k < np; ++k) {
+      const bool wraps = pair_j_[k] < pair_i_[k];  // j sits in a layer wrapped to z = 0
+      (wraps ? wrap_i : keep_i).push_back(pair_i_[k]);
+      (wraps ? wrap_j : keep_j).push_back(pair_j_[k]);
+    }
+    keep_i.insert(keep_i.end(), wrap_i.begin(), wrap_i.end());
+    keep_j.insert(keep_j.end(), wrap_j.begin(), wrap_j.end());
+    pair_i_.swap(keep_i);
+    pair_j_.swap(keep_j);
+  }
+  const std::size_t regular = np - wrap_i.size();
+  const int nblocks = force_blocks - (cfg_.periodic ? 1 : 0);
+  blocks_.assign(force_blocks, Block{});
+  std::size_t offset = 0;
+  auto finish = [&](Block& b) {
+    std::int32_t lo = static_cast<std::int32_t>(p_.size()), hi = 0;
+    for (std::size_t k = b.pair_begin; k < b.pair_end; ++k) {
+      lo = std::min({lo, pair_i_[k], pair_j_[k]});
+      hi = std::max({hi, pair_i_[k] + 1, pair_j_[k] + 1});
+    }
+    if (hi <= lo) lo = hi = 0;
+    b.lo = lo;
+    b.hi = hi;
+    b.offset = offset;
+    offset += static_cast<std::size_t>(hi - lo);
+  };
+  for (int b = 0; b < nblocks; ++b) {
+    blocks_[b].pair_begin = regular * b / nblocks;
+    blocks_[b].pair_end = regular * (b + 1) / nblocks;
+    finish(blocks_[b]);
+  }
+  if (cfg_.periodic) {
+    blocks_.back().pair_begin = regular;
+    blocks_.back().pair_end = np;
+    finish(blocks_.back());
+  }
+  for (auto* v : {&bfx_, &bfy_, &bfz_, &btx_, &bty_, &btz_}) v->resize(offset);
+  block_contacts_.assign(force_blocks, 0);
+  block_overlap_.assign(force_blocks, 0.0);
+}
+
+void Engine::rebuild() {
+  sort_by_cell();
+  build_pairs(p_.x.data(), p_.y.data(), p_.z.data());
+  plan_blocks();
+  ref_x_ = p_.x;
+  ref_y_ = p_.y;
+  ref_z_ = p_.z;
+  force_rebuild_ = false;
+  ++rebuilds_;
+}
+
+void Engine::restore(Particles p, std::vector<double> ref_x, std::vector<double> ref_y,
+                     std::vector<double> ref_z, std::int64_t step) {
+  const std::size_t n = p.size();
+  if (ref_x.size() != n || ref_y.size() != n || ref_z.size() != n)
+    throw std::invalid_argument("checkpoint: reference positions do not match the particle count");
+  p_ = std::move(p);
+  ref_x_ = std::move(ref_x);
+  ref_y_ = std::move(ref_y);
+  ref_z_ = std::move(ref_z);
+  std::vector<std::int32_t> cell_id;
+  fill_cells(ref_x_.data(), ref_y_.data(), ref_z_.data(), cell_id);
+  if (!std::is_sorted(cell_id.begin(), cell_id.end()))
+    throw std::invalid_argument("checkpoint: particles are not in the order of their last list build");
+  build_pairs(ref_x_.data(), ref_y_.data(), ref_z_.data());
+  plan_blocks();
+  step_ = step;
+  force_rebuild_ = false;
+}
+
+template <bool Periodic>
+void Engine::pair_forces() {
+  const double l = cfg_.drum_length;
+  const auto& table = cfg_.table.pair;
+  const double* x = p_.x.data();
+  const double* y = p_.y.data();
+  const double* z = p_.z.data();
+  const double* vx = p_.vx.data();
+  const double* vy = p_.vy.data();
+  const double* vz = p_.vz.data();
+  const double* wx = p_.wx.data();
+  const double* wy = p_.wy.data();
+  const double* wz = p_.wz.data();
+  const double* rad = p_.radius.data();
+  const unsigned char* sp = p_.species.data();
+
+#pragma omp parallel for schedule(static, 1) if (static_cast<std::int64_t>(p_.size()) >= parallel_threshold)
+  for (int b = 0; b < force_blocks; ++b) {
+    const Block& blk = blocks_[b];
+    const std::size_t width = static_cast<std::size_t>(blk.hi - blk.lo);
+    double* fx = bfx_.data() + blk.offset - blk.lo;
+    double* fy = bfy_.data() + blk.offset - blk.lo;
+    double* fz = bfz_.data() + blk.offset - blk.lo;
+    double* tx = btx_.data() + blk.offset - blk.lo;
+    double* ty = bty_.data() + blk.offset - blk.lo;
+    double* tz = btz_.data() + blk.offset - blk.lo;
+    std::fill_n(bfx_.data() + blk.offset, width, 0.0);
+    std::fill_n(bfy_.data() + blk.offset, width, 0.0);
+    std::fill_n(bfz_.data() + blk.offset, width, 0.0);
+    std::fill_n(btx_.data() + blk.offset, width, 0.0);
+    std::fill_n(bty_.data() + blk.offset, width, 0.0);
+    std::fill_n(btz_.data() + blk.offset, width, 0.0);
+    std::int64_t contacts = 0;
+    double max_overlap = 0;
+    for (std::size_t k = blk.pair_begin; k < blk.pair_end; ++k) {
+      const int i = pair_i_[k], j = pair_j_[k];
+      double dx = x[j] - x[i], dy = y[j] - y[i], dz = z[j] - z[i];
+      if constexpr (Periodic) dz -= l * std::nearbyint(dz / l);
+      const double r2 = dx * dx + dy * dy + dz * dz;
+      const double ri = rad[i], rj = rad[j], sum = ri + rj;
+      if (r2 >= sum * sum) continue;
+      const double r = std::sqrt(r2);
+      const double delta = sum - r;
+      const double inv_r = 1.0 / r;
+      const double nx = dx * inv_r, ny = dy * inv_r, nz = dz * inv_r;
+      // Velocity of i's contact point relative to j's: v_i - v_j + (R_i w_i + R_j w_j) x n.
+      const double ax = ri * wx[i] + rj * wx[j], ay = ri * wy[i] + rj * wy[j],
+                   az = ri * wz[i] + rj * wz[j];
+      const double rvx = vx[i] - vx[j] + (ay * nz - az * ny);
+      const double rvy = vy[i] - vy[j] + (az * nx - ax * nz);
+      const double rvz = vz[i] - vz[j] + (ax * ny - ay * nx);
+      const ContactForce f = contact_force(table[sp[i]][sp[j]], delta, nx, ny, nz, rvx, rvy, rvz);
+      fx[i] += f.fx;
+      fy[i] += f.fy;
+      fz[i] += f.fz;
+      fx[j] -= f.fx;
+      fy[j] -= f.fy;
+      fz[j] -= f.fz;
+      tx[i] += ri * f.tx;
+      ty[i] += ri * f.ty;
+      tz[i] += ri * f.tz;
+      tx[j] += rj * f.tx;
+      ty[j] += rj * f.ty;
+      tz[j] += rj * f.tz;
+      ++contacts;
+      max_overlap = std::max(max_overlap, delta / std::min(ri, rj));
+    }
+    block_contacts_[b] = contacts;
+    block_overlap_[b] = max_overlap;
+  }
+}
+
+namespace {
+
+struct WallContact {
+  double fx = 0, fy = 0, fz = 0, tx = 0, ty = 0, tz = 0;
+  int contacts = 0;
+  double overlap = 0;
+};
+
+// One grain against a wall whose surface moves at (ux, uy, 0) at the contact; n points from
+// the grain into the wall. The wall is a body of infinite mass and radius.
+inline void wall_contact(WallContact& acc, const PairCoefficients& c, double delta, double r,
+                         double nx, double ny, double nz, double vx, double vy, double vz,
+                         double wx, double wy, double wz, double ux, double uy) {
+  const double rvx = vx + r * (wy * nz - wz * ny) - ux;
+  const double rvy = vy + r * (wz * nx - wx * nz) - uy;
+  const double rvz = vz + r * (wx * ny - wy * nx);
+  const ContactForce f = contact_force(c, delta, nx, ny, nz, rvx, rvy, rvz);
+  acc.fx += f.fx;
+  acc.fy += f.fy;
+  acc.fz += f.fz;
+  acc.tx += r * f.tx;
+  acc.ty += r * f.ty;
+  acc.tz += r * f.tz;
+  ++acc.contacts;
+  acc.overlap = std::max(acc.overlap, delta / r);
+}
+
+}  // namespace
+
+void Engine::wall_forces_and_reduce() {
+  const std::int64_t n = static_cast<std::int64_t>(p_.size());
+  const double rd = cfg_.drum_radius, l = cfg_.drum_length, om = omega_;
+  const double cap_om = cfg_.caps_rotate ? om : 0.0;
+  const bool caps = !cfg_.periodic;
+  const Vec3 g = cfg_.gravity;
+  std::int64_t contacts = 0;
+  double max_overlap = 0;
+
+#pragma omp parallel for schedule(static) reduction(+ : contacts) reduction(max : max_overlap) \
+    if (n >= parallel_threshold)
+  for (std::int64_t i = 0; i < n; ++i) {
+    double fx = 0, fy = 0, fz = 0, tx = 0, ty = 0, tz = 0;
+    for (const Block& b : blocks_) {
+      if (i < b.lo || i >= b.hi) continue;
+      const std::size_t k = b.offset + static_cast<std::size_t>(i - b.lo);
+      fx += bfx_[k];
+      fy += bfy_[k];
+      fz += bfz_[k];
+      tx += btx_[k];
+      ty += bty_[k];
+      tz += btz_[k];
+    }
+    const double x = p_.x[i], y = p_.y[i], z = p_.z[i], r = p_.radius[i];
+    const unsigned char s = p_.species[i];
+    WallContact w;
+    const double rho = std::sqrt(x * x + y * y);
+    const double dcyl = rho + r - rd;
+    if (dcyl > 0 && rho > 0) {
+      const double nx = x / rho, ny = y / rho;
+      wall_contact(w, cfg_.table.cylinder[s], dcyl, r, nx, ny, 0.0, p_.vx[i], p_.vy[i], p_.vz[i],
+                   p_.wx[i], p_.wy[i], p_.wz[i], -om * rd * ny, om * rd * nx);
+    }
+    if (caps) {
+      const double dlo = r - z, dhi = z + r - l;
+      if (dlo > 0)
+        wall_contact(w, cfg_.table.cap[s], dlo, r, 0.0, 0.0, -1.0, p_.vx[i], p_.vy[i], p_.vz[i],
+                     p_.wx[i], p_.wy[i], p_.wz[i], -cap_om * y, cap_om * x);
+      if (dhi > 0)
+        wall_contact(w, cfg_.table.cap[s], dhi, r, 0.0, 0.0, 1.0, p_.vx[i], p_.vy[i], p_.vz[i],
+                     p_.wx[i], p_.wy[i], p_.wz[i], -cap_om * y, cap_om * x);
+    }
+    const double m = 1.0 / p_.inv_mass[i];
+    p_.fx[i] = fx + w.fx + m * g.x;
+    p_.fy[i] = fy + w.fy + m * g.y;
+    p_.fz[i] = fz + w.fz + m * g.z;
+    p_.tx[i] = tx + w.tx;
+    p_.ty[i] = ty + w.ty;
+    p_.tz[i] = tz + w.tz;
+    contacts += w.contacts;
+    max_overlap = std::max(max_overlap, w.overlap);
+  }
+  for (int b = 0; b < force_blocks; ++b) {
+    contacts += block_contacts_[b];
+    max_overlap = std::max(max_overlap, block_overlap_[b]);
+  }
+  stats_ = {contacts, max_overlap};
+}
+
+void Engine::compute_forces() {
+  if (force_rebuild_) rebuild();
+  if (cfg_.periodic)
+    pair_forces<true>();
+  else
+    pair_forces<false>();
+  wall_forces_and_reduce();
+}
+
+double Engine::kick_and_drift() {
+  const std::int64_t n = static_cast<std::int64_t>(p_.size());
+  const double h = 0.5 * dt(), step = dt();
+  double max_d2 = 0;
+#pragma omp parallel for schedule(static) reduction(max : max_d2) if (n >= parallel_threshold)
+  for (std::int64_t i = 0; i < n; ++i) {
+    const double im = p_.inv_mass[i], ii = p_.inv_inertia[i];
+    p_.vx[i] += h * im * p_.fx[i];
+    p_.vy[i] += h * im * p_.fy[i];
+    p_.vz[i] += h * im * p_.fz[i];
+    p_.wx[i] += h * ii * p_.tx[i];
+    p_.wy[i] += h * ii * p_.ty[i];
+    p_.wz[i] += h * ii * p_.tz[i];
+    p_.x[i] += step * p_.vx[i];
+    p_.y[i] += step * p_.vy[i];
+    p_.z[i] += step * p_.vz[i];
+    const double dx = p_.x[i] - ref_x_[i], dy = p_.y[i] - ref_y_[i], dz = p_.z[i] - ref_z_[i];
+    max_d2 = std::max(max_d2, dx * dx + dy * dy + dz * dz);
+  }
+  return max_d2;
+}
+
+void Engine::kick() {
+  const std::int64_t n = static_cast<std::int64_t>(p_.size());
+  const double h = 0.5 * dt();
+#pragma omp parallel for schedule(static) if (n >= parallel_threshold)
+  for (std::int64_t i = 0; i < n; ++i) {
+    const double im = p_.inv_mass[i], ii = p_.inv_inertia[i];
+    p_.vx[i] += h * im * p_.fx[i];
+    p_.vy[i] += h * im * p_.fy[i];
+    p_.vz[i] += h * im * p_.fz[i];
+    p_.wx[i] += h * ii * p_.tx[i];
+    p_.wy[i] += h * ii * p_.ty[i];
+    p_.wz[i] += h * ii * p_.tz[i];
+  }
+}
+
+void Engine::step() {
+  if (ref_x_.size() != p_.size()) rebuild();
+  const double max_d2 = kick_and_drift();
+  // A pair can close by the sum of both grains' displacements: rebuild at half the skin.
+  const double half_skin = 0.5 * cfg_.skin;
+  if (force_rebuild_ || max_d2 > half_skin * half_skin) rebuild();
+  compute_forces();
+  kick();
+  ++step_;
+}
+
+Energy Engine::energy() const {
+  Energy e;
+  const std::size_t n = p_.size();
+  const Vec3 g = cfg_.gravity;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double m = 1.0 / p_.inv_mass[i], inertia = 1.0 / p_.inv_inertia[i];
+    e.translational += 0.5 * m * (p_.vx[i] * p_.vx[i] + p_.vy[i] * p_.vy[i] + p_.vz[i] * p_.vz[i]);
+    e.rotational += 0.5 * inertia * (p_.wx[i] * p_.wx[i] + p_.wy[i] * p_.wy[i] + p_.wz[i] * p_.wz[i]);
+    e.potential -= m * (g.x * p_.x[i] + g.y * p_.y[i] + g.z * p_.z[i]);
+    const double r = p_.radius[i];
+    const unsigned char s = p_.species[i];
+    const double rho = std::sqrt(p_.x[i] * p_.x[i] + p_.y[i] * p_.y[i]);
+    const double dcyl = rho + r - cfg_.drum_radius;
+    if (dcyl > 0) e.elastic += 0.5 * cfg_.table.cylinder[s].k * dcyl * dcyl;
+    if (!cfg_.periodic) {
+      const double dlo = r - p_.z[i], dhi = p_.z[i] + r - cfg_.drum_length;
+      if (dlo > 0) e.elastic += 0.5 * cfg_.table.cap[s].k * dlo * dlo;
+      if (dhi > 0) e.elastic += 0.5 * cfg_.table.cap[s].k * dhi * dhi;
+    }
+  }
+  const double l = cfg_.drum_length;
+  for (std::size_t k = 0; k < pair_i_.size(); ++k) {
+    const int i = pair_i_[k], j = pair_j_[k];
+    double dx = p_.x[j] - p_.x[i], dy = p_.y[j] - p_.y[i], dz = p_.z[j] - p_.z[i];
+    if (cfg_.periodic) dz -= l * std::nearbyint(dz / l);
+    const double delta = p_.radius[i] + p_.radius[j] - std::sqrt(dx * dx + dy * dy + dz * dz);
+    if (delta > 0) e.elastic += 0.5 * cfg_.table.pair[p_.species[i]][p_.species[j]].k * delta * delta;
+  }
+  return e;
+}
+
+}  // namespace drumseg::dem

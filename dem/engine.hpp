@@ -1,0 +1,132 @@
+// The particle engine: spheres in a rotating drum (analytic cylinder of radius R about z,
+// end caps at z = 0 and z = l or a periodic axis), velocity Verlet, half neighbour list.
+//
+// Layout: structure of arrays, re-sorted by neighbour cell at every list rebuild so that the
+// pair loop walks memory in order. Forces are summed deterministically for any thread count:
+// the pair list is cut into a fixed number of blocks, each with its own force buffer over the
+// particle range it touches, and the buffers are added in block order.
+#pragma once
+
+#include "dem/contact.hpp"
+
+#include <cstdint>
+#include <vector>
+
+namespace drumseg::dem {
+
+struct Particles {
+  std::vector<double> x, y, z, vx, vy, vz, wx, wy, wz;  // m, m/s, rad/s
+  std::vector<double> fx, fy, fz, tx, ty, tz;           // N, N m (at the current positions)
+  std::vector<double> radius, inv_mass, inv_inertia;
+  std::vector<unsigned char> species;
+  std::vector<std::int64_t> id;     // stable identity across re-sorting
+  std::vector<std::int32_t> label;  // tracking label (see OutputSpec)
+
+  std::size_t size() const { return x.size(); }
+  void resize(std::size_t n);
+};
+
+struct EngineConfig {
+  double drum_radius = 0, drum_length = 0;
+  bool periodic = false;
+  bool caps_rotate = true;
+  Vec3 gravity{0, -9.81, 0};
+  double skin = 2e-3;
+  ContactTable table;
+  SpeciesProperties species;
+};
+
+struct Energy {
+  double translational = 0, rotational = 0, potential = 0, elastic = 0;
+  double total() const { return translational + rotational + potential + elastic; }
+};
+
+struct ContactStats {
+  std::int64_t contacts = 0;    // touching pairs, grain-grain and grain-wall
+  double max_overlap = 0;       // largest delta / R_i over all contacts
+};
+
+class Engine {
+public:
+  explicit Engine(EngineConfig config);
+
+  // Adds a grain at rest; call rebuild() (or step()) afterwards.
+  void add(Species s, double x, double y, double z, std::int64_t id);
+  Particles& particles() { return p_; }
+  const Particles& particles() const { return p_; }
+  const EngineConfig& config() const { return cfg_; }
+
+  void set_omega(double omega) { omega_ = omega; }  // rad/s about +z
+  double omega() const { return omega_; }
+  double dt() const { return cfg_.table.dt; }
+  std::int64_t step_count() const { return step_; }
+  void set_step_count(std::int64_t s) { step_ = s; }
+
+  // One velocity-Verlet step: half kick, drift, list upkeep, forces, half kick.
+  void step();
+  // Forces at the current state, e.g. after adding grains or loading a checkpoint.
+  void compute_forces();
+  // The next step rebuilds the list even if no grain moved far (checkpoints rely on it).
+  void request_rebuild() { force_rebuild_ = true; }
+  // Sorts by cell and builds the list now; forces are not touched.
+  void rebuild();
+  // A checkpointed state: particles in the order of their last list build and the positions
+  // of that build. The list is rebuilt from those positions, exactly as it was, so the run
+  // continues bitwise as if never stopped. Forces are taken as stored.
+  void restore(Particles p, std::vector<double> ref_x, std::vector<double> ref_y,
+               std::vector<double> ref_z, std::int64_t step);
+  const std::vector<double>& reference_x() const { return ref_x_; }
+  const std::vector<double>& reference_y() const { return ref_y_; }
+  const std::vector<double>& reference_z() const { return ref_z_; }
+
+  Energy energy() const;
+  ContactStats contact_stats() const { return stats_; }
+  std::int64_t rebuild_count() const { return rebuilds_; }
+  std::size_t pair_count() const { return pair_i_.size(); }
+  int threads() const;
+
+private:
+  template <bool Periodic> void pair_forces();
+  void wall_forces_and_reduce();
+  double kick_and_drift();  // returns the largest squared displacement since the last build
+  void kick();
+  void sort_by_cell();
+  void build_pairs(const double* x, const double* y, const double* z);
+  void fill_cells(const double* x, const double* y, const double* z, std::vector<std::int32_t>& cell_id);
+  void plan_blocks();
+  int cell_of(double x, double y, double z) const;
+
+  EngineConfig cfg_;
+  Particles p_;
+  double omega_ = 0;
+  std::int64_t step_ = 0;
+  bool force_rebuild_ = true;
+  std::int64_t rebuilds_ = 0;
+  ContactStats stats_;
+
+  // Cell grid (z slowest, so sorted particles form axial slabs).
+  int nx_ = 1, ny_ = 1, nz_ = 1;
+  double cell_w_ = 0, cell_wz_ = 0;
+  std::vector<int> cell_start_;  // CSR over sorted particles
+  std::vector<double> ref_x_, ref_y_, ref_z_;
+
+  std::vector<std::int32_t> pair_i_, pair_j_;
+  struct Block {
+    std::size_t pair_begin = 0, pair_end = 0;
+    std::int32_t lo = 0, hi = 0;  // particle index range [lo, hi) its buffer covers
+    std::size_t offset = 0;       // into the buffers
+  };
+  std::vector<Block> blocks_;
+  std::vector<double> bfx_, bfy_, bfz_, btx_, bty_, btz_;
+  std::vector<std::int64_t> block_contacts_;
+  std::vector<double> block_overlap_;
+  std::vector<std::int64_t> wall_contacts_;
+  std::vector<double> wall_overlap_;
+  std::vector<std::int32_t> scratch_index_;
+  std::vector<double> scratch_d_;
+};
+
+// Number of pair blocks: fixed, so the summation order never depends on the thread count.
+inline constexpr int force_blocks = 16;
+
+}  // namespace drumseg::dem

@@ -1,0 +1,444 @@
+#include "dem/run.hpp"
+
+#include "dem/engine.hpp"
+#include "dem/fill.hpp"
+#include "dem/observe.hpp"
+#include "fields/h5.hpp"
+#include "fields/metrics.hpp"
+
+#include <omp.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <numbers>
+#include <ostream>
+#include <sstream>
+
+namespace drumseg::dem {
+
+namespace h5 = fields::h5;
+
+namespace {
+
+std::atomic<bool> stop_requested{false};
+
+constexpr double max_overlap_allowed = 0.2;  // of the smaller radius: beyond it the law is meaningless
+constexpr std::int64_t checkpoint_format = 1;
+
+// Intervals in rotations become whole numbers of steps.
+struct Schedule {
+  double steps_per_rotation = 0;
+  std::int64_t total = 0, sample = 0, snapshot = 0, checkpoint = 0, label = 0;
+
+  Schedule(const Scene& s, double dt) {
+    steps_per_rotation = 1.0 / (std::abs(s.drum.rotation_rate) * dt);
+    const auto steps = [&](double rotations) { return std::llround(rotations * steps_per_rotation); };
+    total = steps(s.time.rotations);
+    sample = std::max<std::int64_t>(1, steps(s.output.sample_interval));
+    snapshot = std::max<std::int64_t>(1, steps(s.output.snapshot_interval));
+    checkpoint = std::max<std::int64_t>(1, steps(s.output.checkpoint_interval));
+    label = steps(s.output.label_time);
+  }
+  double rotations(std::int64_t step) const { return step / steps_per_rotation; }
+};
+
+const char* const slice_fields[] = {"n_small",      "n_large",       "n_small_core",
+                                    "n_large_core", "n_small_shell", "n_large_shell"};
+const char* const series_names[] = {"time",        "rotations", "kinetic_energy", "contacts",
+                                    "max_overlap", "delta_seg", "delta_left",     "delta_right",
+                                    "rsi",         "com_angle", "core_small",     "shell_small"};
+
+std::vector<std::string> appendable_paths() {
+  std::vector<std::string> paths = {"/fields/t", "/fields/rotations", "/fields/angle"};
+  for (const char* f : slice_fields) paths.push_back(std::string("/fields/") + f);
+  for (const char* s : series_names) paths.push_back(std::string("/series/") + s);
+  return paths;
+}
+
+std::string now_iso() {
+  const std::time_t t = std::time(nullptr);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
+  return buf;
+}
+
+std::string machine_description() {
+  char host[256] = {};
+  gethostname(host, sizeof host - 1);
+  std::string cpu;
+  std::ifstream info("/proc/cpuinfo");
+  for (std::string line; std::getline(info, line);)
+    if (line.rfind("model name", 0) == 0) {
+      cpu = line.substr(line.find(':') + 2);
+      break;
+    }
+  return std::string(host) + "; " + cpu;
+}
+
+void write_scene(h5::File& f, const Scene& scene, int threads) {
+  f.write_string("/scene/toml", to_toml(scene));
+  f.write_string("/scene/source", scene.source_text);
+  for (const auto& [key, literal] : scene_keys(scene)) {
+    char* end = nullptr;
+    const double v = std::strtod(literal.c_str(), &end);
+    if (end && *end == '\0' && !literal.empty())
+      f.set_attr("/scene", key, v);
+    else
+      f.set_attr("/scene", key, literal);
+  }
+  f.set_attr("/scene", "program_version", std::string(DRUMSEG_VERSION));
+  f.set_attr("/scene", "git_commit", std::string(DRUMSEG_GIT_COMMIT));
+  f.set_attr("/scene", "date", now_iso());
+  f.set_attr("/scene", "threads", static_cast<std::int64_t>(threads));
+  f.set_attr("/scene", "machine", machine_description());
+}
+
+void create_layout(h5::File& f, const Scene& scene, const ContactTable& table) {
+  const int nz = scene.slice_count();
+  std::vector<double> z(nz);
+  for (int s = 0; s < nz; ++s) z[s] = (s + 0.5) * scene.drum.length / nz;
+  f.write("/fields/z", z);
+  f.set_attr("/fields/z", "unit", std::string("m"));
+  f.create_appendable<double>("/fields/t", 1);
+  f.set_attr("/fields/t", "unit", std::string("s since rotation started"));
+  f.create_appendable<double>("/fields/rotations", 1);
+  f.create_appendable<double>("/fields/angle", nz);
+  f.set_attr("/fields/angle", "unit", std::string("rad"));
+  for (const char* name : slice_fields) f.create_appendable<std::int32_t>(std::string("/fields/") + name, nz);
+  for (const char* name : series_names) f.create_appendable<double>(std::string("/series/") + name, 1);
+  f.set_attr("/series/kinetic_energy", "unit", std::string("J"));
+  f.set_attr("/series/max_overlap", "unit", std::string("fraction of the smaller radius"));
+  f.set_attr("/fields", "dt", table.dt);
+  f.set_attr("/fields", "core_fraction", scene.output.core_fraction);
+}
+
+void append_frame(h5::File& f, const Observation& o, const Engine& e, double t, double rot) {
+  const SliceFrame& s = o.slices;
+  f.append_row("/fields/t", &t, 1);
+  f.append_row("/fields/rotations", &rot, 1);
+  f.append_row("/fields/angle", s.angle);
+  const std::vector<std::int32_t>* cols[] = {&s.n_small,      &s.n_large,       &s.n_small_core,
+                                             &s.n_large_core, &s.n_small_shell, &s.n_large_shell};
+  for (int k = 0; k < 6; ++k) f.append_row(std::string("/fields/") + slice_fields[k], *cols[k]);
+  const std::vector<double> small(s.n_small.begin(), s.n_small.end());
+  const fields::Segregation seg = fields::segregation(small);
+  const ContactStats cs = e.contact_stats();
+  const double values[] = {t,         rot,           o.bed.kinetic, static_cast<double>(cs.contacts),
+                           cs.max_overlap, seg.total, seg.left,      seg.right,
+                           o.bed.rsi, o.bed.com_angle, o.bed.core_small, o.bed.shell_small};
+  for (int k = 0; k < 12; ++k) f.append_row(std::string("/series/") + series_names[k], &values[k], 1);
+  f.flush();
+}
+
+std::string snapshot_group(std::int64_t index) {
+  std::ostringstream os;
+  os << "/snapshots/" << std::setw(5) << std::setfill('0') << index;
+  return os.str();
+}
+
+void write_snapshot(h5::File& f, std::int64_t index, const Particles& p, double t, double rot) {
+  const std::string g = snapshot_group(index);
+  f.write(g + "/x", p.x);
+  f.write(g + "/y", p.y);
+  f.write(g + "/z", p.z);
+  f.write(g + "/vx", p.vx);
+  f.write(g + "/vy", p.vy);
+  f.write(g + "/vz", p.vz);
+  f.write(g + "/radius", p.radius);
+  f.write(g + "/species", p.species);
+  f.write(g + "/id", p.id);
+  f.write(g + "/label", p.label);
+  f.set_attr(g, "time", t);
+  f.set_attr(g, "rotations", rot);
+  f.flush();
+}
+
+// Each large grain is labelled by the axial bin it sits in (0..bins-1); small grains get -1.
+void label_large_grains(Particles& p, int bins, double length) {
+  for (std::size_t i = 0; i < p.size(); ++i)
+    p.label[i] = p.species[i] == large ? slice_of(p.z[i], bins, length) : -1;
+}
+
+struct Progress {
+  std::int64_t frames = 0, snapshots = 0;
+  bool labelled = false;
+};
+
+void write_checkpoint(const std::string& run_file, const Engine& e, const Scene& scene,
+                      const Progress& pr) {
+  const std::string final_path = checkpoint_path(run_file);
+  const std::string tmp = final_path + ".tmp";
+  {
+    h5::File f = h5::File::create(tmp);
+    const Particles& p = e.particles();
+    const std::pair<const char*, const std::vector<double>*> arrays[] = {
+        {"x", &p.x},   {"y", &p.y},   {"z", &p.z},   {"vx", &p.vx}, {"vy", &p.vy},
+        {"vz", &p.vz}, {"wx", &p.wx}, {"wy", &p.wy}, {"wz", &p.wz}, {"fx", &p.fx},
+        {"fy", &p.fy}, {"fz", &p.fz}, {"tx", &p.tx}, {"ty", &p.ty}, {"tz", &p.tz},
+        {"ref_x", &e.reference_x()}, {"ref_y", &e.reference_y()}, {"ref_z", &e.reference_z()}};
+    for (const auto& [name, v] : arrays) f.write(std::string("/state/") + name, *v);
+    f.write("/state/species", p.species);
+    f.write("/state/id", p.id);
+    f.write("/state/label", p.label);
+    f.set_attr("/state", "format", checkpoint_format);
+    f.set_attr("/state", "step", e.step_count());
+    f.set_attr("/state", "frames", pr.frames);
+    f.set_attr("/state", "snapshots", pr.snapshots);
+    f.set_attr("/state", "labelled", static_cast<std::int64_t>(pr.labelled));
+    f.write_string("/state/scene", to_toml(scene));
+    f.close();
+  }
+  std::filesystem::rename(tmp, final_path);
+}
+
+// The scene of a resumed run must be the run's own, except for how long it runs.
+void check_same_scene(const Scene& stored, const Scene& given, const std::string& run_file) {
+  const auto a = scene_keys(stored), b = scene_keys(given);
+  for (std::size_t k = 0; k < a.size() && k < b.size(); ++k) {
+    if (a[k].first == "time.rotations") continue;
+    if (a[k].second != b[k].second)
+      throw RunError(run_file + ": cannot resume: " + a[k].first + " is " + b[k].second +
+                         " in the scene but " + a[k].second + " in the run",
+                     exit_bad_input);
+  }
+}
+
+Particles load_particles(const h5::File& f, const Engine& engine) {
+  Particles p;
+  p.x = f.read<double>("/state/x");
+  p.resize(p.x.size());
+  std::vector<double>* arrays[] = {&p.y, &p.z, &p.vx, &p.vy, &p.vz, &p.wx, &p.wy, &p.wz,
+                                   &p.fx, &p.fy, &p.fz, &p.tx, &p.ty, &p.tz};
+  const char* names[] = {"y", "z", "vx", "vy", "vz", "wx", "wy", "wz", "fx", "fy", "fz", "tx", "ty", "tz"};
+  for (int k = 0; k < 14; ++k) {
+    *arrays[k] = f.read<double>(std::string("/state/") + names[k]);
+    if (arrays[k]->size() != p.size()) throw RunError(f.path() + ": /state arrays differ in length", exit_bad_input);
+  }
+  p.species = f.read<std::uint8_t>("/state/species");
+  p.id = f.read<std::int64_t>("/state/id");
+  p.label = f.read<std::int32_t>("/state/label");
+  const SpeciesProperties& sp = engine.config().species;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const int s = p.species[i];
+    if (s >= species_count) throw RunError(f.path() + ": /state/species holds an unknown species", exit_bad_input);
+    p.radius[i] = sp.radius[s];
+    p.inv_mass[i] = 1.0 / sp.mass[s];
+    p.inv_inertia[i] = 1.0 / (0.4 * sp.mass[s] * sp.radius[s] * sp.radius[s]);
+  }
+  return p;
+}
+
+// NaN, an overlap beyond the law's range, or grains far faster than the drum can make them.
+std::string instability(const Engine& e, const Scene& scene, bool full_scan) {
+  const ContactStats cs = e.contact_stats();
+  if (!(cs.max_overlap <= max_overlap_allowed)) {
+    std::ostringstream os;
+    os << "overlap " << std::setprecision(3) << cs.max_overlap << " of a radius exceeds " << max_overlap_allowed;
+    return os.str();
+  }
+  if (!full_scan) return {};
+  const Particles& p = e.particles();
+  const double wall_speed = 2 * std::numbers::pi * std::abs(scene.drum.rotation_rate) * scene.drum.radius;
+  const double fall_speed = std::sqrt(2 * scene.drum.gravity * 2 * scene.drum.radius);
+  const double limit = 10 * std::max(wall_speed, fall_speed) + 1.0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const double v2 = p.vx[i] * p.vx[i] + p.vy[i] * p.vy[i] + p.vz[i] * p.vz[i];
+    if (!std::isfinite(p.x[i] + p.y[i] + p.z[i] + v2)) return "a grain's state is not finite (NaN)";
+    if (v2 > limit * limit) {
+      std::ostringstream os;
+      os << "runaway energy: a grain moves at " << std::setprecision(3) << std::sqrt(v2) << " m/s (limit " << limit << ")";
+      return os.str();
+    }
+  }
+  return {};
+}
+
+std::string duration_text(double seconds) {
+  std::ostringstream os;
+  if (!std::isfinite(seconds)) return "?";
+  const long s = std::lround(seconds);
+  if (s >= 3600) os << s / 3600 << "h" << std::setw(2) << std::setfill('0') << (s % 3600) / 60 << "m";
+  else if (s >= 60) os << s / 60 << "m" << std::setw(2) << std::setfill('0') << s % 60 << "s";
+  else os << s << "s";
+  return os.str();
+}
+
+}  // namespace
+
+std::string checkpoint_path(const std::string& run_file) { return run_file + ".ckpt"; }
+
+void request_stop() { stop_requested = true; }
+
+RunSummary run(const RunOptions& opt, std::ostream& log) {
+  using clock = std::chrono::steady_clock;
+  Scene scene;
+  try {
+    scene = opt.scene_text.empty() ? load_scene(opt.scene_path, opt.overrides)
+                                   : parse_scene(opt.scene_text, opt.overrides, opt.scene_path);
+  } catch (const SceneError& e) {
+    throw RunError(e.what(), exit_bad_input);
+  }
+  if (scene.drum.rotation_rate == 0)
+    throw RunError(opt.scene_path + ": drum.rotation_rate: must be non-zero for a run (intervals are in rotations)",
+                   exit_bad_input);
+  if (opt.threads > 0) omp_set_num_threads(opt.threads);
+
+  std::unique_ptr<Engine> engine;
+  try {
+    engine = std::make_unique<Engine>(engine_config(scene));
+  } catch (const std::invalid_argument& e) {
+    throw RunError(opt.scene_path + ": " + e.what(), exit_bad_input);
+  }
+  const ContactTable& table = engine->config().table;
+  const double ratio = table.dt / table.dt_limit;
+  log << "drumseg run: dt = " << std::setprecision(4) << table.dt << " s = t_c,min x " << scene.time.dt_fraction
+      << "; dt / dt_limit = " << ratio << " (pair stability limit " << table.dt_limit << " s)\n";
+  if (ratio >= 1 && !scene.time.allow_unstable)
+    throw RunError(opt.scene_path + ": time.dt_fraction: dt = " + std::to_string(table.dt) +
+                       " s is above the stability limit " + std::to_string(table.dt_limit) +
+                       " s; set time.allow_unstable = true to run anyway",
+                   exit_bad_input);
+  if (scene.contact.tangential == Tangential::explicit_ && table.summary[0].tangential_stiffness > 2)
+    log << "drumseg run: tangential = explicit with gamma_t dt / m_t = " << table.summary[0].tangential_stiffness
+        << " (> 2): the viscous branch overshoots and the Coulomb cap bounds it (slip chatters)\n";
+
+  const Schedule sched(scene, table.dt);
+  const double omega = 2 * std::numbers::pi * scene.drum.rotation_rate;
+  Progress pr;
+  std::unique_ptr<h5::File> file;
+  try {
+    if (opt.resume) {
+      const std::string ck = checkpoint_path(opt.output);
+      if (!std::filesystem::exists(ck))
+        throw RunError(ck + ": no checkpoint to resume from", exit_bad_input);
+      file = std::make_unique<h5::File>(h5::File::open(opt.output, h5::File::Mode::read_write));
+      const h5::File c = h5::File::open(ck, h5::File::Mode::read_only);
+      if (c.attr_int("/state", "format") != checkpoint_format)
+        throw RunError(ck + ": unknown checkpoint format", exit_bad_input);
+      check_same_scene(parse_scene(c.read_string("/state/scene"), {}, ck), scene, opt.output);
+      pr.frames = c.attr_int("/state", "frames");
+      pr.snapshots = c.attr_int("/state", "snapshots");
+      pr.labelled = c.attr_int("/state", "labelled") != 0;
+      engine->restore(load_particles(c, *engine), c.read<double>("/state/ref_x"), c.read<double>("/state/ref_y"),
+                      c.read<double>("/state/ref_z"), c.attr_int("/state", "step"));
+      for (const std::string& path : appendable_paths()) file->truncate_rows(path, static_cast<hsize_t>(pr.frames));
+      if (file->exists("/snapshots"))
+        for (const std::string& name : file->children("/snapshots"))
+          if (std::stoll(name) >= pr.snapshots) file->remove("/snapshots/" + name);
+      file->write_string("/scene/toml", to_toml(scene));
+      file->flush();
+      log << "drumseg run: resuming " << opt.output << " at rotation " << sched.rotations(engine->step_count())
+          << " (step " << engine->step_count() << ")\n";
+    } else {
+      file = std::make_unique<h5::File>(h5::File::create(opt.output));
+      write_scene(*file, scene, engine->threads());
+      create_layout(*file, scene, table);
+      insert_grains(*engine, scene);
+      const GrainCounts counts = grain_counts(scene);
+      log << "drumseg run: " << counts.small << " small + " << counts.large << " large grains; settling\n";
+      const auto t0 = clock::now();
+      const SettleReport rep = settle(*engine, scene);
+      file->set_attr("/fields", "settle_time", rep.time);
+      file->set_attr("/fields", "settle_steps", rep.steps);
+      file->set_attr("/fields", "settled", static_cast<std::int64_t>(rep.settled));
+      file->set_attr("/fields", "n_small", counts.small);
+      file->set_attr("/fields", "n_large", counts.large);
+      log << "drumseg run: " << (rep.settled ? "settled" : "settle time limit reached") << " after " << rep.time
+          << " s (" << rep.steps << " steps, KE " << rep.kinetic_per_grain << " J per grain, "
+          << duration_text(std::chrono::duration<double>(clock::now() - t0).count()) << ")\n";
+      if (const std::string why = instability(*engine, scene, true); !why.empty())
+        throw RunError(opt.output + ": unstable while settling: " + why, exit_unstable);
+      engine->set_step_count(0);
+    }
+  } catch (const h5::Error& e) {
+    throw RunError(e.what(), exit_bad_input);
+  }
+  engine->set_omega(omega);
+
+  const double dt = table.dt;
+  const auto observe_now = [&]() {
+    const std::int64_t s = engine->step_count();
+    const Observation o = observe(engine->particles(), scene.slice_count(), scene.drum.length,
+                                  scene.output.core_fraction, omega);
+    append_frame(*file, o, *engine, s * dt, sched.rotations(s));
+    ++pr.frames;
+  };
+  const auto label_if_due = [&]() {
+    if (!pr.labelled && engine->step_count() >= sched.label) {
+      label_large_grains(engine->particles(), scene.output.label_bins, scene.drum.length);
+      pr.labelled = true;
+    }
+  };
+  if (!opt.resume) {
+    label_if_due();
+    observe_now();
+    write_snapshot(*file, pr.snapshots++, engine->particles(), 0, 0);
+    write_checkpoint(opt.output, *engine, scene, pr);
+  }
+
+  RunSummary sum;
+  sum.grains = static_cast<std::int64_t>(engine->particles().size());
+  const std::int64_t first = engine->step_count();
+  const auto t_start = clock::now();
+  auto t_report = t_start;
+  stop_requested = false;
+  std::string failure;
+  while (engine->step_count() < sched.total) {
+    engine->step();
+    const std::int64_t s = engine->step_count();
+    const bool sample = s % sched.sample == 0;
+    if (std::string why = instability(*engine, scene, sample); !why.empty()) {
+      failure = std::move(why);
+      break;
+    }
+    label_if_due();
+    if (sample) observe_now();
+    if (s % sched.snapshot == 0) write_snapshot(*file, pr.snapshots++, engine->particles(), s * dt, sched.rotations(s));
+    const bool stopping = stop_requested.load();
+    if (s % sched.checkpoint == 0 || s == sched.total || stopping) write_checkpoint(opt.output, *engine, scene, pr);
+    const auto now = clock::now();
+    const double since = std::chrono::duration<double>(now - t_report).count();
+    if (since > (opt.progress_on_terminal ? 0.5 : 10.0) || s == sched.total) {
+      t_report = now;
+      const double wall = std::chrono::duration<double>(now - t_start).count();
+      const double done = static_cast<double>(s - first);
+      const double rate = done * sum.grains / std::max(wall, 1e-9);
+      const double eta = (sched.total - s) * wall / std::max(done, 1.0);
+      std::ostringstream line;
+      line << "rotation " << std::fixed << std::setprecision(2) << sched.rotations(s) << " / "
+           << sched.rotations(sched.total) << "  " << std::scientific << std::setprecision(2) << rate
+           << " p-steps/s  ETA " << duration_text(eta);
+      if (opt.progress_on_terminal)
+        log << "\r" << line.str() << "   " << std::flush;
+      else
+        log << line.str() << "\n";
+    }
+    if (stopping) break;
+  }
+  if (opt.progress_on_terminal) log << "\n";
+  sum.steps = engine->step_count() - first;
+  sum.wall_seconds = std::chrono::duration<double>(clock::now() - t_start).count();
+  sum.particle_steps_per_second = sum.steps * static_cast<double>(sum.grains) / std::max(sum.wall_seconds, 1e-9);
+  sum.rotations = sched.rotations(engine->step_count());
+  file->flush();
+  file->close();
+  if (!failure.empty())
+    throw RunError(opt.output + ": unstable at rotation " + std::to_string(sched.rotations(engine->step_count())) +
+                       " (step " + std::to_string(engine->step_count()) + "): " + failure +
+                       "; the last good checkpoint is " + checkpoint_path(opt.output),
+                   exit_unstable);
+  if (engine->step_count() < sched.total)
+    throw RunError(opt.output + ": interrupted at rotation " + std::to_string(sum.rotations) +
+                       "; continue with --resume",
+                   exit_interrupted);
+  return sum;
+}
+
+}  // namespace drumseg::dem

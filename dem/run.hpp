@@ -1,0 +1,60 @@
+// A DEM run from a scene to a run file: fill, settle, rotate, observe, checkpoint, resume.
+//
+// The run file (DESIGN.md) is appended frame by frame and flushed after each frame, so a run
+// killed at any moment leaves a file with every completed frame. The restartable state lives
+// beside it in RUN.h5.ckpt, written to a temporary file and renamed, so a kill never leaves a
+// half-written checkpoint; --resume continues from it bitwise as if the run had never stopped.
+#pragma once
+
+#include "dem/scene.hpp"
+
+#include <functional>
+#include <iosfwd>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace drumseg::dem {
+
+class RunError : public std::runtime_error {
+public:
+  RunError(const std::string& what, int exit_code) : std::runtime_error(what), code_(exit_code) {}
+  int exit_code() const { return code_; }
+
+private:
+  int code_;
+};
+
+inline constexpr int exit_bad_input = 2;
+inline constexpr int exit_unstable = 3;
+inline constexpr int exit_interrupted = 130;
+
+struct RunOptions {
+  std::string scene_path;    // names the scene in messages; read unless scene_text is given
+  std::string scene_text;    // a scene given as text (the demo's built-in scene)
+  std::vector<std::string> overrides;
+  std::string output;
+  int threads = 0;  // 0 = OpenMP's default
+  bool resume = false;
+  bool progress_on_terminal = false;  // a rewritten status line instead of log lines
+};
+
+struct RunSummary {
+  std::int64_t grains = 0;
+  std::int64_t steps = 0;          // rotation steps done in this invocation
+  double wall_seconds = 0;         // of the rotation phase in this invocation
+  double particle_steps_per_second = 0;
+  double rotations = 0;            // reached
+};
+
+// Runs and writes the run file; log lines go to `log`. Throws RunError (bad input, instability,
+// interruption) with a one-line message and the exit code to use.
+RunSummary run(const RunOptions& options, std::ostream& log);
+
+// Path of the checkpoint that belongs to a run file.
+std::string checkpoint_path(const std::string& run_file);
+
+// Asks a running run() to stop after the current step, checkpoint and return (signal-safe).
+void request_stop();
+
+}  // namespace drumseg::dem

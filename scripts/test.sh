@@ -1,0 +1,17 @@
+#!/usr/bin/env bash
+# Set-up, configure, build and the whole test suite (what CI runs).
+#   scripts/test.sh              -O2 -g build in build/
+#   scripts/test.sh --sanitize   AddressSanitizer + UBSan build in build-asan/
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash scripts/setup.sh
+build=build
+args=(-DCMAKE_BUILD_TYPE=RelWithDebInfo)
+if [ "${1:-}" = "--sanitize" ]; then
+  build=build-asan
+  args+=(-DDRUMSEG_SANITIZE=ON)
+fi
+[ -n "${CI:-}" ] && args+=(-DDRUMSEG_WERROR=ON)
+cmake -S . -B "$build" "${args[@]}" >/dev/null
+cmake --build "$build" -j "$(nproc)"
+ctest --test-dir "$build" --output-on-failure -j "$(nproc)"
