@@ -23,14 +23,15 @@ struct DemoOptions {
   int threads = 0;
 };
 
-// The radial segregation the demo shows: share of small grains in the bed's core and shell.
+// The radial segregation the demo shows: small grains' share of the solid volume in the bed's
+// core and shell (0.5 each when mixed at equal volumes).
 void report_radial(const std::string& run_file, const std::string& dir) {
   const fields::h5::File f = fields::h5::File::open(run_file, fields::h5::File::Mode::read_only);
   const auto rot = f.read<double>("/series/rotations");
   const auto core = f.read<double>("/series/core_small");
   const auto shell = f.read<double>("/series/shell_small");
   const auto rsi = f.read<double>("/series/rsi");
-  std::printf("\nradial segregation (fraction of small grains among the grains of the core / shell):\n");
+  std::printf("\nradial segregation: small grains' share of the solid volume in the core / shell (mixed: 0.50)\n");
   std::printf("  rotation   core    shell   RSI\n");
   for (double want : {0.0, 2.0, 5.0, 10.0}) {
     std::size_t best = 0;

@@ -39,31 +39,29 @@ void write_cross_section(const fields::h5::File& run, const std::string& png_pat
   const auto r = run.read<double>(g + "/radius");
   const auto sp = run.read<std::uint8_t>(g + "/species");
   const double rd = run.attr_double("/scene", "drum.radius");
-  const double length = run.attr_double("/scene", "drum.length");
-  const double rl = run.attr_double("/scene", "grains.large_radius");
+  const double cut = 0.5 * run.attr_double("/scene", "drum.length");
   const double rotation = run.attr_double(g, "rotations");
-  const double half_slab = 2 * rl;
 
   auto pls = open_png(png_path, 800, 820);
   pls->adv(0);
-  pls->vpas(0.1, 0.9, 0.08, 0.88, 1.0);
+  pls->vpas(0.14, 0.92, 0.08, 0.88, 1.0);
   pls->wind(-rd * 1e3, rd * 1e3, -rd * 1e3, rd * 1e3);
   pls->col0(ink);
   pls->box("bcnst", 0, 0, "bcnstv", 0, 0);
   std::ostringstream title;
-  title << "cross-section at rotation " << std::fixed;
   title.precision(1);
-  title << rotation << ", |z - l/2| < " << half_slab * 1e3 << " mm";
+  title << std::fixed << "plane z = l/2 at rotation " << rotation;
   pls->lab("x [mm]", "y [mm]", title.str().c_str());
   pls->col0(wall_colour);
   pls->arc(0, 0, rd * 1e3, rd * 1e3, 0, 360, 0, false);
-  for (int pass = 0; pass < 2; ++pass)  // large grains first, small on top
-    for (std::size_t i = 0; i < x.size(); ++i) {
-      const bool is_small = sp[i] == 0;
-      if ((pass == 0) == is_small || std::abs(z[i] - 0.5 * length) > half_slab) continue;
-      pls->col0(is_small ? small_colour : large_colour);
-      pls->arc(x[i] * 1e3, y[i] * 1e3, r[i] * 1e3, r[i] * 1e3, 0, 360, 0, true);
-    }
+  // Each sphere the plane cuts shows as the disc of the cut, radius sqrt(R^2 - dz^2).
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    const double dz = z[i] - cut;
+    if (std::abs(dz) >= r[i]) continue;
+    const double rc = std::sqrt(r[i] * r[i] - dz * dz) * 1e3;
+    pls->col0(sp[i] == 0 ? small_colour : large_colour);
+    pls->arc(x[i] * 1e3, y[i] * 1e3, rc, rc, 0, 360, 0, true);
+  }
   pls->col0(small_colour);
   pls->mtex("t", 0.6, 0.0, 0.0, "small grains");
   pls->col0(large_colour);

@@ -7,8 +7,8 @@
 
 namespace drumseg::apps {
 
-// The drum's cross-section at the last snapshot of a run file: grains whose centres lie in a
-// slab around the drum's mid-length, drawn to scale, small and large in two colours.
+// The drum's cross-section at the last snapshot of a run file: the plane z = l/2 cut through
+// the grains, to scale, small and large in two colours.
 void write_cross_section(const fields::h5::File& run, const std::string& png_path);
 
 }  // namespace drumseg::apps

@@ -5,13 +5,14 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <sstream>
 #include <stdexcept>
 
 namespace drumseg::dem {
 
 namespace {
 // Below this many grains a parallel region costs more than it saves.
-constexpr std::int64_t parallel_threshold = 2048;
+constexpr std::int64_t parallel_threshold = 1024;
 }  // namespace
 
 void Particles::resize(std::size_t n) {
@@ -463,6 +464,49 @@ Energy Engine::energy() const {
     if (delta > 0) e.elastic += 0.5 * cfg_.table.pair[p_.species[i]][p_.species[j]].k * delta * delta;
   }
   return e;
+}
+
+}  // namespace drumseg::dem
+
+namespace drumseg::dem {
+
+std::string Engine::describe_worst_contact() const {
+  const Particles& p = p_;
+  const double l = cfg_.drum_length;
+  double worst = 0;
+  std::string what = "no contact";
+  const auto grain = [&](std::size_t i) {
+    std::ostringstream os;
+    os << "grain " << p.id[i] << " (" << (p.species[i] == small ? "S" : "L") << ", at x " << p.x[i] << " y " << p.y[i]
+       << " z " << p.z[i] << ", speed "
+       << std::sqrt(p.vx[i] * p.vx[i] + p.vy[i] * p.vy[i] + p.vz[i] * p.vz[i]) << " m/s)";
+    return os.str();
+  };
+  for (std::size_t k = 0; k < pair_i_.size(); ++k) {
+    const int i = pair_i_[k], j = pair_j_[k];
+    double dx = p.x[j] - p.x[i], dy = p.y[j] - p.y[i], dz = p.z[j] - p.z[i];
+    if (cfg_.periodic) dz -= l * std::nearbyint(dz / l);
+    const double ov = (p.radius[i] + p.radius[j] - std::sqrt(dx * dx + dy * dy + dz * dz)) /
+                      std::min(p.radius[i], p.radius[j]);
+    if (ov > worst) {
+      worst = ov;
+      what = grain(i) + " and " + grain(j);
+    }
+  }
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const double r = p.radius[i];
+    const double walls[3] = {std::hypot(p.x[i], p.y[i]) + r - cfg_.drum_radius,
+                             cfg_.periodic ? 0.0 : r - p.z[i], cfg_.periodic ? 0.0 : p.z[i] + r - l};
+    const char* names[3] = {"the cylinder", "the cap at z = 0", "the cap at z = l"};
+    for (int w = 0; w < 3; ++w)
+      if (walls[w] / r > worst) {
+        worst = walls[w] / r;
+        what = grain(i) + " and " + names[w];
+      }
+  }
+  std::ostringstream os;
+  os << "overlap " << worst << " of a radius between " << what;
+  return os.str();
 }
 
 }  // namespace drumseg::dem

@@ -10,6 +10,7 @@
 #include "dem/contact.hpp"
 
 #include <cstdint>
+#include <string>
 #include <vector>
 
 namespace drumseg::dem {
@@ -80,6 +81,8 @@ public:
   const std::vector<double>& reference_z() const { return ref_z_; }
 
   Energy energy() const;
+  // The contact with the largest overlap, in words (a cold path, for error messages).
+  std::string describe_worst_contact() const;
   ContactStats contact_stats() const { return stats_; }
   std::int64_t rebuild_count() const { return rebuilds_; }
   std::size_t pair_count() const { return pair_i_.size(); }

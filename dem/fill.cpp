@@ -138,6 +138,13 @@ SettleReport settle(Engine& engine, const Scene& scene, const std::function<void
   SettleReport rep;
   for (std::int64_t s = 1; s <= max_steps; ++s) {
     engine.step();
+    if (!(engine.contact_stats().max_overlap <= scene.time.max_overlap)) {
+      rep.steps = s;
+      rep.time = s * dt;
+      rep.failure = "overlap above time.max_overlap = " + std::to_string(scene.time.max_overlap) +
+                    " of a radius: " + engine.describe_worst_contact();
+      break;
+    }
     if (s % check_every != 0 && s != max_steps) continue;
     const Energy e = engine.energy();
     rep.steps = s;

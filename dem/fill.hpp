@@ -8,6 +8,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <string>
 
 namespace drumseg::dem {
 
@@ -27,6 +28,7 @@ struct SettleReport {
   double time = 0;                // s
   double kinetic_per_grain = 0;   // J, at the end
   bool settled = false;           // reached fill.settle_energy before fill.max_settle_time
+  std::string failure;            // why settling stopped early: an overlap past time.max_overlap
 };
 // Runs the drum at rest until the mean kinetic energy per grain falls below the threshold
 // (after at least the time to fall one drum diameter). `progress(time)` is called now and then.

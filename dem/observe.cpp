@@ -54,7 +54,8 @@ Observation observe(const Particles& p, int slices, double length, double core_f
   std::vector<double> sw(slices, 0), sx(slices, 0), sy(slices, 0), sxx(slices, 0), syy(slices, 0),
       sxy(slices, 0);
   double d_small = 0, d_large = 0, d_all = 0;
-  std::int64_t count[2] = {0, 0}, core_count[2] = {0, 0};
+  std::int64_t count[2] = {0, 0};
+  double core_volume[2] = {0, 0}, shell_volume[2] = {0, 0};
   for (std::size_t i = 0; i < n; ++i) {
     const int s = slice_of(p.z[i], slices, length);
     const bool is_small = p.species[i] == small;
@@ -73,7 +74,7 @@ Observation observe(const Particles& p, int slices, double length, double core_f
     (is_small ? d_small : d_large) += d[i];
     d_all += d[i];
     count[is_small ? 0 : 1]++;
-    core_count[is_small ? 0 : 1] += in_core[i];
+    (in_core[i] ? core_volume : shell_volume)[is_small ? 0 : 1] += w;
   }
   const double direction = omega < 0 ? -1.0 : 1.0;
   for (int s = 0; s < slices; ++s) {
@@ -94,10 +95,9 @@ Observation observe(const Particles& p, int slices, double length, double core_f
   if (count[0] > 0 && count[1] > 0 && mean_all > 0)
     b.rsi = (d_large / count[1] - d_small / count[0]) / mean_all;
   b.com_angle = std::atan2(cx, -cy);
-  const std::int64_t core_total = core_count[0] + core_count[1];
-  const std::int64_t shell_total = static_cast<std::int64_t>(n) - core_total;
-  b.core_small = core_total > 0 ? static_cast<double>(core_count[0]) / core_total : 0.0;
-  b.shell_small = shell_total > 0 ? static_cast<double>(count[0] - core_count[0]) / shell_total : 0.0;
+  const double core_total = core_volume[0] + core_volume[1], shell_total = shell_volume[0] + shell_volume[1];
+  b.core_small = core_total > 0 ? core_volume[0] / core_total : 0.0;
+  b.shell_small = shell_total > 0 ? shell_volume[0] / shell_total : 0.0;
   return o;
 }
 

@@ -26,8 +26,8 @@ struct BedSummary {
   double kinetic = 0;       // J, translational + rotational
   double rsi = 0;           // (<d>_L - <d>_S) / <d>, d = distance from the bed's centre of mass
   double com_angle = 0;     // rad, the bed's centre of mass about the axis, from straight down
-  double core_small = 0;    // fraction of small grains among the core's grains
-  double shell_small = 0;   // and among the shell's
+  double core_small = 0;    // small grains' share of the core's solid volume (mixed: volume_ratio/(1+volume_ratio))
+  double shell_small = 0;   // and of the shell's
 };
 
 struct Observation {

@@ -29,22 +29,24 @@ namespace {
 
 std::atomic<bool> stop_requested{false};
 
-constexpr double max_overlap_allowed = 0.2;  // of the smaller radius: beyond it the law is meaningless
 constexpr std::int64_t checkpoint_format = 1;
 
-// Intervals in rotations become whole numbers of steps.
+// Intervals in rotations become whole numbers of sample intervals, and those whole numbers of
+// steps, so that every run (and every resumed run) records its frames on the same grid and
+// ends on a frame.
 struct Schedule {
   double steps_per_rotation = 0;
   std::int64_t total = 0, sample = 0, snapshot = 0, checkpoint = 0, label = 0;
 
   Schedule(const Scene& s, double dt) {
     steps_per_rotation = 1.0 / (std::abs(s.drum.rotation_rate) * dt);
-    const auto steps = [&](double rotations) { return std::llround(rotations * steps_per_rotation); };
-    total = steps(s.time.rotations);
-    sample = std::max<std::int64_t>(1, steps(s.output.sample_interval));
-    snapshot = std::max<std::int64_t>(1, steps(s.output.snapshot_interval));
-    checkpoint = std::max<std::int64_t>(1, steps(s.output.checkpoint_interval));
-    label = steps(s.output.label_time);
+    const double interval = s.output.sample_interval;
+    sample = std::max<std::int64_t>(1, std::llround(interval * steps_per_rotation));
+    const auto samples = [&](double rotations) { return std::llround(rotations / interval); };
+    total = samples(s.time.rotations) * sample;
+    snapshot = std::max<std::int64_t>(1, samples(s.output.snapshot_interval)) * sample;
+    checkpoint = std::max<std::int64_t>(1, samples(s.output.checkpoint_interval)) * sample;
+    label = samples(s.output.label_time) * sample;
   }
   double rotations(std::int64_t step) const { return step / steps_per_rotation; }
 };
@@ -238,9 +240,9 @@ Particles load_particles(const h5::File& f, const Engine& engine) {
 // NaN, an overlap beyond the law's range, or grains far faster than the drum can make them.
 std::string instability(const Engine& e, const Scene& scene, bool full_scan) {
   const ContactStats cs = e.contact_stats();
-  if (!(cs.max_overlap <= max_overlap_allowed)) {
+  if (!(cs.max_overlap <= scene.time.max_overlap)) {
     std::ostringstream os;
-    os << "overlap " << std::setprecision(3) << cs.max_overlap << " of a radius exceeds " << max_overlap_allowed;
+    os << "overlap above time.max_overlap = " << scene.time.max_overlap << " of a radius: " << e.describe_worst_contact();
     return os.str();
   }
   if (!full_scan) return {};
@@ -350,6 +352,7 @@ RunSummary run(const RunOptions& opt, std::ostream& log) {
       file->set_attr("/fields", "settled", static_cast<std::int64_t>(rep.settled));
       file->set_attr("/fields", "n_small", counts.small);
       file->set_attr("/fields", "n_large", counts.large);
+      if (!rep.failure.empty()) throw RunError(opt.output + ": unstable while settling: " + rep.failure, exit_unstable);
       log << "drumseg run: " << (rep.settled ? "settled" : "settle time limit reached") << " after " << rep.time
           << " s (" << rep.steps << " steps, KE " << rep.kinetic_per_grain << " J per grain, "
           << duration_text(std::chrono::duration<double>(clock::now() - t0).count()) << ")\n";

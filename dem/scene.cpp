@@ -63,6 +63,7 @@ const Field kFields[] = {
     DRUMSEG_FIELD(time, dt_fraction),
     DRUMSEG_FIELD(time, rotations),
     DRUMSEG_FIELD(time, allow_unstable),
+    DRUMSEG_FIELD(time, max_overlap),
     DRUMSEG_FIELD(fill, insert_solid_fraction),
     DRUMSEG_FIELD(fill, settle_energy),
     DRUMSEG_FIELD(fill, max_settle_time),
@@ -341,6 +342,8 @@ void validate(const Scene& s, const Reporter& rep) {
   require(s.time.dt_fraction > 0 && s.time.dt_fraction <= 1, rep, "time.dt_fraction", "> 0 and <= 1",
           s.time.dt_fraction);
   require(s.time.rotations >= 0, rep, "time.rotations", ">= 0", s.time.rotations);
+  require(s.time.max_overlap > 0 && s.time.max_overlap <= 1, rep, "time.max_overlap", "> 0 and <= 1",
+          s.time.max_overlap);
 
   require(s.fill.insert_solid_fraction > 0 && s.fill.insert_solid_fraction < 0.55, rep,
           "fill.insert_solid_fraction", "> 0 and < 0.55", s.fill.insert_solid_fraction);

@@ -69,6 +69,11 @@ struct TimeSpec {
   double dt_fraction = 1.0 / 30.0;  // dt = shortest pair collision time x this
   double rotations = 100.0;         // after settling
   bool allow_unstable = false;
+  // Instability guard: an overlap beyond this fraction of the smaller radius stops the run.
+  // The paper's soft springs reach 0.2 at a relative impact speed of 1.1 m/s (S-S), which
+  // pouring and the flowing layer do reach; a step past the stability limit gives overlaps
+  // far above 1 within a few steps.
+  double max_overlap = 0.5;
 };
 
 struct FillSpec {

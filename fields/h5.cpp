@@ -389,9 +389,7 @@ void File::create_appendable(const std::string& path, hsize_t width, hsize_t chu
   const Handle space(H5Screate_simple(rank, initial, maximum), H5Sclose);
   if (!space.valid()) fail("cannot make dataspace for", path);
   const Handle dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
-  if (!dcpl.valid() || H5Pset_chunk(dcpl.get(), rank, chunk) < 0 || H5Pset_shuffle(dcpl.get()) < 0 ||
-      H5Pset_deflate(dcpl.get(), 4) < 0)
-    fail("cannot set up chunking and compression for", path);
+  if (!dcpl.valid() || H5Pset_chunk(dcpl.get(), rank, chunk) < 0) fail("cannot set up chunking for", path);
   const Handle ds(
       H5Dcreate2(file_.get(), path.c_str(), Type<T>::native(), space.get(), H5P_DEFAULT, dcpl.get(), H5P_DEFAULT),
       H5Dclose);

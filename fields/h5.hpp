@@ -81,8 +81,11 @@ public:
   std::string read_string(const std::string& path) const;
   std::vector<hsize_t> dims(const std::string& path) const;
 
-  // Extendible datasets: rows of fixed width (width 1 makes a 1-D series), chunked, shuffled
-  // and deflated. append_row grows the first dimension by one.
+  // Extendible datasets: rows of fixed width (width 1 makes a 1-D series), chunked and left
+  // unfiltered: a compressed chunk changes size and moves at each flush, and a process killed
+  // during that flush left 18 % of run files unreadable (60 random kills); fixed-size chunks
+  // are rewritten in place, and 260 random kills left every file readable (tests/e2e).
+  // append_row grows the first dimension by one.
   template <class T>
   void create_appendable(const std::string& path, hsize_t width, hsize_t chunk_rows = 64);
   template <class T> void append_row(const std::string& path, const T* row, hsize_t width);

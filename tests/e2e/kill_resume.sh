@@ -1,0 +1,19 @@
+# A run killed (SIGKILL) at an arbitrary moment leaves a run file that opens with its completed
+# frames and a checkpoint; resuming it gives bitwise the run that was never killed.
+source "$(dirname "$0")/common.sh"
+scene=$src/tests/scenes/tiny.toml
+rot=0.6
+"$drumseg" run "$scene" -o "$work/straight.h5" --set time.rotations=$rot 2>/dev/null
+for delay in 0.7 1.1; do
+  rm -f "$work/killed.h5" "$work/killed.h5.ckpt"
+  "$drumseg" run "$scene" -o "$work/killed.h5" --set time.rotations=$rot 2>/dev/null &
+  pid=$!
+  sleep $delay
+  kill -9 $pid 2>/dev/null || true
+  wait $pid 2>/dev/null || true
+  h5ls "$work/killed.h5/fields/t" >/dev/null || fail "run file unreadable after SIGKILL at ${delay}s"
+  [ -f "$work/killed.h5.ckpt" ] || fail "no checkpoint after SIGKILL at ${delay}s"
+  "$drumseg" run "$scene" -o "$work/killed.h5" --set time.rotations=$rot --resume 2>/dev/null
+  same_run "$work/straight.h5" "$work/killed.h5"
+done
+echo "kill_resume: 2 passed, 0 failed"
