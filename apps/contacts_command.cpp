@@ -62,6 +62,8 @@ void print_contacts(const ContactsOptions& o) {
 
 }  // namespace
 
+namespace {
+
 void add_contacts(CLI::App& app) {
   auto opt = std::make_shared<ContactsOptions>();
   CLI::App* cmd = app.add_subcommand(
@@ -70,14 +72,11 @@ void add_contacts(CLI::App& app) {
   cmd->add_option("--set", opt->overrides, "Override a scene key: section.key=value (repeatable)");
   cmd->add_option("--speed", opt->speed, "Impact speed of the simulated collisions (m/s)")->check(CLI::PositiveNumber);
   cmd->add_flag("--json", opt->json, "Machine-readable output");
-  cmd->callback([opt]() {
-    try {
-      print_contacts(*opt);
-    } catch (const std::exception& e) {
-      std::cerr << "drumseg contacts: " << e.what() << "\n";
-      set_exit_code(2);
-    }
-  });
+  cmd->callback([opt]() { guarded("contacts", [&] { print_contacts(*opt); }); });
 }
+
+const CommandRegistration registration{20, add_contacts};
+
+}  // namespace
 
 }  // namespace drumseg::apps

@@ -47,6 +47,8 @@ void report_radial(const std::string& run_file, const std::string& dir) {
 
 }  // namespace
 
+namespace {
+
 void add_demo(CLI::App& app) {
   auto opt = std::make_shared<DemoOptions>();
   CLI::App* cmd = app.add_subcommand("demo", "Run the built-in demo drum and report what it shows");
@@ -54,7 +56,8 @@ void add_demo(CLI::App& app) {
   cmd->add_option("--set", opt->overrides, "Override a key of the demo scene: section.key=value (repeatable)");
   cmd->add_option("--threads", opt->threads, "OpenMP threads (default: all cores)")->check(CLI::Range(1, 1024));
   cmd->callback([opt]() {
-    try {
+    stop_on_signals();
+    guarded("demo", [&] {
       std::filesystem::create_directories(opt->dir);
       dem::RunOptions ro;
       ro.scene_path = "demo scene (examples/demo.toml)";
@@ -62,6 +65,7 @@ void add_demo(CLI::App& app) {
       ro.overrides = opt->overrides;
       ro.output = opt->dir + "/demo.h5";
       ro.threads = opt->threads;
+      ro.overwrite = true;  // the demo's directory is its own
       ro.progress_on_terminal = isatty(STDERR_FILENO);
       std::cerr << "drumseg demo: running the demo drum into " << ro.output << "\n";
       const dem::RunSummary s = dem::run(ro, std::cerr);
@@ -69,14 +73,12 @@ void add_demo(CLI::App& app) {
                   s.rotations, s.particle_steps_per_second);
       report_radial(ro.output, opt->dir);
       std::printf("run file: %s (open with h5py or h5dump)\n", ro.output.c_str());
-    } catch (const dem::RunError& e) {
-      std::cerr << "drumseg demo: " << e.what() << "\n";
-      set_exit_code(e.exit_code());
-    } catch (const std::exception& e) {
-      std::cerr << "drumseg demo: " << e.what() << "\n";
-      set_exit_code(1);
-    }
+    });
   });
 }
+
+const CommandRegistration registration{100, add_demo};
+
+}  // namespace
 
 }  // namespace drumseg::apps

@@ -9,9 +9,7 @@ int main(int argc, char** argv) {
   CLI::App app{"drumseg: axial segregation of granular mixtures in rotating drums (DEM)"};
   app.require_subcommand(1);
   app.set_version_flag("--version", std::string(DRUMSEG_VERSION " (" DRUMSEG_GIT_COMMIT ")"));
-  drumseg::apps::add_run(app);
-  drumseg::apps::add_contacts(app);
-  drumseg::apps::add_demo(app);
+  drumseg::apps::add_registered_commands(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -4,20 +4,12 @@
 
 #include <unistd.h>
 
-#include <csignal>
 #include <iostream>
 #include <memory>
 
 namespace drumseg::apps {
 
 namespace {
-int code = 0;
-
-void on_signal(int) { dem::request_stop(); }
-}  // namespace
-
-void set_exit_code(int c) { code = c; }
-int exit_code() { return code; }
 
 void add_run(CLI::App& app) {
   auto opt = std::make_shared<dem::RunOptions>();
@@ -29,22 +21,20 @@ void add_run(CLI::App& app) {
       ->check(CLI::Range(1, 1024));
   cmd->add_flag("--resume", opt->resume,
                 "Continue OUTPUT from its last checkpoint (time.rotations may be raised)");
+  cmd->add_flag("--overwrite", opt->overwrite, "Replace OUTPUT if it exists (a new run never does so silently)");
   cmd->callback([opt]() {
     opt->progress_on_terminal = isatty(STDERR_FILENO);
-    std::signal(SIGINT, on_signal);
-    std::signal(SIGTERM, on_signal);
-    try {
+    stop_on_signals();
+    guarded("run", [&] {
       const dem::RunSummary s = dem::run(*opt, std::cerr);
       std::cerr << "drumseg run: " << s.grains << " grains, " << s.steps << " steps in " << s.wall_seconds
                 << " s: " << s.particle_steps_per_second << " p-steps/s; wrote " << opt->output << "\n";
-    } catch (const dem::RunError& e) {
-      std::cerr << "drumseg run: " << e.what() << "\n";
-      set_exit_code(e.exit_code());
-    } catch (const std::exception& e) {
-      std::cerr << "drumseg run: " << e.what() << "\n";
-      set_exit_code(1);
-    }
+    });
   });
 }
+
+const CommandRegistration registration{10, add_run};
+
+}  // namespace
 
 }  // namespace drumseg::apps

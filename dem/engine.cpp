@@ -387,19 +387,27 @@ void Engine::compute_forces() {
   wall_forces_and_reduce();
 }
 
+namespace {
+
+inline void half_kick(Particles& p, std::int64_t i, double h) {
+  const double im = p.inv_mass[i], ii = p.inv_inertia[i];
+  p.vx[i] += h * im * p.fx[i];
+  p.vy[i] += h * im * p.fy[i];
+  p.vz[i] += h * im * p.fz[i];
+  p.wx[i] += h * ii * p.tx[i];
+  p.wy[i] += h * ii * p.ty[i];
+  p.wz[i] += h * ii * p.tz[i];
+}
+
+}  // namespace
+
 double Engine::kick_and_drift() {
   const std::int64_t n = static_cast<std::int64_t>(p_.size());
   const double h = 0.5 * dt(), step = dt();
   double max_d2 = 0;
 #pragma omp parallel for schedule(static) reduction(max : max_d2) if (n >= parallel_threshold)
   for (std::int64_t i = 0; i < n; ++i) {
-    const double im = p_.inv_mass[i], ii = p_.inv_inertia[i];
-    p_.vx[i] += h * im * p_.fx[i];
-    p_.vy[i] += h * im * p_.fy[i];
-    p_.vz[i] += h * im * p_.fz[i];
-    p_.wx[i] += h * ii * p_.tx[i];
-    p_.wy[i] += h * ii * p_.ty[i];
-    p_.wz[i] += h * ii * p_.tz[i];
+    half_kick(p_, i, h);
     p_.x[i] += step * p_.vx[i];
     p_.y[i] += step * p_.vy[i];
     p_.z[i] += step * p_.vz[i];
@@ -413,15 +421,7 @@ void Engine::kick() {
   const std::int64_t n = static_cast<std::int64_t>(p_.size());
   const double h = 0.5 * dt();
 #pragma omp parallel for schedule(static) if (n >= parallel_threshold)
-  for (std::int64_t i = 0; i < n; ++i) {
-    const double im = p_.inv_mass[i], ii = p_.inv_inertia[i];
-    p_.vx[i] += h * im * p_.fx[i];
-    p_.vy[i] += h * im * p_.fy[i];
-    p_.vz[i] += h * im * p_.fz[i];
-    p_.wx[i] += h * ii * p_.tx[i];
-    p_.wy[i] += h * ii * p_.ty[i];
-    p_.wz[i] += h * ii * p_.tz[i];
-  }
+  for (std::int64_t i = 0; i < n; ++i) half_kick(p_, i, h);
 }
 
 void Engine::step() {

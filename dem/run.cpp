@@ -171,6 +171,7 @@ void label_large_grains(Particles& p, int bins, double length) {
 struct Progress {
   std::int64_t frames = 0, snapshots = 0;
   bool labelled = false;
+  bool settling = false;  // the checkpoint holds the poured, not yet settled, state
 };
 
 void write_checkpoint(const std::string& run_file, const Engine& e, const Scene& scene,
@@ -194,6 +195,7 @@ void write_checkpoint(const std::string& run_file, const Engine& e, const Scene&
     f.set_attr("/state", "frames", pr.frames);
     f.set_attr("/state", "snapshots", pr.snapshots);
     f.set_attr("/state", "labelled", static_cast<std::int64_t>(pr.labelled));
+    f.set_attr("/state", "settling", static_cast<std::int64_t>(pr.settling));
     f.write_string("/state/scene", to_toml(scene));
     f.close();
   }
@@ -272,6 +274,77 @@ std::string duration_text(double seconds) {
   return os.str();
 }
 
+
+// A new run file appears whole: scene and layout are written to a temporary file, flushed and
+// renamed, so a kill never leaves a run file without its layout.
+h5::File create_run_file(const RunOptions& opt, const Scene& scene, const Engine& engine) {
+  if (std::filesystem::exists(opt.output) && !opt.overwrite)
+    throw RunError(opt.output + ": exists; continue it with --resume or replace it with --overwrite", exit_bad_input);
+  // A stale checkpoint must never be resumed into the new run file.
+  std::filesystem::remove(checkpoint_path(opt.output));
+  const std::string tmp = opt.output + ".tmp";
+  {
+    h5::File f = h5::File::create(tmp);
+    write_scene(f, scene, engine.threads());
+    create_layout(f, scene, engine.config().table);
+    f.close();
+  }
+  std::filesystem::rename(tmp, opt.output);
+  return h5::File::open(opt.output, h5::File::Mode::read_write);
+}
+
+// Opens a run file and its checkpoint, restores the engine and cuts the run file back to the
+// frames and snapshots the checkpoint knew.
+h5::File resume_run_file(const std::string& run_file, const Scene& scene, Engine& engine, Progress& pr) {
+  const std::string ck = checkpoint_path(run_file);
+  if (!std::filesystem::exists(ck)) throw RunError(ck + ": no checkpoint to resume from", exit_bad_input);
+  h5::File file = h5::File::open(run_file, h5::File::Mode::read_write);
+  const h5::File c = h5::File::open(ck, h5::File::Mode::read_only);
+  if (c.attr_int("/state", "format") != checkpoint_format)
+    throw RunError(ck + ": unknown checkpoint format", exit_bad_input);
+  check_same_scene(parse_scene(c.read_string("/state/scene"), {}, ck), scene, run_file);
+  pr.frames = c.attr_int("/state", "frames");
+  pr.snapshots = c.attr_int("/state", "snapshots");
+  pr.labelled = c.attr_int("/state", "labelled") != 0;
+  pr.settling = c.attr_int("/state", "settling") != 0;
+  engine.restore(load_particles(c, engine), c.read<double>("/state/ref_x"), c.read<double>("/state/ref_y"),
+                 c.read<double>("/state/ref_z"), c.attr_int("/state", "step"));
+  for (const std::string& path : appendable_paths()) file.truncate_rows(path, static_cast<hsize_t>(pr.frames));
+  if (file.exists("/snapshots"))
+    for (const std::string& name : file.children("/snapshots"))
+      if (std::stoll(name) >= pr.snapshots) file.remove("/snapshots/" + name);
+  file.write_string("/scene/toml", to_toml(scene));
+  file.set_attr("/scene", "time.rotations", scene.time.rotations);
+  file.flush();
+  return file;
+}
+
+void settle_phase(Engine& engine, const Scene& scene, h5::File& file, const RunOptions& opt, std::ostream& log) {
+  using clock = std::chrono::steady_clock;
+  const auto t0 = clock::now();
+  auto t_shown = t0;
+  const SettleReport rep = settle(engine, scene, [&](double t) {
+    const auto now = clock::now();
+    if (std::chrono::duration<double>(now - t_shown).count() < (opt.progress_on_terminal ? 0.5 : 10.0)) return;
+    t_shown = now;
+    std::ostringstream line;
+    line << "settling: " << std::fixed << std::setprecision(3) << t << " s of at most " << scene.fill.max_settle_time
+         << " s";
+    log << (opt.progress_on_terminal ? "\r" : "") << line.str() << (opt.progress_on_terminal ? "   " : "\n")
+        << std::flush;
+  });
+  if (opt.progress_on_terminal) log << "\n";
+  if (!rep.failure.empty()) throw RunError(opt.output + ": unstable while settling: " + rep.failure, exit_unstable);
+  file.set_attr("/fields", "settle_time", rep.time);
+  file.set_attr("/fields", "settle_steps", rep.steps);
+  file.set_attr("/fields", "settled", static_cast<std::int64_t>(rep.settled));
+  log << "drumseg run: " << (rep.settled ? "settled" : "settle time limit reached") << " after " << rep.time << " s ("
+      << rep.steps << " steps, KE " << rep.kinetic_per_grain << " J per grain, "
+      << duration_text(std::chrono::duration<double>(clock::now() - t0).count()) << ")\n";
+  if (const std::string why = instability(engine, scene, true); !why.empty())
+    throw RunError(opt.output + ": unstable while settling: " + why, exit_unstable);
+}
+
 }  // namespace
 
 std::string checkpoint_path(const std::string& run_file) { return run_file + ".ckpt"; }
@@ -317,49 +390,23 @@ RunSummary run(const RunOptions& opt, std::ostream& log) {
   std::unique_ptr<h5::File> file;
   try {
     if (opt.resume) {
-      const std::string ck = checkpoint_path(opt.output);
-      if (!std::filesystem::exists(ck))
-        throw RunError(ck + ": no checkpoint to resume from", exit_bad_input);
-      file = std::make_unique<h5::File>(h5::File::open(opt.output, h5::File::Mode::read_write));
-      const h5::File c = h5::File::open(ck, h5::File::Mode::read_only);
-      if (c.attr_int("/state", "format") != checkpoint_format)
-        throw RunError(ck + ": unknown checkpoint format", exit_bad_input);
-      check_same_scene(parse_scene(c.read_string("/state/scene"), {}, ck), scene, opt.output);
-      pr.frames = c.attr_int("/state", "frames");
-      pr.snapshots = c.attr_int("/state", "snapshots");
-      pr.labelled = c.attr_int("/state", "labelled") != 0;
-      engine->restore(load_particles(c, *engine), c.read<double>("/state/ref_x"), c.read<double>("/state/ref_y"),
-                      c.read<double>("/state/ref_z"), c.attr_int("/state", "step"));
-      for (const std::string& path : appendable_paths()) file->truncate_rows(path, static_cast<hsize_t>(pr.frames));
-      if (file->exists("/snapshots"))
-        for (const std::string& name : file->children("/snapshots"))
-          if (std::stoll(name) >= pr.snapshots) file->remove("/snapshots/" + name);
-      file->write_string("/scene/toml", to_toml(scene));
-      file->flush();
-      log << "drumseg run: resuming " << opt.output << " at rotation " << sched.rotations(engine->step_count())
-          << " (step " << engine->step_count() << ")\n";
+      file = std::make_unique<h5::File>(resume_run_file(opt.output, scene, *engine, pr));
+      log << "drumseg run: resuming " << opt.output << (pr.settling ? " while settling" : "") << " at rotation "
+          << sched.rotations(engine->step_count()) << " (step " << engine->step_count() << ")\n";
     } else {
-      file = std::make_unique<h5::File>(h5::File::create(opt.output));
-      write_scene(*file, scene, engine->threads());
-      create_layout(*file, scene, table);
+      file = std::make_unique<h5::File>(create_run_file(opt, scene, *engine));
       insert_grains(*engine, scene);
       const GrainCounts counts = grain_counts(scene);
-      log << "drumseg run: " << counts.small << " small + " << counts.large << " large grains; settling\n";
-      const auto t0 = clock::now();
-      const SettleReport rep = settle(*engine, scene);
-      file->set_attr("/fields", "settle_time", rep.time);
-      file->set_attr("/fields", "settle_steps", rep.steps);
-      file->set_attr("/fields", "settled", static_cast<std::int64_t>(rep.settled));
       file->set_attr("/fields", "n_small", counts.small);
       file->set_attr("/fields", "n_large", counts.large);
-      if (!rep.failure.empty()) throw RunError(opt.output + ": unstable while settling: " + rep.failure, exit_unstable);
-      log << "drumseg run: " << (rep.settled ? "settled" : "settle time limit reached") << " after " << rep.time
-          << " s (" << rep.steps << " steps, KE " << rep.kinetic_per_grain << " J per grain, "
-          << duration_text(std::chrono::duration<double>(clock::now() - t0).count()) << ")\n";
-      if (const std::string why = instability(*engine, scene, true); !why.empty())
-        throw RunError(opt.output + ": unstable while settling: " + why, exit_unstable);
-      engine->set_step_count(0);
+      file->flush();
+      // The poured state is the first checkpoint: settling is deterministic, so a run killed
+      // while settling resumes by settling again from here.
+      pr.settling = true;
+      write_checkpoint(opt.output, *engine, scene, pr);
+      log << "drumseg run: " << counts.small << " small + " << counts.large << " large grains; settling\n";
     }
+    if (pr.settling) settle_phase(*engine, scene, *file, opt, log);
   } catch (const h5::Error& e) {
     throw RunError(e.what(), exit_bad_input);
   }
@@ -379,7 +426,9 @@ RunSummary run(const RunOptions& opt, std::ostream& log) {
       pr.labelled = true;
     }
   };
-  if (!opt.resume) {
+  if (pr.settling) {
+    pr.settling = false;
+    engine->set_step_count(0);
     label_if_due();
     observe_now();
     write_snapshot(*file, pr.snapshots++, engine->particles(), 0, 0);

@@ -36,6 +36,7 @@ struct RunOptions {
   std::string output;
   int threads = 0;  // 0 = OpenMP's default
   bool resume = false;
+  bool overwrite = false;  // a new run may replace an existing run file
   bool progress_on_terminal = false;  // a rewritten status line instead of log lines
 };
 

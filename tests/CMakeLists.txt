@@ -1,9 +1,9 @@
 include(GoogleTest)
 
 # One test program per layer; each layer's tests live in tests/<layer>/.
-foreach(layer fields dem)
+foreach(layer fields dem continuum coupling)
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/*.cpp)
-  if(sources)
+  if(sources AND TARGET drumseg_${layer})
     add_executable(test_${layer} ${sources})
     target_link_libraries(test_${layer} PRIVATE drumseg_${layer} GTest::gtest_main)
     target_compile_definitions(test_${layer} PRIVATE

@@ -32,6 +32,8 @@ expect_error 2 "friction.SS" "$drumseg" contacts "$tiny" --set friction.SS=-0.1
 # Resuming with a changed physical key is refused with the key named.
 "$drumseg" run "$tiny" -o "$work/ok.h5" --set time.rotations=0.05 2>/dev/null
 expect_error 2 "friction.SS" "$drumseg" run "$tiny" -o "$work/ok.h5" --set friction.SS=0.9 --resume
+# A new run never replaces an existing run file silently.
+expect_error 2 "ok.h5: exists" "$drumseg" run "$tiny" -o "$work/ok.h5" --set time.rotations=0.05
 # A deliberately unstable step (allowed) blows up and is stopped by the guard: exit 3.
 expect_error 3 "unstable" "$drumseg" run "$tiny" -o "$work/boom.h5" --set time.dt_fraction=1.0 --set time.allow_unstable=true
 h5ls "$work/boom.h5" >/dev/null || fail "the unstable run left no readable run file"

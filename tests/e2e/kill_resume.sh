@@ -4,7 +4,8 @@ source "$(dirname "$0")/common.sh"
 scene=$src/tests/scenes/tiny.toml
 rot=0.6
 "$drumseg" run "$scene" -o "$work/straight.h5" --set time.rotations=$rot 2>/dev/null
-for delay in 0.7 1.1; do
+# 0.15 s lands while settling (resumed by settling again from the poured state), the others while rotating.
+for delay in 0.15 0.7 1.1; do
   rm -f "$work/killed.h5" "$work/killed.h5.ckpt"
   "$drumseg" run "$scene" -o "$work/killed.h5" --set time.rotations=$rot 2>/dev/null &
   pid=$!
@@ -16,4 +17,4 @@ for delay in 0.7 1.1; do
   "$drumseg" run "$scene" -o "$work/killed.h5" --set time.rotations=$rot --resume 2>/dev/null
   same_run "$work/straight.h5" "$work/killed.h5"
 done
-echo "kill_resume: 2 passed, 0 failed"
+echo "kill_resume: 3 passed, 0 failed"
