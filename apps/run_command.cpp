@@ -27,6 +27,8 @@ void add_run(CLI::App& app) {
     stop_on_signals();
     guarded("run", [&] {
       const dem::RunSummary s = dem::run(*opt, std::cerr);
+      std::cerr << "drumseg run: neighbour list " << s.pairs_per_grain << " pairs per grain, rebuilt every "
+                << s.steps_per_rebuild << " steps; " << s.contacts_per_grain << " contacts per grain\n";
       std::cerr << "drumseg run: " << s.grains << " grains, " << s.steps << " steps in " << s.wall_seconds
                 << " s: " << s.particle_steps_per_second << " p-steps/s; wrote " << opt->output << "\n";
     });

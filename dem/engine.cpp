@@ -103,42 +103,74 @@ void Engine::sort_by_cell() {
   permute(p_.label);
 }
 
-void Engine::build_pairs(const double* px, const double* py, const double* pz) {
-  pair_i_.clear();
-  pair_j_.clear();
-  const double skin = cfg_.skin, l = cfg_.drum_length;
-  const bool periodic = cfg_.periodic;
-  auto consider = [&](int i, int j) {
-    double dx = px[j] - px[i], dy = py[j] - py[i], dz = pz[j] - pz[i];
-    if (periodic) dz -= l * std::nearbyint(dz / l);
-    const double reach = p_.radius[i] + p_.radius[j] + skin;
-    if (dx * dx + dy * dy + dz * dz < reach * reach) {
-      pair_i_.push_back(i);
-      pair_j_.push_back(j);
-    }
+// Candidates j of grain i in [a, b), a contiguous run of sorted grains; pairs within
+// R_i + R_j + skin are appended branch-free (the list has room for all of them).
+template <bool Periodic>
+std::size_t Engine::append_pairs(std::int32_t i, std::int32_t a, std::int32_t b, const double* px, const double* py,
+                                 const double* pz, std::size_t n) {
+  const double l = cfg_.drum_length, skin = cfg_.skin;
+  const double xi = px[i], yi = py[i], zi = pz[i], ri = p_.radius[i] + skin;
+  const double* rad = p_.radius.data();
+  std::int32_t* out_i = pair_i_.data();
+  std::int32_t* out_j = pair_j_.data();
+  for (std::int32_t j = a; j < b; ++j) {
+    const double dx = px[j] - xi, dy = py[j] - yi;
+    double dz = pz[j] - zi;
+    if constexpr (Periodic) dz -= l * std::nearbyint(dz / l);
+    const double reach = ri + rad[j];
+    out_i[n] = i;
+    out_j[n] = j;
+    n += dx * dx + dy * dy + dz * dz < reach * reach;
+  }
+  return n;
+}
+
+template <bool Periodic>
+void Engine::build_pairs_of(const double* px, const double* py, const double* pz) {
+  std::size_t n = 0;
+  // Sorted grains make every row of neighbour cells (x - 1 .. x + 1) one contiguous run, so the
+  // 13 forward cells of the half stencil are at most five runs.
+  const auto row = [&](int cy, int cz, int cx) -> std::pair<std::int32_t, std::int32_t> {
+    if (cy < 0 || cy >= ny_) return {0, 0};
+    const int first = (cz * ny_ + cy) * nx_;
+    return {cell_start_[first + std::max(cx - 1, 0)], cell_start_[first + std::min(cx + 1, nx_ - 1) + 1]};
   };
-  for (int cz = 0; cz < nz_; ++cz)
+  for (int cz = 0; cz < nz_; ++cz) {
+    int up = cz + 1;
+    if (up >= nz_) up = Periodic ? up - nz_ : -1;
     for (int cy = 0; cy < ny_; ++cy)
       for (int cx = 0; cx < nx_; ++cx) {
         const int c = (cz * ny_ + cy) * nx_ + cx;
-        for (int i = cell_start_[c]; i < cell_start_[c + 1]; ++i) {
-          for (int j = i + 1; j < cell_start_[c + 1]; ++j) consider(i, j);
-          // The 13 forward neighbour cells: each unordered cell pair is visited once.
-          for (int dz = 0; dz <= 1; ++dz)
-            for (int dy = (dz ? -1 : 0); dy <= 1; ++dy)
-              for (int dx = (dz || dy ? -1 : 1); dx <= 1; ++dx) {
-                const int x2 = cx + dx, y2 = cy + dy;
-                int z2 = cz + dz;
-                if (x2 < 0 || x2 >= nx_ || y2 < 0 || y2 >= ny_) continue;
-                if (z2 >= nz_) {
-                  if (!periodic) continue;
-                  z2 -= nz_;
-                }
-                const int c2 = (z2 * ny_ + y2) * nx_ + x2;
-                for (int j = cell_start_[c2]; j < cell_start_[c2 + 1]; ++j) consider(i, j);
-              }
+        const std::int32_t own_end = cell_start_[c + (cx + 1 < nx_ ? 2 : 1)];
+        std::pair<std::int32_t, std::int32_t> runs[4] = {row(cy + 1, cz, cx), {0, 0}, {0, 0}, {0, 0}};
+        if (up >= 0)
+          for (int dy = -1; dy <= 1; ++dy) runs[2 + dy] = row(cy + dy, up, cx);
+        std::size_t need = 0;
+        for (const auto& [a, b] : runs) need += static_cast<std::size_t>(b - a);
+        const std::int32_t count = cell_start_[c + 1] - cell_start_[c];
+        need = count * (need + static_cast<std::size_t>(own_end - cell_start_[c]));
+        if (n + need > pair_i_.size()) {
+          pair_i_.resize(2 * (n + need));
+          pair_j_.resize(2 * (n + need));
+        }
+        for (std::int32_t i = cell_start_[c]; i < cell_start_[c + 1]; ++i) {
+          n = append_pairs<Periodic>(i, i + 1, own_end, px, py, pz, n);
+          for (const auto& [a, b] : runs) n = append_pairs<Periodic>(i, a, b, px, py, pz, n);
         }
       }
+  }
+  pair_i_.resize(n);
+  pair_j_.resize(n);
+}
+
+void Engine::build_pairs(const double* px, const double* py, const double* pz) {
+  // Keep the capacity of the last list: resize() below only shrinks the size.
+  pair_i_.resize(pair_i_.capacity());
+  pair_j_.resize(pair_j_.capacity());
+  if (cfg_.periodic)
+    build_pairs_of<true>(px, py, pz);
+  else
+    build_pairs_of<false>(px, py, pz);
 }
 
 void Engine::plan_blocks() {
@@ -184,6 +216,9 @@ void Engine::plan_blocks() {
     finish(blocks_.back());
   }
   for (auto* v : {&bfx_, &bfy_, &bfz_, &btx_, &bty_, &btz_}) v->resize(offset);
+  touch_i_.resize(np);
+  touch_j_.resize(np);
+  for (auto* v : {&cfx_, &cfy_, &cfz_, &ctx_, &cty_, &ctz_}) v->resize(np);
   block_contacts_.assign(force_blocks, 0);
   block_overlap_.assign(force_blocks, 0.0);
 }
@@ -220,8 +255,28 @@ void Engine::restore(Particles p, std::vector<double> ref_x, std::vector<double>
 
 template <bool Periodic>
 void Engine::pair_forces() {
+  PairTable4 t;
+  for (int a = 0; a < species_count; ++a)
+    for (int b = 0; b < species_count; ++b) {
+      const PairCoefficients& c = cfg_.table.pair[a][b];
+      t.k[2 * a + b] = c.k;
+      t.gamma[2 * a + b] = c.gamma;
+      t.mu[2 * a + b] = c.mu;
+      t.gamma_t[2 * a + b] = c.gamma_t;
+    }
+#pragma omp parallel for schedule(static, 1) if (static_cast<std::int64_t>(p_.size()) >= parallel_threshold)
+  for (int b = 0; b < force_blocks; ++b) block_forces<Periodic>(b, t);
+}
+
+// One block of the pair list: its own pointers and locals, so that the vector loop sees no
+// aliasing through the parallel region's shared data.
+template <bool Periodic>
+void Engine::block_forces(int b, const PairTable4& t) {
   const double l = cfg_.drum_length;
-  const auto& table = cfg_.table.pair;
+  const double kSS = t.k[0], kSL = t.k[1], kLL = t.k[3], gSS = t.gamma[0], gSL = t.gamma[1], gLL = t.gamma[3];
+  const double mSS = t.mu[0], mSL = t.mu[1], mLL = t.mu[3], tSS = t.gamma_t[0], tSL = t.gamma_t[1],
+               tLL = t.gamma_t[3];
+  const double r_split = 0.5 * (cfg_.species.radius[small] + cfg_.species.radius[large]);
   const double* x = p_.x.data();
   const double* y = p_.y.data();
   const double* z = p_.z.data();
@@ -232,63 +287,104 @@ void Engine::pair_forces() {
   const double* wy = p_.wy.data();
   const double* wz = p_.wz.data();
   const double* rad = p_.radius.data();
-  const unsigned char* sp = p_.species.data();
-
-#pragma omp parallel for schedule(static, 1) if (static_cast<std::int64_t>(p_.size()) >= parallel_threshold)
-  for (int b = 0; b < force_blocks; ++b) {
-    const Block& blk = blocks_[b];
-    const std::size_t width = static_cast<std::size_t>(blk.hi - blk.lo);
-    double* fx = bfx_.data() + blk.offset - blk.lo;
-    double* fy = bfy_.data() + blk.offset - blk.lo;
-    double* fz = bfz_.data() + blk.offset - blk.lo;
-    double* tx = btx_.data() + blk.offset - blk.lo;
-    double* ty = bty_.data() + blk.offset - blk.lo;
-    double* tz = btz_.data() + blk.offset - blk.lo;
-    std::fill_n(bfx_.data() + blk.offset, width, 0.0);
-    std::fill_n(bfy_.data() + blk.offset, width, 0.0);
-    std::fill_n(bfz_.data() + blk.offset, width, 0.0);
-    std::fill_n(btx_.data() + blk.offset, width, 0.0);
-    std::fill_n(bty_.data() + blk.offset, width, 0.0);
-    std::fill_n(btz_.data() + blk.offset, width, 0.0);
-    std::int64_t contacts = 0;
-    double max_overlap = 0;
-    for (std::size_t k = blk.pair_begin; k < blk.pair_end; ++k) {
-      const int i = pair_i_[k], j = pair_j_[k];
-      double dx = x[j] - x[i], dy = y[j] - y[i], dz = z[j] - z[i];
-      if constexpr (Periodic) dz -= l * std::nearbyint(dz / l);
-      const double r2 = dx * dx + dy * dy + dz * dz;
-      const double ri = rad[i], rj = rad[j], sum = ri + rj;
-      if (r2 >= sum * sum) continue;
-      const double r = std::sqrt(r2);
-      const double delta = sum - r;
-      const double inv_r = 1.0 / r;
-      const double nx = dx * inv_r, ny = dy * inv_r, nz = dz * inv_r;
-      // Velocity of i's contact point relative to j's: v_i - v_j + (R_i w_i + R_j w_j) x n.
-      const double ax = ri * wx[i] + rj * wx[j], ay = ri * wy[i] + rj * wy[j],
-                   az = ri * wz[i] + rj * wz[j];
-      const double rvx = vx[i] - vx[j] + (ay * nz - az * ny);
-      const double rvy = vy[i] - vy[j] + (az * nx - ax * nz);
-      const double rvz = vz[i] - vz[j] + (ax * ny - ay * nx);
-      const ContactForce f = contact_force(table[sp[i]][sp[j]], delta, nx, ny, nz, rvx, rvy, rvz);
-      fx[i] += f.fx;
-      fy[i] += f.fy;
-      fz[i] += f.fz;
-      fx[j] -= f.fx;
-      fy[j] -= f.fy;
-      fz[j] -= f.fz;
-      tx[i] += ri * f.tx;
-      ty[i] += ri * f.ty;
-      tz[i] += ri * f.tz;
-      tx[j] += rj * f.tx;
-      ty[j] += rj * f.ty;
-      tz[j] += rj * f.tz;
-      ++contacts;
-      max_overlap = std::max(max_overlap, delta / std::min(ri, rj));
-    }
-    block_contacts_[b] = contacts;
-    block_overlap_[b] = max_overlap;
+  const std::int32_t* pi = pair_i_.data();
+  const std::int32_t* pj = pair_j_.data();
+  const Block& blk = blocks_[b];
+  // Phase 1: the touching pairs of the list, branch-free.
+  std::int32_t* ti = touch_i_.data() + blk.pair_begin;
+  std::int32_t* tj = touch_j_.data() + blk.pair_begin;
+  std::size_t n = 0;
+  for (std::size_t k = blk.pair_begin; k < blk.pair_end; ++k) {
+    const std::int32_t i = pi[k], j = pj[k];
+    const double dx = x[j] - x[i], dy = y[j] - y[i];
+    double dz = z[j] - z[i];
+    if constexpr (Periodic) dz -= l * std::nearbyint(dz / l);
+    const double sum = rad[i] + rad[j];
+    ti[n] = i;
+    tj[n] = j;
+    n += dx * dx + dy * dy + dz * dz < sum * sum;
   }
+  // Phase 2: their forces, vectorised, into per-contact arrays.
+  double* tfx = cfx_.data() + blk.pair_begin;
+  double* tfy = cfy_.data() + blk.pair_begin;
+  double* tfz = cfz_.data() + blk.pair_begin;
+  double* ttx = ctx_.data() + blk.pair_begin;
+  double* tty = cty_.data() + blk.pair_begin;
+  double* ttz = ctz_.data() + blk.pair_begin;
+  double max_overlap = 0;
+#pragma omp simd reduction(max : max_overlap)
+  for (std::size_t m = 0; m < n; ++m) {
+    const std::int32_t i = ti[m], j = tj[m];
+    const double dx = x[j] - x[i], dy = y[j] - y[i];
+    double dz = z[j] - z[i];
+    if constexpr (Periodic) dz -= l * std::nearbyint(dz / l);
+    const double ri = rad[i], rj = rad[j];
+    const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
+    const double delta = ri + rj - r;
+    const double inv_r = 1.0 / r;
+    const double nx = dx * inv_r, ny = dy * inv_r, nz = dz * inv_r;
+    // Velocity of i's contact point relative to j's: v_i - v_j + (R_i w_i + R_j w_j) x n.
+    const double ax = ri * wx[i] + rj * wx[j], ay = ri * wy[i] + rj * wy[j], az = ri * wz[i] + rj * wz[j];
+    const double rvx = vx[i] - vx[j] + (ay * nz - az * ny);
+    const double rvy = vy[i] - vy[j] + (az * nx - ax * nz);
+    const double rvz = vz[i] - vz[j] + (ax * ny - ay * nx);
+    // The table is symmetric: the number of large grains (0 S-S, 1 S-L, 2 L-L) picks the pair,
+    // told by the radii already loaded (a byte gather of the species does not vectorise).
+    const int kind = (ri > r_split) + (rj > r_split);
+    const PairCoefficients c{kind == 0 ? kSS : (kind == 1 ? kSL : kLL), kind == 0 ? gSS : (kind == 1 ? gSL : gLL),
+                             kind == 0 ? mSS : (kind == 1 ? mSL : mLL), kind == 0 ? tSS : (kind == 1 ? tSL : tLL)};
+    const ContactForce f = contact_force(c, delta, nx, ny, nz, rvx, rvy, rvz);
+    tfx[m] = f.fx;
+    tfy[m] = f.fy;
+    tfz[m] = f.fz;
+    ttx[m] = f.tx;
+    tty[m] = f.ty;
+    ttz[m] = f.tz;
+    max_overlap = std::max(max_overlap, delta / std::min(ri, rj));
+  }
+  // Phase 3: scatter into the block's buffer, in list order (the order fixes the sums).
+  const std::size_t width = static_cast<std::size_t>(blk.hi - blk.lo);
+  double* fx = bfx_.data() + blk.offset - blk.lo;
+  double* fy = bfy_.data() + blk.offset - blk.lo;
+  double* fz = bfz_.data() + blk.offset - blk.lo;
+  double* tx = btx_.data() + blk.offset - blk.lo;
+  double* ty = bty_.data() + blk.offset - blk.lo;
+  double* tz = btz_.data() + blk.offset - blk.lo;
+  for (auto* buffer : {&bfx_, &bfy_, &bfz_, &btx_, &bty_, &btz_})
+    std::fill_n(buffer->data() + blk.offset, width, 0.0);
+  for (std::size_t m = 0; m < n; ++m) {
+    const std::int32_t i = ti[m], j = tj[m];
+    const double ri = rad[i], rj = rad[j];
+    fx[i] += tfx[m];
+    fy[i] += tfy[m];
+    fz[i] += tfz[m];
+    fx[j] -= tfx[m];
+    fy[j] -= tfy[m];
+    fz[j] -= tfz[m];
+    tx[i] += ri * ttx[m];
+    ty[i] += ri * tty[m];
+    tz[i] += ri * ttz[m];
+    tx[j] += rj * ttx[m];
+    ty[j] += rj * tty[m];
+    tz[j] += rj * ttz[m];
+  }
+  block_contacts_[b] = static_cast<std::int64_t>(n);
+  block_overlap_[b] = max_overlap;
 }
+
+namespace {
+
+inline void half_kick(Particles& p, std::int64_t i, double h) {
+  const double im = p.inv_mass[i], ii = p.inv_inertia[i];
+  p.vx[i] += h * im * p.fx[i];
+  p.vy[i] += h * im * p.fy[i];
+  p.vz[i] += h * im * p.fz[i];
+  p.wx[i] += h * ii * p.tx[i];
+  p.wy[i] += h * ii * p.ty[i];
+  p.wz[i] += h * ii * p.tz[i];
+}
+
+}  // namespace
 
 namespace {
 
@@ -319,7 +415,7 @@ inline void wall_contact(WallContact& acc, const PairCoefficients& c, double del
 
 }  // namespace
 
-void Engine::wall_forces_and_reduce() {
+void Engine::wall_forces_and_reduce(double kick) {
   const std::int64_t n = static_cast<std::int64_t>(p_.size());
   const double rd = cfg_.drum_radius, l = cfg_.drum_length, om = omega_;
   const double cap_om = cfg_.caps_rotate ? om : 0.0;
@@ -328,48 +424,62 @@ void Engine::wall_forces_and_reduce() {
   std::int64_t contacts = 0;
   double max_overlap = 0;
 
-#pragma omp parallel for schedule(static) reduction(+ : contacts) reduction(max : max_overlap) \
-    if (n >= parallel_threshold)
-  for (std::int64_t i = 0; i < n; ++i) {
-    double fx = 0, fy = 0, fz = 0, tx = 0, ty = 0, tz = 0;
+  // Each thread owns a range of grains and sums, per grain, gravity and walls first, then the
+  // blocks in block order: the same order for any number of threads.
+#pragma omp parallel reduction(+ : contacts) reduction(max : max_overlap) if (n >= parallel_threshold)
+  {
+    const std::int64_t nt = omp_get_num_threads(), t = omp_get_thread_num();
+    const std::int64_t i0 = n * t / nt, i1 = n * (t + 1) / nt;
+    for (std::int64_t i = i0; i < i1; ++i) {
+      const double x = p_.x[i], y = p_.y[i], z = p_.z[i], r = p_.radius[i];
+      const unsigned char s = p_.species[i];
+      WallContact w;
+      const double rho2 = x * x + y * y;
+      const double reach = rd - r;
+      if (rho2 > reach * reach) {
+        const double rho = std::sqrt(rho2);
+        const double nx = x / rho, ny = y / rho;
+        wall_contact(w, cfg_.table.cylinder[s], rho - reach, r, nx, ny, 0.0, p_.vx[i], p_.vy[i], p_.vz[i],
+                     p_.wx[i], p_.wy[i], p_.wz[i], -om * rd * ny, om * rd * nx);
+      }
+      if (caps) {
+        const double dlo = r - z, dhi = z + r - l;
+        if (dlo > 0)
+          wall_contact(w, cfg_.table.cap[s], dlo, r, 0.0, 0.0, -1.0, p_.vx[i], p_.vy[i], p_.vz[i], p_.wx[i],
+                       p_.wy[i], p_.wz[i], -cap_om * y, cap_om * x);
+        if (dhi > 0)
+          wall_contact(w, cfg_.table.cap[s], dhi, r, 0.0, 0.0, 1.0, p_.vx[i], p_.vy[i], p_.vz[i], p_.wx[i],
+                       p_.wy[i], p_.wz[i], -cap_om * y, cap_om * x);
+      }
+      const double m = 1.0 / p_.inv_mass[i];
+      p_.fx[i] = w.fx + m * g.x;
+      p_.fy[i] = w.fy + m * g.y;
+      p_.fz[i] = w.fz + m * g.z;
+      p_.tx[i] = w.tx;
+      p_.ty[i] = w.ty;
+      p_.tz[i] = w.tz;
+      contacts += w.contacts;
+      max_overlap = std::max(max_overlap, w.overlap);
+    }
     for (const Block& b : blocks_) {
-      if (i < b.lo || i >= b.hi) continue;
-      const std::size_t k = b.offset + static_cast<std::size_t>(i - b.lo);
-      fx += bfx_[k];
-      fy += bfy_[k];
-      fz += bfz_[k];
-      tx += btx_[k];
-      ty += bty_[k];
-      tz += btz_[k];
+      const std::int64_t lo = std::max<std::int64_t>(i0, b.lo), hi = std::min<std::int64_t>(i1, b.hi);
+      const double* bx = bfx_.data() + b.offset - b.lo;
+      const double* by = bfy_.data() + b.offset - b.lo;
+      const double* bz = bfz_.data() + b.offset - b.lo;
+      const double* cx = btx_.data() + b.offset - b.lo;
+      const double* cy = bty_.data() + b.offset - b.lo;
+      const double* cz = btz_.data() + b.offset - b.lo;
+      for (std::int64_t i = lo; i < hi; ++i) {
+        p_.fx[i] += bx[i];
+        p_.fy[i] += by[i];
+        p_.fz[i] += bz[i];
+        p_.tx[i] += cx[i];
+        p_.ty[i] += cy[i];
+        p_.tz[i] += cz[i];
+      }
     }
-    const double x = p_.x[i], y = p_.y[i], z = p_.z[i], r = p_.radius[i];
-    const unsigned char s = p_.species[i];
-    WallContact w;
-    const double rho = std::sqrt(x * x + y * y);
-    const double dcyl = rho + r - rd;
-    if (dcyl > 0 && rho > 0) {
-      const double nx = x / rho, ny = y / rho;
-      wall_contact(w, cfg_.table.cylinder[s], dcyl, r, nx, ny, 0.0, p_.vx[i], p_.vy[i], p_.vz[i],
-                   p_.wx[i], p_.wy[i], p_.wz[i], -om * rd * ny, om * rd * nx);
-    }
-    if (caps) {
-      const double dlo = r - z, dhi = z + r - l;
-      if (dlo > 0)
-        wall_contact(w, cfg_.table.cap[s], dlo, r, 0.0, 0.0, -1.0, p_.vx[i], p_.vy[i], p_.vz[i],
-                     p_.wx[i], p_.wy[i], p_.wz[i], -cap_om * y, cap_om * x);
-      if (dhi > 0)
-        wall_contact(w, cfg_.table.cap[s], dhi, r, 0.0, 0.0, 1.0, p_.vx[i], p_.vy[i], p_.vz[i],
-                     p_.wx[i], p_.wy[i], p_.wz[i], -cap_om * y, cap_om * x);
-    }
-    const double m = 1.0 / p_.inv_mass[i];
-    p_.fx[i] = fx + w.fx + m * g.x;
-    p_.fy[i] = fy + w.fy + m * g.y;
-    p_.fz[i] = fz + w.fz + m * g.z;
-    p_.tx[i] = tx + w.tx;
-    p_.ty[i] = ty + w.ty;
-    p_.tz[i] = tz + w.tz;
-    contacts += w.contacts;
-    max_overlap = std::max(max_overlap, w.overlap);
+    if (kick != 0)
+      for (std::int64_t i = i0; i < i1; ++i) half_kick(p_, i, kick);
   }
   for (int b = 0; b < force_blocks; ++b) {
     contacts += block_contacts_[b];
@@ -380,26 +490,17 @@ void Engine::wall_forces_and_reduce() {
 
 void Engine::compute_forces() {
   if (force_rebuild_) rebuild();
+  forces(0.0);
+}
+
+void Engine::forces(double kick) {
   if (cfg_.periodic)
     pair_forces<true>();
   else
     pair_forces<false>();
-  wall_forces_and_reduce();
+  wall_forces_and_reduce(kick);
 }
 
-namespace {
-
-inline void half_kick(Particles& p, std::int64_t i, double h) {
-  const double im = p.inv_mass[i], ii = p.inv_inertia[i];
-  p.vx[i] += h * im * p.fx[i];
-  p.vy[i] += h * im * p.fy[i];
-  p.vz[i] += h * im * p.fz[i];
-  p.wx[i] += h * ii * p.tx[i];
-  p.wy[i] += h * ii * p.ty[i];
-  p.wz[i] += h * ii * p.tz[i];
-}
-
-}  // namespace
 
 double Engine::kick_and_drift() {
   const std::int64_t n = static_cast<std::int64_t>(p_.size());
@@ -417,21 +518,13 @@ double Engine::kick_and_drift() {
   return max_d2;
 }
 
-void Engine::kick() {
-  const std::int64_t n = static_cast<std::int64_t>(p_.size());
-  const double h = 0.5 * dt();
-#pragma omp parallel for schedule(static) if (n >= parallel_threshold)
-  for (std::int64_t i = 0; i < n; ++i) half_kick(p_, i, h);
-}
-
 void Engine::step() {
   if (ref_x_.size() != p_.size()) rebuild();
   const double max_d2 = kick_and_drift();
   // A pair can close by the sum of both grains' displacements: rebuild at half the skin.
   const double half_skin = 0.5 * cfg_.skin;
   if (force_rebuild_ || max_d2 > half_skin * half_skin) rebuild();
-  compute_forces();
-  kick();
+  forces(0.5 * dt());
   ++step_;
 }
 

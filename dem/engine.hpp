@@ -89,12 +89,23 @@ public:
   int threads() const;
 
 private:
+  // Pair coefficients by 2 s_i + s_j, flat for the vector loop.
+  struct PairTable4 {
+    double k[4], gamma[4], mu[4], gamma_t[4];
+  };
   template <bool Periodic> void pair_forces();
-  void wall_forces_and_reduce();
+  template <bool Periodic> void block_forces(int block, const PairTable4& table);
+  // Pair forces, then walls, gravity and the block buffers; a non-zero `kick` (dt/2) applies
+  // the closing half kick in the same pass.
+  void forces(double kick);
+  void wall_forces_and_reduce(double kick);
   double kick_and_drift();  // returns the largest squared displacement since the last build
-  void kick();
   void sort_by_cell();
   void build_pairs(const double* x, const double* y, const double* z);
+  template <bool Periodic> void build_pairs_of(const double* x, const double* y, const double* z);
+  template <bool Periodic>
+  std::size_t append_pairs(std::int32_t i, std::int32_t a, std::int32_t b, const double* x, const double* y,
+                           const double* z, std::size_t n);
   void fill_cells(const double* x, const double* y, const double* z, std::vector<std::int32_t>& cell_id);
   void plan_blocks();
   int cell_of(double x, double y, double z) const;
@@ -121,6 +132,9 @@ private:
   };
   std::vector<Block> blocks_;
   std::vector<double> bfx_, bfy_, bfz_, btx_, bty_, btz_;
+  // Per list pair scratch of the force loop: touching pairs, their force and n x F_t.
+  std::vector<std::int32_t> touch_i_, touch_j_;
+  std::vector<double> cfx_, cfy_, cfz_, ctx_, cty_, ctz_;
   std::vector<std::int64_t> block_contacts_;
   std::vector<double> block_overlap_;
   std::vector<std::int64_t> wall_contacts_;

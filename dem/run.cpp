@@ -438,6 +438,7 @@ RunSummary run(const RunOptions& opt, std::ostream& log) {
   RunSummary sum;
   sum.grains = static_cast<std::int64_t>(engine->particles().size());
   const std::int64_t first = engine->step_count();
+  const std::int64_t rebuilds_before = engine->rebuild_count();
   const auto t_start = clock::now();
   auto t_report = t_start;
   stop_requested = false;
@@ -479,6 +480,11 @@ RunSummary run(const RunOptions& opt, std::ostream& log) {
   sum.wall_seconds = std::chrono::duration<double>(clock::now() - t_start).count();
   sum.particle_steps_per_second = sum.steps * static_cast<double>(sum.grains) / std::max(sum.wall_seconds, 1e-9);
   sum.rotations = sched.rotations(engine->step_count());
+  sum.pairs_per_grain = static_cast<double>(engine->pair_count()) / std::max<std::int64_t>(1, sum.grains);
+  sum.contacts_per_grain =
+      static_cast<double>(engine->contact_stats().contacts) / std::max<std::int64_t>(1, sum.grains);
+  sum.steps_per_rebuild =
+      static_cast<double>(sum.steps) / std::max<std::int64_t>(1, engine->rebuild_count() - rebuilds_before);
   file->flush();
   file->close();
   if (!failure.empty())

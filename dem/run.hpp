@@ -46,6 +46,9 @@ struct RunSummary {
   double wall_seconds = 0;         // of the rotation phase in this invocation
   double particle_steps_per_second = 0;
   double rotations = 0;            // reached
+  double pairs_per_grain = 0;      // neighbour list at the end
+  double contacts_per_grain = 0;   // touching pairs and wall contacts at the end
+  double steps_per_rebuild = 0;    // over this invocation's rotation phase
 };
 
 // Runs and writes the run file; log lines go to `log`. Throws RunError (bad input, instability,

@@ -86,14 +86,20 @@ TEST_P(Plane, InclineRollsBelowTheFrictionAngleAndSlipsAbove) {
 
 INSTANTIATE_TEST_SUITE_P(BothTangentialModes, Plane, ::testing::Values(Tangential::implicit, Tangential::explicit_));
 
-// A small closed drum of elastic frictionless grains with random velocities.
-Engine elastic_drum(double dt_fraction, int threads = 1) {
-  omp_set_num_threads(threads);
+// The small closed drum of the energy tests: 270 grains.
+Scene settled_scene() {
   Scene s;
   s.drum.radius = 0.03;
   s.drum.length = 0.05;
   s.grains.n_small = 240;
   s.grains.n_large = 30;
+  return s;
+}
+
+// That drum with elastic frictionless grains at random velocities.
+Engine elastic_drum(double dt_fraction) {
+  omp_set_num_threads(1);
+  Scene s = settled_scene();
   s.contact.gamma0 = 0;
   s.contact.gamma_t = 0;
   s.friction = {0, 0, 0, 0, 0, 0, 0};
@@ -118,15 +124,6 @@ double total_energy(const Engine& e) {
   return e.energy().total() + lift;
 }
 
-double max_energy_error(Engine& e, std::int64_t steps) {
-  const double e0 = total_energy(e);
-  double worst = 0;
-  for (std::int64_t s = 0; s < steps; ++s) {
-    e.step();
-    if (s % 50 == 0) worst = std::max(worst, std::abs(total_energy(e) - e0) / e0);
-  }
-  return worst;
-}
 
 TEST(Energy, ElasticFrictionlessGrainsConserveEnergy) {
   // Drift = mean energy over the last tenth of 1e5 steps minus that over the first tenth, so
@@ -148,14 +145,62 @@ TEST(Energy, ElasticFrictionlessGrainsConserveEnergy) {
   EXPECT_LT(std::abs(last - first) / window / e0, 1e-4);
 }
 
+// A bed settled with the paper's law, then made elastic and frictionless with the same grains
+// in the same places, its grains nudged at 1 mm/s: contacts stay mostly closed, so the
+// dynamics is a smooth spring network rather than a chaotic gas.
+Engine elastic_bed(const Engine& settled, double dt_fraction) {
+  Scene s = settled_scene();
+  s.contact.gamma0 = 0;
+  s.contact.gamma_t = 0;
+  s.friction = {0, 0, 0, 0, 0, 0, 0};
+  s.time.dt_fraction = dt_fraction;
+  Engine e(engine_config(s));
+  Particles p = settled.particles();
+  Random rng(5);
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    p.vx[i] = rng.uniform(-1e-3, 1e-3);
+    p.vy[i] = rng.uniform(-1e-3, 1e-3);
+    p.vz[i] = rng.uniform(-1e-3, 1e-3);
+    p.wx[i] = p.wy[i] = p.wz[i] = 0;
+  }
+  e.restore(std::move(p), settled.reference_x(), settled.reference_y(), settled.reference_z(), 0);
+  e.compute_forces();
+  return e;
+}
+
 TEST(Energy, ErrorConvergesAtSecondOrder) {
-  // The same simulated time at dt and dt/2: velocity Verlet's energy error scales as dt^2.
-  const double time = 0.2;
-  Engine coarse = elastic_drum(1.0 / 20.0), fine = elastic_drum(1.0 / 40.0);
-  const double ec = max_energy_error(coarse, std::llround(time / coarse.dt()));
-  const double ef = max_energy_error(fine, std::llround(time / fine.dt()));
-  EXPECT_GT(ec / ef, 3.0) << ec << " " << ef;
-  EXPECT_LT(ec / ef, 5.5) << ec << " " << ef;
+  // Largest |E - E0| over 0.05 s, relative to the bed's initial kinetic plus elastic energy, at
+  // dt = t_c/10, /20, /40, /80: velocity Verlet's error is O(dt^2). A chaotic gas gives no
+  // clean order (one trajectory's excursions depend on rare events; measured pair ratios 1.7
+  // to 10), the settled bed does: log-log slopes 1.97 and 1.85 for two random nudges. [1.6, 2.4]
+  // excludes first and third order.
+  omp_set_num_threads(1);
+  const Scene s = settled_scene();
+  Engine settled(engine_config(s));
+  insert_grains(settled, s);
+  settle(settled, s);
+  double sx = 0, sy = 0, sxx = 0, sxy = 0;
+  const double fractions[] = {1.0 / 10, 1.0 / 20, 1.0 / 40, 1.0 / 80};
+  for (double f : fractions) {
+    Engine e = elastic_bed(settled, f);
+    const double e0 = total_energy(e);
+    const Energy start = e.energy();
+    const double scale = start.translational + start.rotational + start.elastic;
+    double worst = 0;
+    for (std::int64_t k = 0, n = std::llround(0.05 / e.dt()); k < n; ++k) {
+      e.step();
+      worst = std::max(worst, std::abs(total_energy(e) - e0));
+    }
+    const double x = std::log(e.dt()), y = std::log(worst / scale);
+    sx += x;
+    sy += y;
+    sxx += x * x;
+    sxy += x * y;
+  }
+  const double n = 4;
+  const double slope = (n * sxy - sx * sy) / (n * sxx - sx * sx);
+  EXPECT_GT(slope, 1.6);
+  EXPECT_LT(slope, 2.4);
 }
 
 }  // namespace
