@@ -88,31 +88,41 @@ void Engine::sort_by_cell() {
   for (std::size_t i = 0; i < n; ++i) scratch_index_[fill[cell_id[i]]++] = static_cast<std::int32_t>(i);
 
   // Counting sort is stable: an already sorted state maps to itself (resume relies on it).
-  scratch_d_.resize(n);
-  auto permute = [&](auto& v) {
-    using T = typename std::decay_t<decltype(v)>::value_type;
-    std::vector<T> tmp(n);
-    for (std::size_t k = 0; k < n; ++k) tmp[k] = v[scratch_index_[k]];
+  // Each array is gathered into its own scratch array and swapped, so capacity is reused.
+  std::vector<double>* arrays[] = {&p_.x,  &p_.y,  &p_.z,  &p_.vx, &p_.vy,     &p_.vz,       &p_.wx,
+                                   &p_.wy, &p_.wz, &p_.fx, &p_.fy, &p_.fz,     &p_.tx,       &p_.ty,
+                                   &p_.tz, &p_.radius, &p_.inv_mass, &p_.inv_inertia};
+  constexpr int count = static_cast<int>(std::size(arrays));
+  scratch_d_.resize(count);
+  const std::int32_t* order = scratch_index_.data();
+#pragma omp parallel for schedule(static) if (static_cast<std::int64_t>(n) >= parallel_threshold)
+  for (int a = 0; a < count; ++a) {
+    std::vector<double>& v = *arrays[a];
+    std::vector<double>& tmp = scratch_d_[a];
+    tmp.resize(n);
+    for (std::size_t k = 0; k < n; ++k) tmp[k] = v[order[k]];
+    v.swap(tmp);
+  }
+  const auto permute = [&](auto& v) {
+    auto tmp = v;
+    for (std::size_t k = 0; k < n; ++k) tmp[k] = v[order[k]];
     v.swap(tmp);
   };
-  for (auto* v : {&p_.x, &p_.y, &p_.z, &p_.vx, &p_.vy, &p_.vz, &p_.wx, &p_.wy, &p_.wz, &p_.fx,
-                  &p_.fy, &p_.fz, &p_.tx, &p_.ty, &p_.tz, &p_.radius, &p_.inv_mass, &p_.inv_inertia})
-    permute(*v);
   permute(p_.species);
   permute(p_.id);
   permute(p_.label);
 }
 
 // Candidates j of grain i in [a, b), a contiguous run of sorted grains; pairs within
-// R_i + R_j + skin are appended branch-free (the list has room for all of them).
+// R_i + R_j + skin are appended branch-free (the output has room for all of them).
 template <bool Periodic>
 std::size_t Engine::append_pairs(std::int32_t i, std::int32_t a, std::int32_t b, const double* px, const double* py,
-                                 const double* pz, std::size_t n) {
+                                 const double* pz, PairBuffer& out, std::size_t n) const {
   const double l = cfg_.drum_length, skin = cfg_.skin;
   const double xi = px[i], yi = py[i], zi = pz[i], ri = p_.radius[i] + skin;
   const double* rad = p_.radius.data();
-  std::int32_t* out_i = pair_i_.data();
-  std::int32_t* out_j = pair_j_.data();
+  std::int32_t* out_i = out.i.data();
+  std::int32_t* out_j = out.j.data();
   for (std::int32_t j = a; j < b; ++j) {
     const double dx = px[j] - xi, dy = py[j] - yi;
     double dz = pz[j] - zi;
@@ -125,8 +135,10 @@ std::size_t Engine::append_pairs(std::int32_t i, std::int32_t a, std::int32_t b,
   return n;
 }
 
+// The pairs of the cell layers [z0, z1) in serial order.
 template <bool Periodic>
-void Engine::build_pairs_of(const double* px, const double* py, const double* pz) {
+void Engine::layer_pairs(int z0, int z1, const double* px, const double* py, const double* pz,
+                         PairBuffer& out) const {
   std::size_t n = 0;
   // Sorted grains make every row of neighbour cells (x - 1 .. x + 1) one contiguous run, so the
   // 13 forward cells of the half stencil are at most five runs.
@@ -135,7 +147,9 @@ void Engine::build_pairs_of(const double* px, const double* py, const double* pz
     const int first = (cz * ny_ + cy) * nx_;
     return {cell_start_[first + std::max(cx - 1, 0)], cell_start_[first + std::min(cx + 1, nx_ - 1) + 1]};
   };
-  for (int cz = 0; cz < nz_; ++cz) {
+  out.i.resize(out.i.capacity());
+  out.j.resize(out.j.capacity());
+  for (int cz = z0; cz < z1; ++cz) {
     int up = cz + 1;
     if (up >= nz_) up = Periodic ? up - nz_ : -1;
     for (int cy = 0; cy < ny_; ++cy)
@@ -145,32 +159,45 @@ void Engine::build_pairs_of(const double* px, const double* py, const double* pz
         std::pair<std::int32_t, std::int32_t> runs[4] = {row(cy + 1, cz, cx), {0, 0}, {0, 0}, {0, 0}};
         if (up >= 0)
           for (int dy = -1; dy <= 1; ++dy) runs[2 + dy] = row(cy + dy, up, cx);
-        std::size_t need = 0;
-        for (const auto& [a, b] : runs) need += static_cast<std::size_t>(b - a);
-        const std::int32_t count = cell_start_[c + 1] - cell_start_[c];
-        need = count * (need + static_cast<std::size_t>(own_end - cell_start_[c]));
-        if (n + need > pair_i_.size()) {
-          pair_i_.resize(2 * (n + need));
-          pair_j_.resize(2 * (n + need));
+        std::size_t span = static_cast<std::size_t>(own_end - cell_start_[c]);
+        for (const auto& [a, b] : runs) span += static_cast<std::size_t>(b - a);
+        const std::size_t need = static_cast<std::size_t>(cell_start_[c + 1] - cell_start_[c]) * span;
+        if (n + need > out.i.size()) {
+          out.i.resize(2 * (n + need));
+          out.j.resize(2 * (n + need));
         }
         for (std::int32_t i = cell_start_[c]; i < cell_start_[c + 1]; ++i) {
-          n = append_pairs<Periodic>(i, i + 1, own_end, px, py, pz, n);
-          for (const auto& [a, b] : runs) n = append_pairs<Periodic>(i, a, b, px, py, pz, n);
+          n = append_pairs<Periodic>(i, i + 1, own_end, px, py, pz, out, n);
+          for (const auto& [a, b] : runs) n = append_pairs<Periodic>(i, a, b, px, py, pz, out, n);
         }
       }
   }
-  pair_i_.resize(n);
-  pair_j_.resize(n);
+  out.count = n;
 }
 
 void Engine::build_pairs(const double* px, const double* py, const double* pz) {
-  // Keep the capacity of the last list: resize() below only shrinks the size.
-  pair_i_.resize(pair_i_.capacity());
-  pair_j_.resize(pair_j_.capacity());
-  if (cfg_.periodic)
-    build_pairs_of<true>(px, py, pz);
-  else
-    build_pairs_of<false>(px, py, pz);
+  // Layers are shared out in contiguous ranges and the parts joined in range order, so the list
+  // is the serial one for any number of threads.
+  const int parts = std::min(nz_, force_blocks);
+  layer_buffers_.resize(parts);
+#pragma omp parallel for schedule(static, 1) if (static_cast<std::int64_t>(p_.size()) >= parallel_threshold)
+  for (int part = 0; part < parts; ++part) {
+    const int z0 = nz_ * part / parts, z1 = nz_ * (part + 1) / parts;
+    if (cfg_.periodic)
+      layer_pairs<true>(z0, z1, px, py, pz, layer_buffers_[part]);
+    else
+      layer_pairs<false>(z0, z1, px, py, pz, layer_buffers_[part]);
+  }
+  std::size_t total = 0;
+  for (const PairBuffer& b : layer_buffers_) total += b.count;
+  pair_i_.resize(total);
+  pair_j_.resize(total);
+  std::size_t at = 0;
+  for (const PairBuffer& b : layer_buffers_) {
+    std::copy_n(b.i.begin(), b.count, pair_i_.begin() + static_cast<std::ptrdiff_t>(at));
+    std::copy_n(b.j.begin(), b.count, pair_j_.begin() + static_cast<std::ptrdiff_t>(at));
+    at += b.count;
+  }
 }
 
 void Engine::plan_blocks() {

@@ -102,10 +102,15 @@ private:
   double kick_and_drift();  // returns the largest squared displacement since the last build
   void sort_by_cell();
   void build_pairs(const double* x, const double* y, const double* z);
-  template <bool Periodic> void build_pairs_of(const double* x, const double* y, const double* z);
+  struct PairBuffer {
+    std::vector<std::int32_t> i, j;
+    std::size_t count = 0;
+  };
+  template <bool Periodic>
+  void layer_pairs(int z0, int z1, const double* x, const double* y, const double* z, PairBuffer& out) const;
   template <bool Periodic>
   std::size_t append_pairs(std::int32_t i, std::int32_t a, std::int32_t b, const double* x, const double* y,
-                           const double* z, std::size_t n);
+                           const double* z, PairBuffer& out, std::size_t n) const;
   void fill_cells(const double* x, const double* y, const double* z, std::vector<std::int32_t>& cell_id);
   void plan_blocks();
   int cell_of(double x, double y, double z) const;
@@ -125,6 +130,7 @@ private:
   std::vector<double> ref_x_, ref_y_, ref_z_;
 
   std::vector<std::int32_t> pair_i_, pair_j_;
+  std::vector<PairBuffer> layer_buffers_;  // per range of cell layers, while building
   struct Block {
     std::size_t pair_begin = 0, pair_end = 0;
     std::int32_t lo = 0, hi = 0;  // particle index range [lo, hi) its buffer covers
@@ -140,7 +146,7 @@ private:
   std::vector<std::int64_t> wall_contacts_;
   std::vector<double> wall_overlap_;
   std::vector<std::int32_t> scratch_index_;
-  std::vector<double> scratch_d_;
+  std::vector<std::vector<double>> scratch_d_;  // one per permuted array
 };
 
 // Number of pair blocks: fixed, so the summation order never depends on the thread count.
