@@ -1,0 +1,59 @@
+// Band oscillations of a run (paper, "Oscillations"; docs/analysis.md): the 2-D spectrum's
+// strongest line and its significance, the 1-D spectra of Delta_left and Delta_right with their
+// period and cross-spectral phase, and for each band kind whether its position or its width
+// oscillates at the line's frequency.
+#pragma once
+
+#include "fields/bands.hpp"
+#include "fields/h5.hpp"
+#include "fields/line_significance.hpp"
+#include "fields/spectrum_1d.hpp"
+#include "fields/spectrum_2d.hpp"
+
+#include <functional>
+#include <limits>
+#include <string>
+
+namespace drumseg::fields {
+
+struct OscillationOptions {
+  double from = -std::numeric_limits<double>::infinity();  // rotations
+  double to = std::numeric_limits<double>::infinity();
+  double alpha = 0.01;  // a line is significant when p <= alpha: the false-positive rate
+  SignificanceOptions significance;
+  BandOptions bands;
+  double min_track_share = 0.5;  // band tracks shorter than this share of the window are skipped
+};
+
+struct KindOscillation {
+  int tracks = 0;                 // tracks long enough to analyse
+  double position_amplitude = 0;  // m, mean over tracks, at the line's frequency
+  double width_amplitude = 0;
+  std::string oscillates = "none";  // "position", "width" or "none" (no significant line or no track)
+};
+
+struct Oscillation {
+  double from_rotations = 0, to_rotations = 0, step_rotations = 0;
+  Spectrum2D spectrum;
+  Line line;
+  Significance significance;
+  double alpha = 0;
+  bool oscillating = false;
+  double period_rotations = 0;  // 1 / |line frequency|
+  Spectrum1D left, right;       // of Delta_left and Delta_right
+  std::size_t partial_bin = 0;  // the bin the phase is read at: the line's, or the partials' own peak
+  double period_partials_rotations = 0;
+  double phase_left_right_rad = 0;
+  KindOscillation small, large;
+};
+
+Oscillation analyse_oscillation(const SpaceTimeField& c, const OscillationOptions& options,
+                                const std::function<void(int, int)>& progress = {});
+
+// /spectra/...: the 2-D power, its axes, the partials' spectra and every finding as attributes.
+void write_spectra(h5::File& run, const Oscillation& o);
+
+// The findings as one JSON object (the keys of `drumseg spectrum --json`).
+std::string oscillation_json(const Oscillation& o);
+
+}  // namespace drumseg::fields

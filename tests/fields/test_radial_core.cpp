@@ -1,0 +1,71 @@
+#include "fields/band_history.hpp"
+#include "fields/radial_core.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace drumseg::fields {
+namespace {
+
+// 12 slices, S [0,3) L [3,6) S [6,9) L [9,12), over 11 frames (rotations 0..10). The core fraction
+// of the left L-band falls 0.9 -> 0.4 by 0.05 per rotation: below the threshold 0.52 from rotation 8
+// (0.5) on. The right L-band's falls 0.7 -> 0.2: below 0.52 from rotation 4 (0.5). S-band slices
+// keep 1. Thresholds sit between sample values so that round-off cannot move a crossing.
+struct CoreCase {
+  SpaceTimeField c, core;
+};
+
+CoreCase core_case() {
+  CoreCase k;
+  for (SpaceTimeField* f : {&k.c, &k.core}) {
+    for (int j = 0; j < 12; ++j) f->z.push_back((j + 0.5) / 12.0);
+    f->length = 1;
+  }
+  for (int i = 0; i <= 10; ++i) {
+    for (SpaceTimeField* f : {&k.c, &k.core}) f->rotations.push_back(i);
+    for (int j = 0; j < 12; ++j) {
+      const bool small = (j / 3) % 2 == 0;
+      k.c.values.push_back(small ? 2.0 : 0.5);
+      const double left = 0.9 - 0.05 * i, right = 0.7 - 0.05 * i;
+      k.core.values.push_back(small ? 1.0 : (j < 6 ? left : right));
+    }
+  }
+  return k;
+}
+
+TEST(RadialCore, LossTimesPerBandAndOverall) {
+  const CoreCase k = core_case();
+  const auto frames = detect_band_frames(k.c, BandOptions{1, 1, 2});
+  const BandHistory h = follow_bands(frames, k.c.rotations);
+  const CoreSummary s = radial_core(frames, h, k.core, 0.52);
+  ASSERT_EQ(s.bands.size(), 2u);
+  EXPECT_TRUE(s.bands[0].had_core);
+  EXPECT_NEAR(s.bands[0].fraction[0], 0.9, 1e-12);
+  EXPECT_DOUBLE_EQ(s.bands[0].loss_rotations, 8);
+  EXPECT_DOUBLE_EQ(s.bands[1].loss_rotations, 4);
+  EXPECT_DOUBLE_EQ(s.loss_rotations, 8);  // no L-band has a core from rotation 8 on
+  EXPECT_TRUE(s.any_core);
+
+  // With a lower threshold the left band keeps its core to the end: no overall loss.
+  const CoreSummary low = radial_core(frames, h, k.core, 0.32);
+  EXPECT_TRUE(std::isnan(low.bands[0].loss_rotations));
+  EXPECT_DOUBLE_EQ(low.bands[1].loss_rotations, 8);  // 0.7 - 0.05 * 8 = 0.3 < 0.32 < 0.35
+  EXPECT_TRUE(std::isnan(low.loss_rotations));
+  // Above every value: no band ever had a core, so nothing is lost.
+  const CoreSummary high = radial_core(frames, h, k.core, 0.95);
+  EXPECT_FALSE(high.any_core);
+  EXPECT_TRUE(std::isnan(high.loss_rotations));
+}
+
+TEST(RadialCore, EmptyCoreSlicesAreSkipped) {
+  CoreCase k = core_case();
+  // Slice 3 (in the left L-band) has an empty core in every frame: NaN, left out of the mean.
+  for (std::size_t i = 0; i < k.core.n_t(); ++i) k.core.values[i * 12 + 3] = std::nan("");
+  const auto frames = detect_band_frames(k.c, BandOptions{1, 1, 2});
+  const CoreSummary s = radial_core(frames, follow_bands(frames, k.c.rotations), k.core, 0.52);
+  EXPECT_NEAR(s.bands[0].fraction[0], 0.9, 1e-12);
+}
+
+}  // namespace
+}  // namespace drumseg::fields
