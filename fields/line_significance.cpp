@@ -22,7 +22,7 @@ Significance line_significance(const Spectrum2D& data, const Line& line, const S
                                const std::function<void(int, int)>& progress) {
   if (options.surrogates < 1) throw std::invalid_argument("line_significance: need at least one surrogate");
   const std::size_t n_t = data.n_t, n_z = data.n_z, n_k = data.n_k;
-  const auto background = line_background(data.power, n_t, n_k, options.line);
+  const auto background = smoothed_power(data.power, n_t, n_k, options.smoothing_half_width);
   RealFft2D fft(n_t, n_z);
   std::mt19937_64 rng(options.seed);
   std::normal_distribution<double> gauss;

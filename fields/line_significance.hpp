@@ -2,8 +2,10 @@
 // (docs/analysis.md, "Significance"). Null hypothesis: the field's fluctuations are a stationary
 // Gaussian process with a smooth spectrum, no spectral line. Each surrogate is such a field: at
 // every bin a complex Gaussian coefficient (random phase, Rayleigh amplitude) whose variance is
-// the data's median background there (line_background), transformed back (c2r), then detrended, tapered and
-// analysed exactly like the data. Keeping the data's own amplitudes and randomising only the
+// the data's power smoothed over 5 frequency rows (smoothed_power), transformed back (c2r), then
+// detrended, tapered and analysed exactly like the data. The smoothing keeps the spectrum's slope
+// (a merging or a drift makes it red), so slow change is not mistaken for a line; it spreads a
+// real line over 5 rows, which lowers the surrogates' ratio there only by that factor. Keeping the data's own amplitudes and randomising only the
 // phases would keep its periodogram, and so its line, unchanged: it cannot test a line.
 // p = (1 + #surrogates whose strongest ratio >= the data's) / (1 + #surrogates).
 #pragma once
@@ -17,6 +19,7 @@ namespace drumseg::fields {
 
 struct SignificanceOptions {
   int surrogates = 199;  // p resolves 1/200
+  std::size_t smoothing_half_width = 2;
   std::uint64_t seed = 1;
   LineOptions line;
 };

@@ -73,15 +73,21 @@ Spectrum2D power_spectrum_2d(const SpaceTimeField& c) {
 
 namespace {
 
-// Median of values[(i +- d) mod n] for d = 2..half_width: a line's Hann leakage fills its nearest
-// rows, so they are left out. Frequency is circular in FFT order (rows past Nyquist are negative).
+// Median of values[(i +- d) mod n] for d = 2..half_width, skipping rows nearer omega = 0 than
+// min_bin (detrending empties them, which would pull the median down): a line's Hann leakage
+// fills its nearest rows, so they are left out. Frequency is circular in FFT order (rows past
+// Nyquist are the negative frequencies). The row itself if no neighbour qualifies.
 double median_around(const std::vector<double>& values, std::size_t stride, std::size_t offset, std::size_t n,
-                     std::size_t i, std::size_t half_width, std::vector<double>& window) {
+                     std::size_t i, const LineOptions& options, std::vector<double>& window) {
   window.clear();
-  for (std::size_t d = 2; d <= half_width; ++d) {
-    window.push_back(values[((i + d) % n) * stride + offset]);
-    window.push_back(values[((i + n - d % n) % n) * stride + offset]);
+  const auto add = [&](std::size_t row) {
+    if (std::min(row, n - row) >= options.min_frequency_bin) window.push_back(values[row * stride + offset]);
+  };
+  for (std::size_t d = 2; d <= options.half_width && 2 * d < n; ++d) {
+    add((i + d) % n);
+    add((i + n - d) % n);
   }
+  if (window.empty()) return values[i * stride + offset];
   const auto mid = window.begin() + static_cast<std::ptrdiff_t>(window.size() / 2);
   std::nth_element(window.begin(), mid, window.end());
   return *mid;
@@ -89,13 +95,17 @@ double median_around(const std::vector<double>& values, std::size_t stride, std:
 
 }  // namespace
 
-std::vector<double> line_background(const std::vector<double>& power, std::size_t n_t, std::size_t n_k,
-                                    const LineOptions& options) {
-  std::vector<double> background(power.size()), window;
+std::vector<double> smoothed_power(const std::vector<double>& power, std::size_t n_t, std::size_t n_k,
+                                   std::size_t half_width) {
+  std::vector<double> out(power.size(), 0.0);
+  const std::size_t span = std::min(2 * half_width + 1, n_t);
   for (std::size_t j = 0; j < n_k; ++j)
-    for (std::size_t i = 0; i < n_t; ++i)
-      background[i * n_k + j] = median_around(power, n_k, j, n_t, i, options.half_width, window);
-  return background;
+    for (std::size_t i = 0; i < n_t; ++i) {
+      double sum = 0;
+      for (std::size_t d = 0; d < span; ++d) sum += power[((i + n_t + d - span / 2) % n_t) * n_k + j];
+      out[i * n_k + j] = sum / static_cast<double>(span);
+    }
+  return out;
 }
 
 Line strongest_line(const std::vector<double>& power, std::size_t n_t, std::size_t n_k, const LineOptions& options) {
@@ -105,7 +115,7 @@ Line strongest_line(const std::vector<double>& power, std::size_t n_t, std::size
   Line best;
   for (std::size_t i = 0; i < n_t; ++i) {
     if (std::min(i, n_t - i) < options.min_frequency_bin) continue;  // rows from omega = 0
-    const double b = median_around(rows, 1, 0, n_t, i, options.half_width, window);
+    const double b = median_around(rows, 1, 0, n_t, i, options, window);
     const double ratio = b > 0 ? rows[i] / b : 0;
     if (ratio > best.ratio) best = {i, 0, 0, 0, rows[i], ratio};
   }

@@ -7,10 +7,12 @@
 //
 // The dominant line is the frequency row whose power, summed over all wavenumbers, stands highest
 // above the local background: the median of the row sums 2..half_width rows away (a line's Hann
-// leakage fills its nearest rows, so they are left out). Summing over k collects a standing
+// leakage fills its nearest rows, so they are left out; so are the rows nearer omega = 0 than
+// min_frequency_bin, which detrending empties). Summing over k collects a standing
 // oscillation, whose localised bands spread its power over many k, and averages the noise of
 // 2 n_k bins. The line's wavenumber is the column of largest power in that row. Only rows at
-// least min_frequency_bin from omega = 0 are searched: detrending and the taper leave residue there.
+// least min_frequency_bin from omega = 0 are searched: an oscillation must repeat at least that
+// many times in the window, and slower change (a merging, coarsening drift) is not a line.
 #pragma once
 
 #include "fields/space_time.hpp"
@@ -31,7 +33,7 @@ struct Spectrum2D {
 };
 
 struct LineOptions {
-  std::size_t min_frequency_bin = 2;
+  std::size_t min_frequency_bin = 3;
   std::size_t half_width = 8;  // a median of 14 row sums
 };
 
@@ -70,9 +72,10 @@ std::vector<double> power_of(RealFft2D& fft, const std::vector<double>& tapered_
 
 Spectrum2D power_spectrum_2d(const SpaceTimeField& c);
 
-// Per bin, the median of the same column's power 2..half_width rows away; same layout as power.
-std::vector<double> line_background(const std::vector<double>& power, std::size_t n_t, std::size_t n_k,
-                                    const LineOptions& options);
+// Per bin, the mean power of the same column over rows i - half_width .. i + half_width
+// (circular); same layout as power.
+std::vector<double> smoothed_power(const std::vector<double>& power, std::size_t n_t, std::size_t n_k,
+                                   std::size_t half_width);
 // The searched row with the largest row power / background; ratio 0 if none can be searched.
 Line strongest_line(const std::vector<double>& power, std::size_t n_t, std::size_t n_k, const LineOptions& options);
 Line strongest_line(const Spectrum2D& s, const LineOptions& options);
