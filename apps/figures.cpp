@@ -1,7 +1,5 @@
 #include "apps/figures.hpp"
 
-#include <plplot/plstream.h>
-
 #include <cmath>
 #include <memory>
 #include <sstream>
@@ -9,10 +7,6 @@
 #include <vector>
 
 namespace drumseg::apps {
-
-namespace {
-
-enum Colour { background = 0, ink = 1, small_colour = 2, large_colour = 3, wall_colour = 4 };
 
 // PLplot defaults to white ink on black; paper figures want the reverse.
 std::unique_ptr<plstream> open_png(const std::string& path, int width, int height) {
@@ -28,8 +22,6 @@ std::unique_ptr<plstream> open_png(const std::string& path, int width, int heigh
   pls->init();
   return pls;
 }
-
-}  // namespace
 
 void write_cross_section(const fields::h5::File& run, const std::string& png_path) {
   const auto snaps = run.children("/snapshots");

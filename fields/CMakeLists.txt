@@ -15,6 +15,8 @@ add_library(drumseg_fields
   line_significance.cpp
   oscillation.cpp
   synthetic_run.cpp
+  run_analysis.cpp
+  xdmf.cpp
 )
 target_include_directories(drumseg_fields PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(drumseg_fields PUBLIC HDF5::HDF5 PkgConfig::FFTW3)

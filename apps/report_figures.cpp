@@ -1,0 +1,330 @@
+#include "apps/report_figures.hpp"
+
+#include "apps/figures.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <sstream>
+#include <unordered_map>
+#include <vector>
+
+namespace drumseg::apps {
+
+namespace {
+
+constexpr double cm = 100;  // metres to centimetres on the axes
+// Colour map 0 entries past figures.hpp's, for curves and origins.
+constexpr int first_series_colour = 5;
+constexpr int series_colours = 6;
+const int series_rgb[series_colours][3] = {{220, 170, 0}, {30, 90, 200}, {130, 130, 130},
+                                           {200, 40, 40}, {40, 160, 70}, {150, 60, 170}};
+
+std::unique_ptr<plstream> page(const std::string& png, int width = 900, int height = 700) {
+  auto pls = open_png(png, width, height);
+  for (int k = 0; k < series_colours; ++k)
+    pls->scol0(first_series_colour + k, series_rgb[k][0], series_rgb[k][1], series_rgb[k][2]);
+  pls->adv(0);
+  return pls;
+}
+
+int series(int k) { return first_series_colour + k % series_colours; }
+
+std::string fixed(double v, int digits) {
+  std::ostringstream s;
+  s.precision(digits);
+  s << std::fixed << v;
+  return s.str();
+}
+
+// Grey map: 0 white to 1 black, as the paper's plots (black = rich in small grains).
+void grey_map(plstream& pls) {
+  PLFLT pos[2] = {0, 1}, r[2] = {1, 0}, g[2] = {1, 0}, b[2] = {1, 0};
+  pls.scmap1n(256);
+  pls.scmap1l(true, 2, pos, r, g, b, nullptr);
+}
+
+// values[frame][slice] as an image over z (x, cm) and rotations (y).
+void draw_image(plstream& pls, const fields::SpaceTimeField& f, const std::vector<double>& v, double lo, double hi) {
+  const auto nz = static_cast<PLINT>(f.n_z()), nt = static_cast<PLINT>(f.n_t());
+  std::vector<std::vector<PLFLT>> columns(f.n_z(), std::vector<PLFLT>(f.n_t()));
+  std::vector<const PLFLT*> rows;
+  for (std::size_t j = 0; j < f.n_z(); ++j) {
+    for (std::size_t i = 0; i < f.n_t(); ++i) columns[j][i] = v[i * f.n_z() + j];
+    rows.push_back(columns[j].data());
+  }
+  const double r0 = f.rotations.front(), r1 = f.rotations.back();
+  pls.image(rows.data(), nz, nt, 0, f.length * cm, r0, r1, lo, hi, 0, f.length * cm, r0, r1);
+}
+
+void space_time_axes(plstream& pls, const fields::SpaceTimeField& f) {
+  pls.vpor(0.13, 0.84, 0.1, 0.9);
+  pls.wind(0, f.length * cm, f.rotations.front(), f.rotations.back());
+}
+
+// A vertical grey bar from lo (white) to hi (black) at the right of the plot.
+void grey_bar(plstream& pls, double lo, double hi, const char* label) {
+  pls.vpor(0.87, 0.9, 0.1, 0.9);
+  pls.wind(0, 1, lo, hi);
+  std::vector<PLFLT> column(64);
+  for (std::size_t i = 0; i < column.size(); ++i) column[i] = lo + (hi - lo) * static_cast<double>(i) / 63.0;
+  const PLFLT* rows[2] = {column.data(), column.data()};  // PLplot draws no image one column wide
+  pls.image(rows, 2, 64, 0, 1, lo, hi, lo, hi, 0, 1, lo, hi);
+  pls.col0(ink);
+  pls.box("bc", 0, 0, "bcmstv", 0, 0);
+  pls.mtex("r", 4.0, 0.5, 0.5, label);
+}
+
+void plot_series(plstream& pls, const std::vector<double>& x, const std::vector<double>& y, int colour) {
+  std::vector<PLFLT> xs(x.begin(), x.end()), ys(y.begin(), y.end());
+  pls.col0(colour);
+  pls.line(static_cast<PLINT>(xs.size()), xs.data(), ys.data());
+}
+
+void vertical_line(plstream& pls, double x, double y0, double y1, int colour, int style) {
+  PLFLT xs[2] = {x, x}, ys[2] = {y0, y1};
+  pls.col0(colour);
+  pls.lsty(style);
+  pls.line(2, xs, ys);
+  pls.lsty(1);
+}
+
+// Legend entries as coloured lines of text stacked above the frame, left-aligned.
+void top_legend(plstream& pls, const std::vector<std::pair<std::string, int>>& entries) {
+  for (std::size_t k = 0; k < entries.size(); ++k) {
+    pls.col0(entries[k].second);
+    pls.mtex("t", 0.6 + 1.4 * static_cast<double>(entries.size() - 1 - k), 0.0, 0.0, entries[k].first.c_str());
+  }
+  pls.col0(ink);
+}
+
+void frame_axes(plstream& pls, double x0, double x1, double y0, double y1, const char* xl, const char* yl,
+                const char* ybox = "bcnstv") {
+  pls.vpor(0.12, 0.95, 0.1, 0.8);
+  pls.wind(x0, x1, y0, y1);
+  pls.col0(ink);
+  pls.box("bcnst", 0, 0, ybox, 0, 0);
+  pls.lab(xl, yl, "");
+}
+
+}  // namespace
+
+void plot_binary_space_time(const fields::RunAnalysis& a, const std::string& png) {
+  const auto& f = a.fields.small;
+  const auto pixels = fields::binary_space_time(f);
+  const std::vector<double> v(pixels.begin(), pixels.end());
+  auto pls = page(png, 700, 800);
+  grey_map(*pls);
+  space_time_axes(*pls, f);
+  draw_image(*pls, f, v, 0, 1);
+  pls->col0(ink);
+  pls->box("bcnst", 0, 0, "bcnstv", 0, 0);
+  pls->lab("z [cm]", "t [rotations]", "");
+  pls->mtex("t", 1.0, 0.5, 0.5, "black: more small grains than the frame's mean per slice");
+}
+
+void plot_grey_space_time(const fields::RunAnalysis& a, const std::string& png) {
+  const auto& f = a.fields.small;
+  // c_s relative to the frame's mean, so that counts and concentrations share one scale.
+  std::vector<double> v(f.values.size());
+  double hi = 0;
+  for (std::size_t i = 0; i < f.n_t(); ++i) {
+    const auto r = f.row(i);
+    const double mean = std::accumulate(r.begin(), r.end(), 0.0) / static_cast<double>(r.size());
+    for (std::size_t j = 0; j < f.n_z(); ++j) {
+      v[i * f.n_z() + j] = mean > 0 ? r[j] / mean : 0;
+      hi = std::max(hi, v[i * f.n_z() + j]);
+    }
+  }
+  auto pls = page(png, 760, 800);
+  grey_map(*pls);
+  space_time_axes(*pls, f);
+  draw_image(*pls, f, v, 0, hi);
+  pls->col0(ink);
+  pls->box("bcnst", 0, 0, "bcnstv", 0, 0);
+  pls->lab("z [cm]", "t [rotations]", "");
+  pls->mtex("t", 1.0, 0.5, 0.5, "small-grain concentration c#ds#u(z, t)");
+  grey_bar(*pls, 0, hi, "c#ds#u / mean");
+}
+
+void plot_segregation(const fields::RunAnalysis& a, const std::string& png) {
+  const auto& r = a.fields.small.rotations;
+  const auto& s = a.segregation;
+  double hi = 0;
+  for (const auto* v : {&s.total, &s.left, &s.right}) hi = std::max(hi, *std::max_element(v->begin(), v->end()));
+  auto pls = page(png);
+  frame_axes(*pls, r.front(), r.back(), 0, std::max(0.1, 1.1 * hi), "t [rotations]", "segregation");
+  plot_series(*pls, r, s.left, series(0));
+  plot_series(*pls, r, s.right, series(1));
+  plot_series(*pls, r, s.total, ink);
+  top_legend(*pls, {{"#gD#dseg#u (whole drum)", ink}, {"#gD#dleft#u [0, l/2]", series(0)},
+                    {"#gD#dright#u [l/2, l]", series(1)}});
+}
+
+void plot_power_spectrum(const fields::RunAnalysis& a, const std::string& png) {
+  const auto& o = a.oscillation;
+  const auto& s = o.spectrum;
+  // Rows in increasing frequency (FFT order shifted), log10 of the power.
+  std::vector<std::size_t> order(s.n_t);
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(), [&](std::size_t x, std::size_t y) { return s.frequency[x] < s.frequency[y]; });
+  double lo = INFINITY, hi = -INFINITY;
+  std::vector<std::vector<PLFLT>> columns(s.n_k, std::vector<PLFLT>(s.n_t));
+  for (std::size_t j = 0; j < s.n_k; ++j)
+    for (std::size_t i = 0; i < s.n_t; ++i) {
+      const double v = std::log10(std::max(s.at(order[i], j), 1e-300));
+      columns[j][i] = v;
+      hi = std::max(hi, v);
+    }
+  lo = hi - 6;  // six decades below the strongest bin
+  std::vector<const PLFLT*> rows;
+  for (auto& c : columns) rows.push_back(c.data());
+  const double df = s.frequency[1], dk = s.wavenumber.size() > 1 ? s.wavenumber[1] : 1;
+  const double f0 = s.frequency[order.front()] - df / 2, f1 = s.frequency[order.back()] + df / 2;
+  const double k1 = s.wavenumber.back() + dk / 2;
+  // Zoom on the frequencies around the line: four times its frequency, at least 1 per rotation.
+  const double shown = std::min(f1, std::max(1.0, 4 * std::abs(o.line.frequency)));
+  auto pls = page(png, 800, 800);
+  grey_map(*pls);
+  pls->vpor(0.13, 0.84, 0.1, 0.88);
+  pls->wind(-dk / 2, k1, -shown, shown);
+  pls->image(rows.data(), static_cast<PLINT>(s.n_k), static_cast<PLINT>(s.n_t), -dk / 2, k1, f0, f1, lo, hi, -dk / 2,
+             k1, -shown, shown);
+  pls->col0(ink);
+  pls->box("bcnst", 0, 0, "bcnstv", 0, 0);
+  pls->lab("wavenumber k [1/m]", "frequency #gw/2#gp [1/rotation]", "");
+  // The line: a red ring three bins wide around its bin.
+  pls->col0(series(3));
+  pls->width(3);
+  pls->arc(o.line.wavenumber, o.line.frequency, 1.5 * dk, 3 * df, 0, 360, 0, false);
+  pls->width(1);
+  std::string title = "strongest line: period " + fixed(o.period_rotations, 2) + " rot, p = " +
+                      fixed(o.significance.p_value, 3) + (o.oscillating ? " (significant)" : " (not significant)");
+  pls->col0(ink);
+  pls->mtex("t", 1.0, 0.5, 0.5, title.c_str());
+  grey_bar(*pls, lo, hi, "log#d10#u power");
+}
+
+void plot_partial_spectra(const fields::RunAnalysis& a, const std::string& png) {
+  const auto& o = a.oscillation;
+  std::vector<double> left, right;
+  double hi = -INFINITY;
+  for (std::size_t m = 0; m < o.left.power.size(); ++m) {
+    left.push_back(std::log10(std::max(o.left.power[m], 1e-300)));
+    right.push_back(std::log10(std::max(o.right.power[m], 1e-300)));
+    hi = std::max({hi, left.back(), right.back()});
+  }
+  auto pls = page(png);
+  frame_axes(*pls, 0, o.left.frequency.back(), hi - 6, hi + 0.3, "frequency [1/rotation]", "log#d10#u power");
+  plot_series(*pls, o.left.frequency, left, series(0));
+  plot_series(*pls, o.right.frequency, right, series(1));
+  vertical_line(*pls, o.left.frequency[o.partial_bin], hi - 6, hi + 0.3, series(3), 2);
+  top_legend(*pls, {{"#gD#dleft#u", series(0)}, {"#gD#dright#u", series(1)},
+                    {"phase left - right " + fixed(o.phase_left_right_rad, 2) + " rad", series(3)}});
+}
+
+void plot_band_count(const fields::RunAnalysis& a, const std::string& png) {
+  const auto& r = a.fields.small.rotations;
+  const auto& c = a.coarsening;
+  const auto as_double = [](const std::vector<int>& v) { return std::vector<double>(v.begin(), v.end()); };
+  const double top = *std::max_element(c.count.begin(), c.count.end()) + 1;
+  auto pls = page(png);
+  frame_axes(*pls, r.front(), r.back(), 0, top, "t [rotations]", "number of bands");
+  plot_series(*pls, r, as_double(c.count_small), series(0));
+  plot_series(*pls, r, as_double(c.count_large), series(1));
+  plot_series(*pls, r, as_double(c.count), ink);
+  vertical_line(*pls, c.arrest_rotations, 0, top, series(3), 2);
+  top_legend(*pls, {{"N (all bands)", ink}, {"S-bands", series(0)}, {"L-bands", series(1)},
+                    {std::string(c.arrested ? "arrest" : "still coarsening") + " at " + fixed(c.arrest_rotations, 1) +
+                         " rot",
+                     series(3)}});
+}
+
+void plot_core_fraction(const fields::RunAnalysis& a, const std::string& png) {
+  const auto& core = *a.core;
+  const auto& r = a.fields.small.rotations;
+  auto pls = page(png);
+  frame_axes(*pls, r.front(), r.back(), 0, 1, "t [rotations]", "small-grain volume fraction in the core");
+  int k = 0;
+  for (const auto& band : core.bands) {
+    if (band.rotations.size() < 2) continue;
+    plot_series(*pls, band.rotations, band.fraction, series(k++));
+  }
+  PLFLT xs[2] = {r.front(), r.back()}, ys[2] = {core.threshold, core.threshold};
+  pls->col0(ink);
+  pls->lsty(2);
+  pls->line(2, xs, ys);
+  pls->lsty(1);
+  const std::string loss = std::isnan(core.loss_rotations) ? "no overall loss" : "all cores lost at " + fixed(core.loss_rotations, 1) + " rot";
+  top_legend(*pls, {{"one curve per L-band", ink}, {"dashed: threshold " + fixed(core.threshold, 2), ink},
+                    {loss, series(3)}});
+}
+
+void plot_drum_snapshot(const fields::RunAnalysis& a, const std::string& png) {
+  const fields::Snapshot& s = a.snapshots.back();
+  const double l = a.fields.small.length;
+  // Seen from above the free surface: z along, x across; grains drawn bottom to top.
+  std::vector<std::size_t> order(s.z.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(), [&](std::size_t i, std::size_t j) { return s.y[i] < s.y[j]; });
+  double xmax = 0;
+  for (std::size_t i = 0; i < s.x.size(); ++i) xmax = std::max(xmax, std::abs(s.x[i]) + s.radius[i]);
+  const double aspect = 2 * xmax / l;
+  auto pls = page(png, 1000, std::max(360, static_cast<int>(900 * aspect) + 200));
+  pls->vpas(0.08, 0.98, 0.12, 0.85, aspect);
+  pls->wind(0, l * cm, -xmax * cm, xmax * cm);
+  for (std::size_t i : order) {
+    pls->col0(s.species[i] == 0 ? small_colour : large_colour);
+    pls->arc(s.z[i] * cm, s.x[i] * cm, s.radius[i] * cm, s.radius[i] * cm, 0, 360, 0, true);
+  }
+  pls->col0(ink);
+  pls->box("bcnst", 0, 0, "bcnstv", 0, 0);
+  pls->lab("z [cm]", "x [cm]", "");
+  const std::string title = "drum seen from above at rotation " + fixed(s.rotations, 1);
+  pls->mtex("t", 0.6, 1.0, 1.0, title.c_str());
+  top_legend(*pls, {{"small grains", small_colour}, {"large grains", large_colour}});
+}
+
+void plot_large_by_origin(const fields::RunAnalysis& a, const std::string& png) {
+  const fields::Tracking& t = *a.tracking;
+  const double l = a.fields.small.length;
+  // The origin snapshot, one in the middle of the rest and the last, as in fig. 5a.
+  std::vector<std::size_t> shown{a.origin_snapshot};
+  if (a.snapshots.size() - a.origin_snapshot > 2) shown.push_back((a.origin_snapshot + a.snapshots.size()) / 2);
+  if (a.snapshots.size() - a.origin_snapshot > 1) shown.push_back(a.snapshots.size() - 1);
+  std::unordered_map<std::int64_t, int> origin;
+  const fields::Snapshot& o = a.snapshots[a.origin_snapshot];
+  for (std::size_t i = 0; i < o.id.size(); ++i)
+    if (t.origin_of[i] >= 0) origin.emplace(o.id[i], t.origin_of[i]);
+  double xmax = 0;
+  for (double x : o.x) xmax = std::max(xmax, std::abs(x));
+  xmax += 5e-3;
+  auto pls = page(png, 1200, 520 * static_cast<int>(shown.size()) + 80);
+  const double h = 0.9 / static_cast<double>(shown.size());
+  for (std::size_t p = 0; p < shown.size(); ++p) {
+    const fields::Snapshot& s = a.snapshots[shown[p]];
+    // To scale (round grains) inside the panel's share of the page.
+    pls->vpas(0.08, 0.98, 0.92 - h * (static_cast<double>(p) + 1) + 0.07, 0.92 - h * static_cast<double>(p) - 0.03,
+              2 * xmax / l);
+    pls->wind(0, l * cm, -xmax * cm, xmax * cm);
+    for (std::size_t i = 0; i < s.z.size(); ++i) {
+      const auto found = origin.find(s.id[i]);
+      if (s.species[i] != 1 || found == origin.end()) continue;
+      pls->col0(series(found->second));
+      pls->arc(s.z[i] * cm, s.x[i] * cm, s.radius[i] * cm, s.radius[i] * cm, 0, 360, 0, true);
+    }
+    pls->col0(ink);
+    pls->box("bcnst", 0, 0, "bcnstv", 0, 0);
+    pls->mtex("l", 3.0, 0.5, 0.5, "x [cm]");
+    pls->mtex("t", 1.0, 0.0, 0.0, ("rotation " + fixed(s.rotations, 1)).c_str());
+    if (p + 1 == shown.size()) pls->mtex("b", 3.2, 0.5, 0.5, "z [cm]");
+  }
+  pls->vpor(0.08, 0.98, 0.93, 0.95);
+  pls->wind(0, 1, 0, 1);
+  std::vector<std::pair<std::string, int>> legend;
+  for (std::size_t k = 0; k < t.origin_bands.size(); ++k)
+    legend.push_back({"L-band " + std::to_string(k + 1) + " at rotation " + fixed(t.origin_rotations, 1), series(static_cast<int>(k))});
+  top_legend(*pls, legend);
+}
+
+}  // namespace drumseg::apps

@@ -1,0 +1,118 @@
+#include "apps/report_text.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+namespace drumseg::apps {
+
+namespace {
+
+std::string num(double v, const char* format = "%.3g") {
+  if (std::isnan(v)) return "none";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, format, v);
+  return buf;
+}
+
+std::string percent(double share) { return num(100 * share, "%.1f") + " %"; }
+
+void numbers_for(std::ostringstream& md, const std::string& file, const fields::RunAnalysis& a) {
+  const auto& s = a.segregation;
+  const auto& c = a.coarsening;
+  const auto& o = a.oscillation;
+  if (file == "segregation.png") {
+    md << "  - Delta_seg: first frame " << num(s.total.front()) << ", last " << num(s.total.back())
+       << "; Delta_left last " << num(s.left.back()) << ", Delta_right last " << num(s.right.back()) << "\n"
+       << "  - plateau of Delta_seg from rotation " << num(c.plateau_start_rotations) << "\n";
+  } else if (file == "band_count.png") {
+    md << "  - bands in the last frame: " << c.count.back() << " (" << c.count_small.back() << " S, "
+       << c.count_large.back() << " L); bands at the end walls: " << c.left_wall << " (left), " << c.right_wall
+       << " (right); S-band at the left wall in " << percent(c.left_wall_small_share) << " of frames, at the right in "
+       << percent(c.right_wall_small_share) << "\n"
+       << "  - last change of N at rotation " << num(c.last_change_rotations) << "; arrest at rotation "
+       << num(c.arrest_rotations) << (c.arrested ? " (arrested)" : " (not arrested within the run)") << "\n"
+       << "  - events: ";
+    int shown = 0;
+    for (const auto& e : a.history.events) {
+      if (shown++ == 12) {
+        md << "... (" << a.history.events.size() << " in all)";
+        break;
+      }
+      md << (shown > 1 ? "; " : "") << fields::name(e.type) << " of an " << fields::letter(e.kind) << "-band at "
+         << num(e.position * 100, "%.1f") << " cm, rotation " << num(e.rotations, "%.2f");
+    }
+    if (a.history.events.empty()) md << "none";
+    md << "\n";
+  } else if (file == "power_spectrum.png") {
+    md << "  - strongest line: frequency " << num(o.line.frequency, "%.4g") << " per rotation (period "
+       << num(o.period_rotations, "%.4g") << " rotations), wavenumber " << num(o.line.wavenumber, "%.4g")
+       << " 1/m, " << num(o.line.ratio) << " x its background\n"
+       << "  - p = " << num(o.significance.p_value) << " against " << o.significance.surrogates
+       << " surrogates; significant at alpha = " << num(o.alpha) << " (the false-positive rate): "
+       << (o.oscillating ? "yes, oscillating" : "no") << "\n"
+       << "  - window: rotations " << num(o.from_rotations) << " to " << num(o.to_rotations) << "\n";
+  } else if (file == "partial_spectra.png") {
+    md << "  - Delta_left / Delta_right: period " << num(o.period_partials_rotations, "%.4g")
+       << " rotations, phase left - right " << num(o.phase_left_right_rad, "%.3f") << " rad (pi = out of phase)\n"
+       << "  - S-bands (" << o.small.tracks << " tracks): position amplitude " << num(o.small.position_amplitude * 1e3)
+       << " mm, width amplitude " << num(o.small.width_amplitude * 1e3) << " mm; oscillates: " << o.small.oscillates
+       << "\n  - L-bands (" << o.large.tracks << " tracks): position amplitude " << num(o.large.position_amplitude * 1e3)
+       << " mm, width amplitude " << num(o.large.width_amplitude * 1e3) << " mm; oscillates: " << o.large.oscillates
+       << "\n";
+  } else if (file == "core_fraction.png" && a.core) {
+    md << "  - threshold " << num(a.core->threshold) << "; overall core loss at rotation " << num(a.core->loss_rotations)
+       << "\n";
+    for (const auto& b : a.core->bands)
+      if (b.had_core)
+        md << "  - L-band track " << b.track << " (rotations " << num(b.rotations.front()) << " to "
+           << num(b.rotations.back()) << "): "
+           << (std::isnan(b.loss_rotations) ? std::string("kept its core to the end of the band")
+                                             : "core lost at rotation " + num(b.loss_rotations))
+           << "\n";
+  } else if (file == "large_by_origin.png" && a.tracking) {
+    const auto& t = *a.tracking;
+    md << "  - origin: the " << t.origin_bands.size() << " L-bands at rotation " << num(t.origin_rotations) << "\n";
+    if (!t.later.empty()) {
+      const auto& last = t.later.back();
+      for (std::size_t k = 0; k < last.destination.size(); ++k) {
+        md << "  - grains of origin L-band " << k + 1 << " at rotation " << num(last.rotations) << ": ";
+        for (std::size_t b = 0; b < last.destination[k].size(); ++b)
+          md << percent(last.destination[k][b]) << " in L-band " << b + 1 << (b + 1 < last.destination[k].size() ? ", " : "");
+        md << "\n";
+      }
+      for (std::size_t b = 0; b < last.by_origin.size(); ++b) {
+        md << "  - L-band " << b + 1 << " at rotation " << num(last.rotations) << " is made of: ";
+        for (std::size_t k = 0; k < last.by_origin[b].size(); ++k)
+          md << percent(last.by_origin[b][k]) << " from origin " << k + 1 << (k + 1 < last.by_origin[b].size() ? ", " : "");
+        md << "\n";
+      }
+    }
+  }
+}
+
+}  // namespace
+
+std::string report_markdown(const std::string& run_path, const fields::RunAnalysis& a, const std::vector<Figure>& figures,
+                            const std::string& xdmf_name) {
+  std::ostringstream md;
+  const auto& f = a.fields.small;
+  md << "# drumseg report: " << run_path << "\n\n"
+     << f.n_t() << " frames (rotations " << num(f.rotations.front()) << " to " << num(f.rotations.back()) << ") x "
+     << f.n_z() << " slices over l = " << num(f.length * 100) << " cm; " << a.snapshots.size() << " snapshots. "
+     << "Definitions and thresholds: docs/analysis.md.\n\n";
+  for (const Figure& fig : figures) {
+    if (fig.drawn) {
+      md << "## " << fig.title << "\n\n![" << fig.title << "](" << fig.file << ")\n\n";
+      numbers_for(md, fig.file, a);
+      md << "\n";
+    } else {
+      md << "## " << fig.title << "\n\nNot drawn: " << fig.why_not << "\n\n";
+    }
+  }
+  md << "## ParaView\n\nOpen `" << xdmf_name << "` (Xdmf3 reader): the particle snapshots as a time series of points "
+     << "and the slice fields as a z x rotations grid.\n";
+  return md.str();
+}
+
+}  // namespace drumseg::apps

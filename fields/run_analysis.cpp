@@ -1,0 +1,58 @@
+#include "fields/run_analysis.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace drumseg::fields {
+
+namespace {
+
+std::size_t nearest_frame(const std::vector<double>& rotations, double r) {
+  std::size_t best = 0;
+  for (std::size_t i = 1; i < rotations.size(); ++i)
+    if (std::abs(rotations[i] - r) < std::abs(rotations[best] - r)) best = i;
+  return best;
+}
+
+std::size_t large_count(const std::vector<Band>& bands) {
+  return static_cast<std::size_t>(
+      std::count_if(bands.begin(), bands.end(), [](const Band& b) { return b.kind == BandKind::large; }));
+}
+
+}  // namespace
+
+RunAnalysis analyse_run(const h5::File& run, const RunAnalysisOptions& options,
+                        const std::function<void(int, int)>& progress) {
+  RunAnalysis a;
+  a.fields = read_run_fields(run);
+  const SpaceTimeField& c = a.fields.small;
+  a.segregation = segregation_series(c);
+  a.bands = detect_band_frames(c, options.oscillation.bands);
+  a.history = follow_bands(a.bands, c.rotations);
+  a.coarsening = coarsening(a.bands, c.rotations, a.segregation.total, options.coarsening);
+  if (a.fields.core) {
+    const double threshold = std::isnan(options.core_threshold) ? a.fields.mixed_small_fraction : options.core_threshold;
+    a.core = radial_core(a.bands, a.history, *a.fields.core, threshold);
+  }
+  a.oscillation = analyse_oscillation(c, options.oscillation, progress);
+  a.snapshots = read_snapshots(run);
+  if (a.snapshots.empty()) return a;
+  std::vector<std::vector<Band>> snapshot_bands;
+  for (const Snapshot& s : a.snapshots) {
+    a.snapshot_frame.push_back(nearest_frame(c.rotations, s.rotations));
+    snapshot_bands.push_back(a.bands[a.snapshot_frame.back()]);
+  }
+  if (std::isnan(options.origin_rotations)) {
+    for (std::size_t s = 0; s < a.snapshots.size(); ++s)
+      if (large_count(snapshot_bands[s]) > large_count(snapshot_bands[a.origin_snapshot])) a.origin_snapshot = s;
+  } else {
+    std::vector<double> times;
+    for (const Snapshot& s : a.snapshots) times.push_back(s.rotations);
+    a.origin_snapshot = nearest_frame(times, options.origin_rotations);
+  }
+  if (large_count(snapshot_bands[a.origin_snapshot]) > 0)
+    a.tracking = track_grains(a.snapshots, a.origin_snapshot, snapshot_bands);
+  return a;
+}
+
+}  // namespace drumseg::fields

@@ -1,0 +1,45 @@
+// Every measure of docs/analysis.md on one run file, read-only: what `drumseg report` shows.
+#pragma once
+
+#include "fields/band_history.hpp"
+#include "fields/coarsening.hpp"
+#include "fields/grain_tracking.hpp"
+#include "fields/oscillation.hpp"
+#include "fields/radial_core.hpp"
+#include "fields/run_fields.hpp"
+#include "fields/segregation_series.hpp"
+
+#include <functional>
+#include <limits>
+#include <optional>
+
+namespace drumseg::fields {
+
+struct RunAnalysisOptions {
+  OscillationOptions oscillation;
+  CoarseningOptions coarsening;
+  // Rotation of the snapshot whose L-bands define the grains' origin; NaN: the earliest snapshot
+  // with the most L-bands (before mergings have removed any).
+  double origin_rotations = std::numeric_limits<double>::quiet_NaN();
+  // Core threshold; NaN: the mixture's small-grain volume fraction.
+  double core_threshold = std::numeric_limits<double>::quiet_NaN();
+};
+
+struct RunAnalysis {
+  RunFields fields;
+  SegregationSeries segregation;
+  std::vector<std::vector<Band>> bands;  // per frame
+  BandHistory history;
+  Coarsening coarsening;
+  std::optional<CoreSummary> core;
+  Oscillation oscillation;
+  std::vector<Snapshot> snapshots;
+  std::vector<std::size_t> snapshot_frame;  // the field frame nearest each snapshot
+  std::optional<Tracking> tracking;
+  std::size_t origin_snapshot = 0;
+};
+
+RunAnalysis analyse_run(const h5::File& run, const RunAnalysisOptions& options,
+                        const std::function<void(int, int)>& progress = {});
+
+}  // namespace drumseg::fields
