@@ -1,5 +1,6 @@
 #include "apps/report_text.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -63,9 +64,12 @@ void numbers_for(std::ostringstream& md, const std::string& file, const fields::
   } else if (file == "core_fraction.png" && a.core) {
     md << "  - threshold " << num(a.core->threshold) << "; overall core loss at rotation " << num(a.core->loss_rotations)
        << "\n";
+    // Bands that flicker for a few frames are noise at the detection threshold; list the lasting ones.
+    const std::size_t lasting = std::max<std::size_t>(2, a.fields.small.n_t() / 10);
+    md << "  - L-bands that had a core and lasted at least " << lasting << " frames:\n";
     for (const auto& b : a.core->bands)
-      if (b.had_core)
-        md << "  - L-band track " << b.track << " (rotations " << num(b.rotations.front()) << " to "
+      if (b.had_core && b.rotations.size() >= lasting)
+        md << "    - L-band track " << b.track << " (rotations " << num(b.rotations.front()) << " to "
            << num(b.rotations.back()) << "): "
            << (std::isnan(b.loss_rotations) ? std::string("kept its core to the end of the band")
                                              : "core lost at rotation " + num(b.loss_rotations))

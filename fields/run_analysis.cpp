@@ -43,8 +43,17 @@ RunAnalysis analyse_run(const h5::File& run, const RunAnalysisOptions& options,
     snapshot_bands.push_back(a.bands[a.snapshot_frame.back()]);
   }
   if (std::isnan(options.origin_rotations)) {
-    for (std::size_t s = 0; s < a.snapshots.size(); ++s)
-      if (large_count(snapshot_bands[s]) > large_count(snapshot_bands[a.origin_snapshot])) a.origin_snapshot = s;
+    // Bands exist once Delta_seg has grown to half its final value; before that the "bands" of a
+    // frame are the noise of a mixed bed.
+    const double half = 0.5 * a.segregation.total.back();
+    std::size_t formed = 0;
+    while (formed + 1 < c.n_t() && a.segregation.total[formed] < half) ++formed;
+    bool found = false;
+    for (std::size_t s = 0; s < a.snapshots.size(); ++s) {
+      if (a.snapshots[s].rotations < c.rotations[formed]) continue;
+      if (!found || large_count(snapshot_bands[s]) > large_count(snapshot_bands[a.origin_snapshot])) a.origin_snapshot = s;
+      found = true;
+    }
   } else {
     std::vector<double> times;
     for (const Snapshot& s : a.snapshots) times.push_back(s.rotations);

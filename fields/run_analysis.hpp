@@ -18,8 +18,9 @@ namespace drumseg::fields {
 struct RunAnalysisOptions {
   OscillationOptions oscillation;
   CoarseningOptions coarsening;
-  // Rotation of the snapshot whose L-bands define the grains' origin; NaN: the earliest snapshot
-  // with the most L-bands (before mergings have removed any).
+  // Rotation of the snapshot whose L-bands define the grains' origin; NaN: among the snapshots
+  // taken once Delta_seg has reached half its final value (bands have formed), the earliest with
+  // the most L-bands (before mergings have removed any).
   double origin_rotations = std::numeric_limits<double>::quiet_NaN();
   // Core threshold; NaN: the mixture's small-grain volume fraction.
   double core_threshold = std::numeric_limits<double>::quiet_NaN();
