@@ -48,6 +48,7 @@ endif()
 
 add_subdirectory(fields)
 add_subdirectory(dem)
+add_subdirectory(continuum)
 add_subdirectory(apps)
 
 enable_testing()
