@@ -61,12 +61,12 @@ Statistics run_cvode(Model& model, const std::vector<double>& y0, double t0, con
     ok(CVodeSensInit1(cv.mem, ns, CV_STAGGERED, nullptr, ys), "CVodeSensInit1");
     ok(CVodeSensEEtolerances(cv.mem), "CVodeSensEEtolerances");
     ok(CVodeSetSensErrCon(cv.mem, SUNTRUE), "CVodeSetSensErrCon");
-    // pbar scales the difference-quotient perturbations and the sensitivity tolerances: the
-    // parameter's own magnitude, or 1 for a parameter that is zero.
-    const int np = static_cast<int>(model.parameter_list().size());
-    pbar.assign(np, 1.0);
-    for (int i = 0; i < np; ++i)
-      if (model.parameter_values()[i] != 0) pbar[i] = std::abs(model.parameter_values()[i]);
+    // pbar scales the difference-quotient perturbations and the sensitivity tolerances, one per
+    // sensitivity: the parameter's own magnitude, or 1 for a parameter that is zero.
+    for (int index : sens) {
+      const double v = std::abs(model.parameter_values()[index]);
+      pbar.push_back(v > 0 ? v : 1.0);
+    }
     ok(CVodeSetSensParams(cv.mem, model.parameter_values(), pbar.data(), const_cast<int*>(sens.data())),
        "CVodeSetSensParams");
   }
