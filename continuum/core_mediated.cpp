@@ -3,7 +3,8 @@
 // reconstruction, docs/models.md). With the core presence a(t),
 //   du/dt = d/dz [ D0 m(u) d/dz mu ],   mu = u^3 - u - xi^2 d^2u/dz^2 - chi a w,
 //   dw/dt = -Gamma [ beta w - beta l_c^2 d^2w/dz^2 - chi a u ],
-//   a(t)  = (1 - t/core_lifetime)^2 for t < core_lifetime, then 0 (the core has eroded away),
+//   a(t)  = 1 - (t/core_lifetime)^2 for t < core_lifetime, then 0: the core erodes slowly, then
+//           breaks up at core_lifetime (the paper's "coarsening stops when the radial core breaks"),
 //   walls: no flux of u, the wall affinity xi du/dn = eta, dw/dn = 0.
 // The screened field w carries band interactions over l_c instead of the interface length xi,
 // so bands keep merging while the core lives; once a = 0 the model is Cahn-Hilliard and
@@ -90,8 +91,8 @@ public:
 
 private:
   double presence(double t) const {
-    const double left = 1 - t / p(kLifetime);
-    return left > 0 ? left * left : 0.0;
+    const double age = t / p(kLifetime);
+    return age < 1 ? 1 - age * age : 0.0;
   }
 
   ConservedOperator conserved() const { return {2, grid(), p(kXi), p(kEta) / p(kXi)}; }

@@ -94,7 +94,7 @@ class CoreMediatedDispersion : public ::testing::TestWithParam<CoreCase> {};
 TEST_P(CoreMediatedDispersion, GrowthRateMatchesTheory) {
   const CoreCase c = GetParam();
   const double beta = 1.5, range = 3, exchange = 2, u0 = 0.1;
-  // A lifetime so long that the core presence a(t) = (1 - t/lifetime)^2 is 1 to 1e-8 over the test.
+  // A lifetime so long that the core presence a(t) = 1 - (t/lifetime)^2 is 1 to 1e-16 over the test.
   auto m = make("core_mediated", kGrid, {{"chi", c.chi}, {"beta", beta}, {"core_range", range},
                                          {"exchange_rate", exchange}, {"core_lifetime", 1e9}});
   const double k2 = std::pow(wavenumber(c.mode), 2);
