@@ -32,7 +32,7 @@ private:
 
 void check_explicit_step(const Model& model, double t0, const std::vector<double>& y0, SolverSettings& s,
                          Statistics& st) {
-  st.explicit_dt_limit = explicit_stability_limit(model, t0, y0);
+  st.explicit_dt_limit = explicit_step_limit(model, t0, y0);
   if (s.dt == 0) s.dt = kDefaultStabilityFraction * st.explicit_dt_limit;
   if (s.dt > st.explicit_dt_limit && !s.allow_unstable) {
     std::ostringstream what;
@@ -58,6 +58,16 @@ double explicit_stability_limit(const Model& model, double t, const std::vector<
   model.jacobian(t, y.data(), sums);
   // Gershgorin: every eigenvalue lies within the largest absolute row sum of the Jacobian.
   return kRk4Reach / sums.max_row_sum();
+}
+
+double explicit_step_limit(const Model& model, double t0, const std::vector<double>& y0) {
+  double limit = explicit_stability_limit(model, t0, y0);
+  std::vector<double> y(model.size());
+  for (double u : {kPlateauProbe, -kPlateauProbe}) {
+    model.state_from_profile(std::vector<double>(model.grid().cells, u), y);
+    limit = std::min(limit, explicit_stability_limit(model, t0, y));
+  }
+  return limit;
 }
 
 Statistics integrate(Model& model, std::vector<double> y0, double t0, const std::vector<double>& output_times,

@@ -74,4 +74,11 @@ Trajectory solve(Model& model, const std::vector<double>& y0, double t0, const s
 // Gershgorin bound rho of the Jacobian's spectrum and RK4's reach on the negative real axis.
 double explicit_stability_limit(const Model& model, double t, const std::vector<double>& y);
 
+// The step the explicit integrator allows: the stability limit at the initial state and at the
+// saturated plateaux u = +-kPlateauProbe (where f'' and so the spectrum are largest), whichever
+// is smallest, since a run that starts near u = 0 ends in bands.
+double explicit_step_limit(const Model& model, double t0, const std::vector<double>& y0);
+// Plateaux of saturated bands with the overshoot a wall affinity ~ 0.5 gives (|u| ~ 1.07).
+inline constexpr double kPlateauProbe = 1.1;
+
 }  // namespace drumseg::continuum

@@ -41,7 +41,7 @@ TEST_P(IntegratorsAgree, WhereTheExplicitStepIsStable) {
   s.method = Method::arkode;
   const auto arkode = solve(*m, y0, 0.0, times, s).y.back();
   s.method = Method::explicit_rk4;
-  s.dt = 0.5 * explicit_stability_limit(*m, 0.0, y0);
+  s.dt = 0.5 * explicit_step_limit(*m, 0.0, y0);
   const auto rk4 = solve(*m, y0, 0.0, times, s).y.back();
   s.dt /= 2;
   const auto rk4_half = solve(*m, y0, 0.0, times, s).y.back();
@@ -67,18 +67,25 @@ TEST(ExplicitLimit, GershgorinBoundIsTheCahnHilliardSpectralRadius) {
   // D0 k~^2 (xi^2 k~^2 - 1); RK4 is stable to dt |lambda| = 2.785.
   const double rho = d0 * (4 / (dz * dz)) * (xi * xi * 4 / (dz * dz) - 1);
   EXPECT_NEAR(explicit_stability_limit(*m, 0.0, random_state(*m, 0.0, 1e-4)), 2.785 / rho, 1e-3 * 2.785 / rho);
+  // The step the integrator allows is set by the plateaux, where f'' = 3 u^2 - 1 is largest.
+  const double fpp = 3 * kPlateauProbe * kPlateauProbe - 1;
+  const double rho_plateau = d0 * (4 / (dz * dz)) * (xi * xi * 4 / (dz * dz) + fpp);
+  EXPECT_NEAR(explicit_step_limit(*m, 0.0, random_state(*m, 0.0, 1e-4)), 2.785 / rho_plateau,
+              1e-9 * 2.785 / rho_plateau);
 }
 
 TEST(ExplicitLimit, StepBelowTheLimitStaysBoundedAndAboveItBlowsUpAndIsDetected) {
   auto m = make("cahn_hilliard", {32, 16.0}, {});
   const std::vector<double> y0 = random_state(*m, 0.0, 1e-3);
-  const double limit = explicit_stability_limit(*m, 0.0, y0);
+  const double limit = explicit_step_limit(*m, 0.0, y0);
   SolverSettings s;
   s.method = Method::explicit_rk4;
   s.dt = 0.95 * limit;
   const auto stable = solve(*m, y0, 0.0, {3000 * limit}, s);
   for (double v : stable.y.back()) EXPECT_LT(std::abs(v), 1.5);  // bands saturate at |u| ~ 1
-  s.dt = 1.05 * limit;
+  // Near u = 0 the Gershgorin bound is the spectral radius itself, so 5 % above it the shortest
+  // wave grows by |R| > 1 per step from the first step on.
+  s.dt = 1.05 * explicit_stability_limit(*m, 0.0, y0);
   s.allow_unstable = true;
   EXPECT_THROW(
       {
