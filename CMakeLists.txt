@@ -50,6 +50,7 @@ add_subdirectory(fields)
 add_subdirectory(dem)
 add_subdirectory(continuum)
 add_subdirectory(apps)
+add_subdirectory(bench)
 
 enable_testing()
 add_subdirectory(tests)
