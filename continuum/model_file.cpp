@@ -8,8 +8,8 @@
 #include <charconv>
 #include <cmath>
 #include <fstream>
-#include <map>
 #include <numbers>
+#include <set>
 #include <sstream>
 
 namespace drumseg::continuum {
@@ -73,19 +73,13 @@ std::string one_line(std::string s) {
   return s;
 }
 
-// "<origin>: <path>: <reason>", the origin being the --set that gave the key, else the file.
-class Reporter {
-public:
-  explicit Reporter(std::string file) : file_(std::move(file)) {}
-  void overridden(const std::string& path) { overrides_[path] = "--set " + path; }
+// Errors read "<origin>: <path>: <reason>"; a key that a --set gave names that --set as its origin.
+struct Reporter {
+  std::string file;
+  std::set<std::string> from_command_line;
   [[noreturn]] void fail(const std::string& path, const std::string& reason) const {
-    const auto it = overrides_.find(path);
-    throw ModelFileError(one_line((it == overrides_.end() ? file_ : it->second) + ": " + path + ": " + reason));
+    throw ModelFileError(one_line((from_command_line.count(path) ? "--set " + path : file) + ": " + path + ": " + reason));
   }
-
-private:
-  std::string file_;
-  std::map<std::string, std::string> overrides_;
 };
 
 template <class E, std::size_t N>
@@ -144,17 +138,14 @@ std::variant<double, std::string> value_of(Ref ref) {
       ref);
 }
 
+// The TOML text of a value: choices quoted, flags as true/false, counts as integers.
 std::string literal(Ref ref) {
-  return std::visit(
-      [](auto* p) -> std::string {
-        using T = std::remove_pointer_t<decltype(p)>;
-        if constexpr (std::is_same_v<T, double>) return format_double(*p);
-        else if constexpr (std::is_same_v<T, bool>) return *p ? "true" : "false";
-        else if constexpr (std::is_integral_v<T>) return std::to_string(*p);
-        else if constexpr (std::is_same_v<T, Shape>) return "\"" + std::string(choice_name(kShapes, *p)) + "\"";
-        else return "\"" + std::string(choice_name(kMethods, *p)) + "\"";
-      },
-      ref);
+  const auto v = value_of(ref);
+  if (const auto* text = std::get_if<std::string>(&v)) return "\"" + *text + "\"";
+  const double d = std::get<double>(v);
+  if (std::holds_alternative<bool*>(ref)) return d != 0 ? "true" : "false";
+  if (std::holds_alternative<double*>(ref)) return format_double(d);
+  return std::to_string(static_cast<std::int64_t>(d));
 }
 
 void apply_override(toml::table& root, const std::string& text, Reporter& rep) {
@@ -169,7 +160,7 @@ void apply_override(toml::table& root, const std::string& text, Reporter& rep) {
   } catch (const toml::parse_error&) {
     parsed.insert("v", value);  // bare text is a string: method=arkode needs no quotes
   }
-  rep.overridden(path);
+  rep.from_command_line.insert(path);
   const auto dot = path.find('.');
   toml::table* target = &root;
   if (dot != std::string::npos) {
@@ -252,7 +243,11 @@ std::vector<std::pair<std::string, std::variant<double, std::string>>> ModelFile
 std::string ModelFile::canonical_toml() const {
   std::ostringstream out;
   out << "model = \"" << model << "\"\n";
-  for (const auto& [name, value] : parameters) out << name << " = " << format_double(value) << "\n";
+  const auto defaults = continuum::make_model(model, grid);
+  for (const auto& [name, value] : parameters) {
+    const bool flag = defaults->parameter_list()[defaults->parameter_index(name)].rule == Parameter::Rule::flag;
+    out << name << " = " << (flag ? (value != 0 ? "true" : "false") : format_double(value)) << "\n";
+  }
   ModelFile& self = const_cast<ModelFile&>(*this);
   std::string section;
   for (const Key& k : kKeys) {
@@ -272,7 +267,7 @@ ModelFile parse_model_file(const std::string& text, const std::vector<std::strin
     throw ModelFileError(one_line(origin + ":" + std::to_string(b.line) + ":" + std::to_string(b.column) + ": " +
                                   std::string(e.description())));
   }
-  Reporter rep(origin);
+  Reporter rep{origin, {}};
   for (const std::string& o : overrides) apply_override(root, o, rep);
 
   ModelFile f;
