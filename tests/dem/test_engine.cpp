@@ -96,14 +96,20 @@ Scene settled_scene() {
   return s;
 }
 
-// That drum with elastic frictionless grains at random velocities.
-Engine elastic_drum(double dt_fraction) {
-  omp_set_num_threads(1);
+// That drum's law without damping or friction.
+Scene elastic_scene(double dt_fraction) {
   Scene s = settled_scene();
   s.contact.gamma0 = 0;
   s.contact.gamma_t = 0;
   s.friction = {0, 0, 0, 0, 0, 0, 0};
   s.time.dt_fraction = dt_fraction;
+  return s;
+}
+
+// That drum with elastic frictionless grains at random velocities.
+Engine elastic_drum(double dt_fraction) {
+  omp_set_num_threads(1);
+  const Scene s = elastic_scene(dt_fraction);
   Engine e(engine_config(s));
   insert_grains(e, s);
   Random rng(11);
@@ -149,12 +155,7 @@ TEST(Energy, ElasticFrictionlessGrainsConserveEnergy) {
 // in the same places, its grains nudged at 1 mm/s: contacts stay mostly closed, so the
 // dynamics is a smooth spring network rather than a chaotic gas.
 Engine elastic_bed(const Engine& settled, double dt_fraction) {
-  Scene s = settled_scene();
-  s.contact.gamma0 = 0;
-  s.contact.gamma_t = 0;
-  s.friction = {0, 0, 0, 0, 0, 0, 0};
-  s.time.dt_fraction = dt_fraction;
-  Engine e(engine_config(s));
+  Engine e(engine_config(elastic_scene(dt_fraction)));
   Particles p = settled.particles();
   Random rng(5);
   for (std::size_t i = 0; i < p.size(); ++i) {

@@ -1,21 +1,6 @@
 # Bad input: a one-line message naming the key or file, and a non-zero exit.
 source "$(dirname "$0")/common.sh"
 tiny=$src/tests/scenes/tiny.toml
-passed=0
-expect_error() {  # expected-code text-to-find command...
-  local code=$1 text=$2 out rc
-  shift 2
-  set +e
-  out=$("$@" 2>&1 >/dev/null)
-  rc=$?
-  set -e
-  [ "$rc" -ne 0 ] || fail "exit 0 for: $* (expected $code)"
-  [ "$code" = any ] || [ "$rc" = "$code" ] || fail "exit $rc, expected $code, for: $*: $out"
-  local last
-  last=$(printf '%s\n' "$out" | grep -v '^drumseg run: dt = ' | grep -v '^drumseg run: tangential' | grep -v 'p-steps/s' | grep -v '^drumseg run: settle' | grep -v 'grains; ' | sed '/^$/d' | tail -n 1)
-  printf '%s' "$last" | grep -qF -- "$text" || fail "message lacks '$text' for: $*: $out"
-  passed=$((passed + 1))
-}
 expect_error 2 "nope.toml" "$drumseg" run "$work/nope.toml" -o "$work/x.h5"
 expect_error 2 "drum.radiuss" "$drumseg" run "$tiny" -o "$work/x.h5" --set drum.radiuss=1
 expect_error 2 "drum.radius" "$drumseg" run "$tiny" -o "$work/x.h5" --set drum.radius=-1

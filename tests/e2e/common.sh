@@ -13,3 +13,22 @@ same_run() {
   done
   h5diff -q "$a.ckpt" "$b.ckpt" /state /state || fail "$a.ckpt and $b.ckpt differ in /state"
 }
+# A command that must fail: exit code (or "any"), text its one-line message must contain, the
+# command. DEM runs log a few lines first (dt, grain counts, settling, progress); those are set
+# aside, and what remains must be the single line of the error. Counts passes in $passed.
+passed=0
+expect_error() {
+  local code=$1 text=$2 out rc rest
+  shift 2
+  set +e
+  out=$("$@" 2>&1 >/dev/null)
+  rc=$?
+  set -e
+  [ "$rc" -ne 0 ] || fail "exit 0 for: $* (expected $code)"
+  [ "$code" = any ] || [ "$rc" = "$code" ] || fail "exit $rc, expected $code, for: $*: $out"
+  rest=$(printf '%s\n' "$out" | grep -v -e '^drumseg run: dt = ' -e '^drumseg run: tangential' -e 'p-steps/s' \
+    -e '^drumseg run: settle' -e 'grains; settling' -e '^settling: ' | sed '/^$/d')
+  [ "$(printf '%s\n' "$rest" | wc -l)" = 1 ] || fail "not one line for: $*: $out"
+  printf '%s' "$rest" | grep -qF -- "$text" || fail "message lacks '$text' for: $*: $out"
+  passed=$((passed + 1))
+}

@@ -3,7 +3,6 @@
 # exit and no run file.
 source "$(dirname "$0")/common.sh"
 ex=$src/examples/continuum
-passed=0
 short=(--set solver.rotations=40 --set solver.output_interval=10)
 for name in cahn_hilliard aranson_tsimring_oscillating aranson_tsimring_stationary core_mediated_arrest; do
   json=$("$drumseg" solve "$ex/$name.toml" -o "$work/$name.h5" "${short[@]}" --json)
@@ -21,18 +20,6 @@ h5ls "$work/aranson_tsimring_oscillating.h5/fields/angle" >/dev/null || fail "ar
 h5ls "$work/core_mediated_arrest.h5/fields/core_small" >/dev/null || fail "core_mediated: /fields/core_small missing"
 h5dump -a /scene/chi "$work/core_mediated_arrest.h5" | grep -q "0.7" || fail "core_mediated: /scene chi attribute"
 passed=$((passed + 1))
-expect_error() {  # expected-code text-to-find command...
-  local code=$1 text=$2 out rc
-  shift 2
-  set +e
-  out=$("$@" 2>&1 >/dev/null)
-  rc=$?
-  set -e
-  [ "$rc" = "$code" ] || fail "exit $rc, expected $code, for: $*: $out"
-  [ "$(printf '%s\n' "$out" | sed '/^$/d' | wc -l)" = 1 ] || fail "not one line for: $*: $out"
-  printf '%s' "$out" | grep -qF -- "$text" || fail "message lacks '$text' for: $*: $out"
-  passed=$((passed + 1))
-}
 ch=$ex/cahn_hilliard.toml
 expect_error 2 "D00: unknown key" "$drumseg" solve "$ch" -o "$work/e.h5" --set D00=1
 expect_error 2 "solver.rtool: unknown key" "$drumseg" solve "$ch" -o "$work/e.h5" --set solver.rtool=1
