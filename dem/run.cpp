@@ -174,8 +174,36 @@ struct Progress {
   bool settling = false;  // the checkpoint holds the poured, not yet settled, state
 };
 
-void write_checkpoint(const std::string& run_file, const Engine& e, const Scene& scene,
-                      const Progress& pr) {
+// Whether every object of a run file can be read (what a kill during a write may break).
+bool h5_readable(const std::string& path) {
+  try {
+    const h5::File f = h5::File::open(path, h5::File::Mode::read_only);
+    for (const std::string& g : {std::string("/fields"), std::string("/series")})
+      if (f.exists(g))
+        for (const std::string& name : f.children(g)) f.read<double>(g + "/" + name);
+    if (f.exists("/snapshots"))
+      for (const std::string& snap : f.children("/snapshots"))
+        for (const std::string& name : f.children("/snapshots/" + snap)) f.read<double>("/snapshots/" + snap + "/" + name);
+    return true;
+  } catch (const h5::Error&) {
+    return false;
+  }
+}
+
+// HDF5 has no journal: a process killed while the library writes metadata (a flush, a new
+// snapshot group) can leave the run file unreadable, about once in a few hundred random kills of
+// a run that flushes every 100 steps. So each checkpoint first keeps a whole copy of the flushed
+// run file, RUN.h5.safe, and --resume falls back to it: frames up to the checkpoint are never lost.
+void keep_safe_copy(h5::File& run) {
+  run.flush();
+  const std::string safe = safe_copy_path(run.path());
+  std::filesystem::copy_file(run.path(), safe + ".tmp", std::filesystem::copy_options::overwrite_existing);
+  std::filesystem::rename(safe + ".tmp", safe);
+}
+
+void write_checkpoint(h5::File& run, const Engine& e, const Scene& scene, const Progress& pr) {
+  keep_safe_copy(run);
+  const std::string run_file = run.path();
   const std::string final_path = checkpoint_path(run_file);
   const std::string tmp = final_path + ".tmp";
   {
@@ -282,6 +310,7 @@ h5::File create_run_file(const RunOptions& opt, const Scene& scene, const Engine
     throw RunError(opt.output + ": exists; continue it with --resume or replace it with --overwrite", exit_bad_input);
   // A stale checkpoint must never be resumed into the new run file.
   std::filesystem::remove(checkpoint_path(opt.output));
+  std::filesystem::remove(safe_copy_path(opt.output));
   const std::string tmp = opt.output + ".tmp";
   {
     h5::File f = h5::File::create(tmp);
@@ -298,6 +327,8 @@ h5::File create_run_file(const RunOptions& opt, const Scene& scene, const Engine
 h5::File resume_run_file(const std::string& run_file, const Scene& scene, Engine& engine, Progress& pr) {
   const std::string ck = checkpoint_path(run_file);
   if (!std::filesystem::exists(ck)) throw RunError(ck + ": no checkpoint to resume from", exit_bad_input);
+  if (!h5_readable(run_file) && std::filesystem::exists(safe_copy_path(run_file)))
+    std::filesystem::copy_file(safe_copy_path(run_file), run_file, std::filesystem::copy_options::overwrite_existing);
   h5::File file = h5::File::open(run_file, h5::File::Mode::read_write);
   const h5::File c = h5::File::open(ck, h5::File::Mode::read_only);
   if (c.attr_int("/state", "format") != checkpoint_format)
@@ -348,6 +379,8 @@ void settle_phase(Engine& engine, const Scene& scene, h5::File& file, const RunO
 }  // namespace
 
 std::string checkpoint_path(const std::string& run_file) { return run_file + ".ckpt"; }
+
+std::string safe_copy_path(const std::string& run_file) { return run_file + ".safe"; }
 
 void request_stop() { stop_requested = true; }
 
@@ -403,7 +436,7 @@ RunSummary run(const RunOptions& opt, std::ostream& log) {
       // The poured state is the first checkpoint: settling is deterministic, so a run killed
       // while settling resumes by settling again from here.
       pr.settling = true;
-      write_checkpoint(opt.output, *engine, scene, pr);
+      write_checkpoint(*file, *engine, scene, pr);
       log << "drumseg run: " << counts.small << " small + " << counts.large << " large grains; settling\n";
     }
     if (pr.settling) settle_phase(*engine, scene, *file, opt, log);
@@ -432,7 +465,7 @@ RunSummary run(const RunOptions& opt, std::ostream& log) {
     label_if_due();
     observe_now();
     write_snapshot(*file, pr.snapshots++, engine->particles(), 0, 0);
-    write_checkpoint(opt.output, *engine, scene, pr);
+    write_checkpoint(*file, *engine, scene, pr);
   }
 
   RunSummary sum;
@@ -455,7 +488,7 @@ RunSummary run(const RunOptions& opt, std::ostream& log) {
     if (sample) observe_now();
     if (s % sched.snapshot == 0) write_snapshot(*file, pr.snapshots++, engine->particles(), s * dt, sched.rotations(s));
     const bool stopping = stop_requested.load();
-    if (s % sched.checkpoint == 0 || s == sched.total || stopping) write_checkpoint(opt.output, *engine, scene, pr);
+    if (s % sched.checkpoint == 0 || s == sched.total || stopping) write_checkpoint(*file, *engine, scene, pr);
     const auto now = clock::now();
     const double since = std::chrono::duration<double>(now - t_report).count();
     if (since > (opt.progress_on_terminal ? 0.5 : 10.0) || s == sched.total) {

@@ -1,7 +1,8 @@
 // A DEM run from a scene to a run file: fill, settle, rotate, observe, checkpoint, resume.
 //
 // The run file (DESIGN.md) is appended frame by frame and flushed after each frame, so a run
-// killed at any moment leaves a file with every completed frame. The restartable state lives
+// killed at any moment leaves a file with every completed frame; should the kill land inside
+// HDF5's own metadata writes, RUN.h5.safe, copied at each checkpoint, holds every frame up to it. The restartable state lives
 // beside it in RUN.h5.ckpt, written to a temporary file and renamed, so a kill never leaves a
 // half-written checkpoint; --resume continues from it bitwise as if the run had never stopped.
 #pragma once
@@ -55,8 +56,10 @@ struct RunSummary {
 // interruption) with a one-line message and the exit code to use.
 RunSummary run(const RunOptions& options, std::ostream& log);
 
-// Path of the checkpoint that belongs to a run file.
+// Path of the checkpoint that belongs to a run file, and of the run file's copy as of that
+// checkpoint (what --resume falls back to if a kill left the run file unreadable).
 std::string checkpoint_path(const std::string& run_file);
+std::string safe_copy_path(const std::string& run_file);
 
 // Asks a running run() to stop after the current step, checkpoint and return (signal-safe).
 void request_stop();

@@ -13,6 +13,13 @@ same_run() {
   done
   h5diff -q "$a.ckpt" "$b.ckpt" /state /state || fail "$a.ckpt and $b.ckpt differ in /state"
 }
+# What a run killed at any moment must leave: a run file that reads whole, or, when the kill
+# landed inside HDF5's own metadata writes, the whole copy kept at the last checkpoint.
+readable_after_kill() {
+  local f=$1
+  h5dump "$f" >/dev/null 2>&1 && return 0
+  [ -f "$f.safe" ] && h5dump "$f.safe" >/dev/null 2>&1
+}
 # A command that must fail: exit code (or "any"), text its one-line message must contain, the
 # command. DEM runs log a few lines first (dt, grain counts, settling, progress); those are set
 # aside, and what remains must be the single line of the error. Counts passes in $passed.

@@ -1,5 +1,6 @@
 # A run killed (SIGKILL) at an arbitrary moment leaves a run file that opens with its completed
-# frames and a checkpoint; resuming it gives bitwise the run that was never killed.
+# frames (or its safe copy, see dem/run.hpp) and a checkpoint; resuming it gives bitwise the run
+# that was never killed.
 source "$(dirname "$0")/common.sh"
 scene=$src/tests/scenes/tiny.toml
 rot=0.6
@@ -15,9 +16,17 @@ for delay in 0 0.5 0.9; do
   sleep $delay
   kill -9 $pid 2>/dev/null || true
   wait $pid 2>/dev/null || true
-  h5ls "$work/killed.h5/fields/t" >/dev/null || fail "run file unreadable after SIGKILL at ${delay}s"
+  readable_after_kill "$work/killed.h5" || fail "neither the run file nor its safe copy reads after SIGKILL at ${delay}s"
   [ -f "$work/killed.h5.ckpt" ] || fail "no checkpoint after SIGKILL at ${delay}s"
   "$drumseg" run "$scene" -o "$work/killed.h5" --set time.rotations=$rot --resume 2>/dev/null
   same_run "$work/straight.h5" "$work/killed.h5"
 done
-echo "kill_resume: 3 passed, 0 failed"
+# A run file broken as a kill inside HDF5's metadata writes can leave it: --resume restores the
+# copy kept at the last checkpoint and the run still ends bitwise as the straight one.
+rm -f "$work/broken.h5" "$work/broken.h5.ckpt" "$work/broken.h5.safe"
+"$drumseg" run "$scene" -o "$work/broken.h5" --set time.rotations=0.3 2>/dev/null
+head -c 3000 "$work/broken.h5" > "$work/cut.h5" && mv "$work/cut.h5" "$work/broken.h5"
+if h5dump "$work/broken.h5" >/dev/null 2>&1; then fail "the cut run file still reads"; fi
+"$drumseg" run "$scene" -o "$work/broken.h5" --set time.rotations=$rot --resume 2>/dev/null
+same_run "$work/straight.h5" "$work/broken.h5"
+echo "kill_resume: 4 passed, 0 failed"
