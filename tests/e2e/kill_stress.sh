@@ -17,7 +17,8 @@ for i in $(seq $kills); do
   readable_after_kill "$work/k.h5" || fail "kill $i left neither a readable run file nor a safe copy"
   if ! h5dump "$work/k.h5" >/dev/null 2>&1; then
     "$drumseg" run "$src/tests/scenes/tiny.toml" -o "$work/k.h5" --resume --set time.rotations=2 \
-      --set output.sample_interval=0.002 --set output.snapshot_interval=0.01 --set fill.max_settle_time=0.05 2>/dev/null
+      --set output.sample_interval=0.002 --set output.snapshot_interval=0.01 --set fill.max_settle_time=0.05 \
+      2>"$work/resume.log" || fail "resume after kill $i failed: $(tail -n 1 "$work/resume.log")"
     h5dump "$work/k.h5" >/dev/null 2>&1 || fail "resume after kill $i did not repair the run file"
   fi
 done
