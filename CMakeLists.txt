@@ -49,6 +49,7 @@ endif()
 add_subdirectory(fields)
 add_subdirectory(dem)
 add_subdirectory(continuum)
+add_subdirectory(coupling)
 add_subdirectory(apps)
 add_subdirectory(bench)
 

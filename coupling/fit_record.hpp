@@ -1,0 +1,41 @@
+// What a fit leaves in a run file under /fits/<model>/, and what predict, compare and report
+// read back: the fitted parameters with their uncertainty, the model's grid and every parameter
+// needed to rebuild it, the fit window and its held-out continuation, and the model state at the
+// window's end, from which a prediction continues.
+#pragma once
+
+#include "fields/h5.hpp"
+
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace drumseg::coupling {
+
+struct FitRecord {
+  std::string model;
+  int cells = 0;        // the model's grid: cells over [0, length]
+  double length = 0;    // m
+  // Every parameter of the model (fitted or held fixed), enough to rebuild it.
+  std::vector<std::pair<std::string, double>> parameters;
+  std::vector<std::string> fitted;         // the names that were fitted, in the order below
+  std::vector<double> values, stderrs;     // per fitted parameter
+  std::vector<double> correlation;         // fitted x fitted, row-major
+  double from_rotations = 0, to_rotations = 0;           // the fit window
+  double holdout_from_rotations = 0, holdout_to_rotations = 0;
+  long observations = 0;                   // residuals in the window
+  double misfit = 0;                       // root-mean-square residual over the window (c_small units)
+  double aic = 0, bic = 0;
+  double holdout_error = 0;                // root-mean-square residual over the held-out window
+  bool converged = false;
+  int iterations = 0;
+  std::vector<double> rotations;           // frames of the window
+  std::vector<double> observed, fitted_field, residual;  // [frames x cells] c_small
+  std::vector<double> end_state;           // the model state (Model::size()) at to_rotations
+};
+
+void write_fit(fields::h5::File& run, const FitRecord& fit);  // replaces /fits/<model>
+FitRecord read_fit(const fields::h5::File& run, const std::string& model);
+std::vector<std::string> fitted_models(const fields::h5::File& run);  // names under /fits, sorted
+
+}  // namespace drumseg::coupling

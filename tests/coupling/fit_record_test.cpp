@@ -1,0 +1,66 @@
+#include "coupling/fit_record.hpp"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <string>
+
+#include <unistd.h>
+
+namespace drumseg::coupling {
+namespace {
+
+namespace fs = std::filesystem;
+
+TEST(FitRecord, RoundTripsThroughARunFile) {
+  const fs::path path = fs::temp_directory_path() / ("drumseg-fit-record-" + std::to_string(::getpid()) + ".h5");
+  FitRecord fit;
+  fit.model = "cahn_hilliard";
+  fit.cells = 3;
+  fit.length = 0.15;
+  fit.parameters = {{"D0", 5e-5}, {"xi", 0.01}, {"eta", 0.5}};
+  fit.fitted = {"xi", "D0"};  // not in name order: the index attribute keeps the order
+  fit.values = {0.011, 4.5e-5};
+  fit.stderrs = {0.001, 2e-6};
+  fit.correlation = {1, -0.3, -0.3, 1};
+  fit.from_rotations = 2;
+  fit.to_rotations = 8;
+  fit.holdout_from_rotations = 8;
+  fit.holdout_to_rotations = 12;
+  fit.observations = 6;
+  fit.misfit = 0.02;
+  fit.aic = -40.5;
+  fit.bic = -41;
+  fit.holdout_error = 0.03;
+  fit.converged = true;
+  fit.iterations = 7;
+  fit.rotations = {2, 8};
+  fit.observed = {0.1, 0.2, 0.3, 0.4, 0.5, 0.6};
+  fit.fitted_field = {0.1, 0.2, 0.3, 0.4, 0.5, 0.7};
+  fit.residual = {0, 0, 0, 0, 0, -0.1};
+  fit.end_state = {0.2, -0.1, 0.3};
+  {
+    fields::h5::File f = fields::h5::File::create(path.string());
+    write_fit(f, fit);
+    fit.misfit = 0.01;  // a second fit of the same model replaces the first
+    write_fit(f, fit);
+  }
+  const fields::h5::File f = fields::h5::File::open(path.string(), fields::h5::File::Mode::read_only);
+  EXPECT_EQ(fitted_models(f), std::vector<std::string>{"cahn_hilliard"});
+  const FitRecord back = read_fit(f, "cahn_hilliard");
+  EXPECT_EQ(back.fitted, fit.fitted);
+  EXPECT_EQ(back.values, fit.values);
+  EXPECT_EQ(back.stderrs, fit.stderrs);
+  EXPECT_EQ(back.correlation, fit.correlation);
+  EXPECT_EQ(back.parameters, fit.parameters);
+  EXPECT_DOUBLE_EQ(back.misfit, 0.01);
+  EXPECT_EQ(back.observations, 6);
+  EXPECT_TRUE(back.converged);
+  EXPECT_EQ(back.residual, fit.residual);
+  EXPECT_EQ(back.end_state, fit.end_state);
+  EXPECT_THROW(read_fit(f, "aranson_tsimring"), std::invalid_argument);
+  fs::remove(path);
+}
+
+}  // namespace
+}  // namespace drumseg::coupling
