@@ -61,6 +61,7 @@ void write_fit(fields::h5::File& run, const FitRecord& fit) {
   if (!fit.fitted_field.empty()) run.write(g + "/fitted_field", fit.fitted_field, {frames, cells});
   if (!fit.residual.empty()) run.write(g + "/residual", fit.residual, {frames, cells});
   run.write(g + "/end_state", fit.end_state);
+  run.set_attr(g + "/end_state", "rotations", fit.end_state_rotations);
 }
 
 FitRecord read_fit(const fields::h5::File& run, const std::string& model) {
@@ -103,6 +104,7 @@ FitRecord read_fit(const fields::h5::File& run, const std::string& model) {
   fit.fitted_field = doubles_or_empty(run, g + "/fitted_field");
   fit.residual = doubles_or_empty(run, g + "/residual");
   fit.end_state = run.read<double>(g + "/end_state");
+  fit.end_state_rotations = run.attr_double(g + "/end_state", "rotations");
   return fit;
 }
 

@@ -1,7 +1,7 @@
 // What a fit leaves in a run file under /fits/<model>/, and what predict, compare and report
 // read back: the fitted parameters with their uncertainty, the model's grid and every parameter
 // needed to rebuild it, the fit window and its held-out continuation, and the model state at the
-// window's end, from which a prediction continues.
+// data's end, from which a prediction continues.
 #pragma once
 
 #include "fields/h5.hpp"
@@ -31,7 +31,10 @@ struct FitRecord {
   int iterations = 0;
   std::vector<double> rotations;           // frames of the window
   std::vector<double> observed, fitted_field, residual;  // [frames x cells] c_small
-  std::vector<double> end_state;           // the model state (Model::size()) at to_rotations
+  // The model state (Model::size()) integrated with the fitted parameters to the end of the data
+  // the fit used (the held-out window's end), where a prediction continues.
+  std::vector<double> end_state;
+  double end_state_rotations = 0;
 };
 
 void write_fit(fields::h5::File& run, const FitRecord& fit);  // replaces /fits/<model>

@@ -39,6 +39,7 @@ TEST(FitRecord, RoundTripsThroughARunFile) {
   fit.fitted_field = {0.1, 0.2, 0.3, 0.4, 0.5, 0.7};
   fit.residual = {0, 0, 0, 0, 0, -0.1};
   fit.end_state = {0.2, -0.1, 0.3};
+  fit.end_state_rotations = 12;
   {
     fields::h5::File f = fields::h5::File::create(path.string());
     write_fit(f, fit);
@@ -58,6 +59,7 @@ TEST(FitRecord, RoundTripsThroughARunFile) {
   EXPECT_TRUE(back.converged);
   EXPECT_EQ(back.residual, fit.residual);
   EXPECT_EQ(back.end_state, fit.end_state);
+  EXPECT_EQ(back.end_state_rotations, 12);
   EXPECT_THROW(read_fit(f, "aranson_tsimring"), std::invalid_argument);
   fs::remove(path);
 }
