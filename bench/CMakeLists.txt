@@ -1,3 +1,8 @@
 # Speed-vs-accuracy benchmark of the continuum integrators (bench/results/README.md says how to run it).
 add_executable(continuum_speed continuum_speed.cpp)
 target_link_libraries(continuum_speed PRIVATE drumseg_continuum PkgConfig::PLPLOT)
+
+# The floor of the DEM design beside the engine (bench/results/README.md says how to run it).
+add_executable(floor floor.cpp)
+target_link_libraries(floor PRIVATE drumseg_dem OpenMP::OpenMP_CXX)
+target_compile_definitions(floor PRIVATE DRUMSEG_GIT_COMMIT="${DRUMSEG_GIT_COMMIT}")

@@ -545,14 +545,22 @@ double Engine::kick_and_drift() {
   return max_d2;
 }
 
-void Engine::step() {
-  if (ref_x_.size() != p_.size()) rebuild();
+bool Engine::kick_drift() {
   const double max_d2 = kick_and_drift();
   // A pair can close by the sum of both grains' displacements: rebuild at half the skin.
   const double half_skin = 0.5 * cfg_.skin;
-  if (force_rebuild_ || max_d2 > half_skin * half_skin) rebuild();
+  return force_rebuild_ || max_d2 > half_skin * half_skin;
+}
+
+void Engine::finish_step() {
   forces(0.5 * dt());
   ++step_;
+}
+
+void Engine::step() {
+  if (ref_x_.size() != p_.size()) rebuild();
+  if (kick_drift()) rebuild();
+  finish_step();
 }
 
 Energy Engine::energy() const {

@@ -65,6 +65,11 @@ public:
 
   // One velocity-Verlet step: half kick, drift, list upkeep, forces, half kick.
   void step();
+  // step() in parts, for a caller that times the list's upkeep apart (bench/floor.cpp): the
+  // half kick and drift, which say whether the list must be rebuilt; then forces and the
+  // closing half kick.
+  bool kick_drift();
+  void finish_step();
   // Forces at the current state, e.g. after adding grains or loading a checkpoint.
   void compute_forces();
   // The next step rebuilds the list even if no grain moved far (checkpoints rely on it).

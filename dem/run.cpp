@@ -384,6 +384,18 @@ std::string safe_copy_path(const std::string& run_file) { return run_file + ".sa
 
 void request_stop() { stop_requested = true; }
 
+Restored restore_checkpoint(const std::string& checkpoint_file) {
+  const h5::File c = h5::File::open(checkpoint_file, h5::File::Mode::read_only);
+  if (c.attr_int("/state", "format") != checkpoint_format)
+    throw RunError(checkpoint_file + ": unknown checkpoint format", exit_bad_input);
+  Restored r{parse_scene(c.read_string("/state/scene"), {}, checkpoint_file), nullptr};
+  r.engine = std::make_unique<Engine>(engine_config(r.scene));
+  r.engine->restore(load_particles(c, *r.engine), c.read<double>("/state/ref_x"), c.read<double>("/state/ref_y"),
+                    c.read<double>("/state/ref_z"), c.attr_int("/state", "step"));
+  r.engine->set_omega(2 * std::numbers::pi * r.scene.drum.rotation_rate);
+  return r;
+}
+
 RunSummary run(const RunOptions& opt, std::ostream& log) {
   using clock = std::chrono::steady_clock;
   Scene scene;

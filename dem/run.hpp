@@ -9,8 +9,11 @@
 
 #include "dem/scene.hpp"
 
+#include "dem/engine.hpp"
+
 #include <functional>
 #include <iosfwd>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -60,6 +63,14 @@ RunSummary run(const RunOptions& options, std::ostream& log);
 // checkpoint (what --resume falls back to if a kill left the run file unreadable).
 std::string checkpoint_path(const std::string& run_file);
 std::string safe_copy_path(const std::string& run_file);
+
+// A checkpoint's scene and the engine restored from it, turning at the scene's rate: where a
+// benchmark starts from a spun-up drum.
+struct Restored {
+  Scene scene;
+  std::unique_ptr<Engine> engine;
+};
+Restored restore_checkpoint(const std::string& checkpoint_file);
 
 // Asks a running run() to stop after the current step, checkpoint and return (signal-safe).
 void request_stop();

@@ -1,0 +1,114 @@
+// The floor of this engine's design, measured beside the engine in one process on a spun-up drum:
+//   floor   the engine's own force, wall and integration code over exactly the touching pairs of
+//           each step: a list without skin, rebuilt (sorted, searched) before every force pass,
+//           the rebuild untimed. No list can hold fewer pairs, so no step of this design is cheaper.
+//   engine  Engine::step() as a run calls it: a skin, a rebuild when a grain has moved half of it.
+// Both start from the same checkpointed state for every repetition and thread count, alternately,
+// so a slow period of a shared machine hits both.
+//
+//   floor CHECKPOINT [STEPS=2000] [REPS=3] [THREADS=1,2]  -> medians on stdout, rows on stderr (CSV)
+#include "dem/engine.hpp"
+#include "dem/run.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace {
+
+using clock_type = std::chrono::steady_clock;
+using drumseg::dem::Engine;
+
+double seconds_since(clock_type::time_point t0) {
+  return std::chrono::duration<double>(clock_type::now() - t0).count();
+}
+
+double time_engine(Engine e, int steps) {
+  e.compute_forces();
+  const auto t0 = clock_type::now();
+  for (int s = 0; s < steps; ++s) e.step();
+  return seconds_since(t0);
+}
+
+struct FloorTiming {
+  double seconds = 0;
+  double touching_per_grain = 0;
+};
+
+FloorTiming time_floor(const Engine& from, int steps) {
+  drumseg::dem::EngineConfig cfg = from.config();
+  cfg.skin = 0;
+  Engine e(cfg);
+  e.set_omega(from.omega());
+  e.particles() = from.particles();
+  e.compute_forces();
+  FloorTiming out;
+  double pairs = 0;
+  for (int s = 0; s < steps; ++s) {
+    const auto t0 = clock_type::now();
+    e.kick_drift();
+    out.seconds += seconds_since(t0);
+    e.rebuild();
+    pairs += static_cast<double>(e.pair_count());
+    const auto t1 = clock_type::now();
+    e.finish_step();
+    out.seconds += seconds_since(t1);
+  }
+  out.touching_per_grain = pairs / steps / static_cast<double>(e.particles().size());
+  return out;
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2) {
+    std::fprintf(stderr, "usage: floor CHECKPOINT [STEPS=2000] [REPS=3] [THREADS=1,2]\n");
+    return 2;
+  }
+  const int steps = argc > 2 ? std::atoi(argv[2]) : 2000;
+  const int reps = argc > 3 ? std::atoi(argv[3]) : 3;
+  std::vector<int> threads;
+  std::istringstream list(argc > 4 ? argv[4] : "1,2");
+  for (std::string t; std::getline(list, t, ',');) threads.push_back(std::stoi(t));
+  if (steps < 1 || reps < 1 || threads.empty()) {
+    std::fprintf(stderr, "floor: STEPS and REPS must be positive, THREADS a list like 1,2\n");
+    return 2;
+  }
+  drumseg::dem::Restored r = drumseg::dem::restore_checkpoint(argv[1]);
+  const double grains = static_cast<double>(r.engine->particles().size());
+  std::fprintf(stderr, "kernel,threads,grains,steps,wall_s,psteps_per_s,commit\n");
+  std::vector<std::vector<double>> engine_rate(threads.size()), floor_rate(threads.size());
+  double touching = 0;
+  for (int rep = 0; rep < reps; ++rep)
+    for (std::size_t k = 0; k < threads.size(); ++k) {
+      omp_set_num_threads(threads[k]);
+      const double te = time_engine(*r.engine, steps);
+      const FloorTiming tf = time_floor(*r.engine, steps);
+      touching = tf.touching_per_grain;
+      engine_rate[k].push_back(grains * steps / te);
+      floor_rate[k].push_back(grains * steps / tf.seconds);
+      std::fprintf(stderr, "engine,%d,%.0f,%d,%.4f,%.4g,%s\n", threads[k], grains, steps, te, engine_rate[k].back(),
+                   DRUMSEG_GIT_COMMIT);
+      std::fprintf(stderr, "floor,%d,%.0f,%d,%.4f,%.4g,%s\n", threads[k], grains, steps, tf.seconds,
+                   floor_rate[k].back(), DRUMSEG_GIT_COMMIT);
+    }
+  std::printf("%s: %.0f grains, %d steps x %d repetitions, %.2f touching pairs per grain (half count)\n", argv[1],
+              grains, steps, reps, touching);
+  std::printf("threads  engine p-steps/s  floor p-steps/s  engine/floor\n");
+  for (std::size_t k = 0; k < threads.size(); ++k) {
+    const double e = median(engine_rate[k]), f = median(floor_rate[k]);
+    std::printf("%7d  %16.3g  %15.3g  %12.2f\n", threads[k], e, f, e / f);
+  }
+}
