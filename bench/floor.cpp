@@ -12,6 +12,8 @@
 
 #include <omp.h>
 
+#include <time.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -29,36 +31,49 @@ double seconds_since(clock_type::time_point t0) {
   return std::chrono::duration<double>(clock_type::now() - t0).count();
 }
 
-double time_engine(Engine e, int steps) {
-  e.compute_forces();
-  const auto t0 = clock_type::now();
-  for (int s = 0; s < steps; ++s) e.step();
-  return seconds_since(t0);
+// CPU time of the process: on a shared machine, what a 1-thread timing loses to other
+// processes shows in wall time, not here.
+double cpu_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
 }
 
-struct FloorTiming {
-  double seconds = 0;
+struct Timing {
+  double seconds = 0, cpu = 0;
   double touching_per_grain = 0;
 };
 
-FloorTiming time_floor(const Engine& from, int steps) {
+Timing time_engine(Engine e, int steps) {
+  e.compute_forces();
+  const auto t0 = clock_type::now();
+  const double c0 = cpu_seconds();
+  for (int s = 0; s < steps; ++s) e.step();
+  return {seconds_since(t0), cpu_seconds() - c0, 0};
+}
+
+Timing time_floor(const Engine& from, int steps) {
   drumseg::dem::EngineConfig cfg = from.config();
   cfg.skin = 0;
   Engine e(cfg);
   e.set_omega(from.omega());
   e.particles() = from.particles();
   e.compute_forces();
-  FloorTiming out;
+  Timing out;
   double pairs = 0;
   for (int s = 0; s < steps; ++s) {
     const auto t0 = clock_type::now();
+    double c0 = cpu_seconds();
     e.kick_drift();
     out.seconds += seconds_since(t0);
+    out.cpu += cpu_seconds() - c0;
     e.rebuild();
     pairs += static_cast<double>(e.pair_count());
     const auto t1 = clock_type::now();
+    c0 = cpu_seconds();
     e.finish_step();
     out.seconds += seconds_since(t1);
+    out.cpu += cpu_seconds() - c0;
   }
   out.touching_per_grain = pairs / steps / static_cast<double>(e.particles().size());
   return out;
@@ -88,27 +103,31 @@ int main(int argc, char** argv) {
   }
   drumseg::dem::Restored r = drumseg::dem::restore_checkpoint(argv[1]);
   const double grains = static_cast<double>(r.engine->particles().size());
-  std::fprintf(stderr, "kernel,threads,grains,steps,wall_s,psteps_per_s,commit\n");
+  std::fprintf(stderr, "kernel,threads,grains,steps,wall_s,psteps_per_s,cpu_s,commit\n");
   std::vector<std::vector<double>> engine_rate(threads.size()), floor_rate(threads.size());
+  std::vector<std::vector<double>> engine_cpu(threads.size()), floor_cpu(threads.size());
   double touching = 0;
   for (int rep = 0; rep < reps; ++rep)
     for (std::size_t k = 0; k < threads.size(); ++k) {
       omp_set_num_threads(threads[k]);
-      const double te = time_engine(*r.engine, steps);
-      const FloorTiming tf = time_floor(*r.engine, steps);
+      const Timing te = time_engine(*r.engine, steps);
+      const Timing tf = time_floor(*r.engine, steps);
       touching = tf.touching_per_grain;
-      engine_rate[k].push_back(grains * steps / te);
+      engine_rate[k].push_back(grains * steps / te.seconds);
       floor_rate[k].push_back(grains * steps / tf.seconds);
-      std::fprintf(stderr, "engine,%d,%.0f,%d,%.4f,%.4g,%s\n", threads[k], grains, steps, te, engine_rate[k].back(),
-                   DRUMSEG_GIT_COMMIT);
-      std::fprintf(stderr, "floor,%d,%.0f,%d,%.4f,%.4g,%s\n", threads[k], grains, steps, tf.seconds,
-                   floor_rate[k].back(), DRUMSEG_GIT_COMMIT);
+      engine_cpu[k].push_back(te.cpu);
+      floor_cpu[k].push_back(tf.cpu);
+      std::fprintf(stderr, "engine,%d,%.0f,%d,%.4f,%.4g,%.4f,%s\n", threads[k], grains, steps, te.seconds,
+                   engine_rate[k].back(), te.cpu, DRUMSEG_GIT_COMMIT);
+      std::fprintf(stderr, "floor,%d,%.0f,%d,%.4f,%.4g,%.4f,%s\n", threads[k], grains, steps, tf.seconds,
+                   floor_rate[k].back(), tf.cpu, DRUMSEG_GIT_COMMIT);
     }
   std::printf("%s: %.0f grains, %d steps x %d repetitions, %.2f touching pairs per grain (half count)\n", argv[1],
               grains, steps, reps, touching);
-  std::printf("threads  engine p-steps/s  floor p-steps/s  engine/floor\n");
+  std::printf("threads  engine p-steps/s  floor p-steps/s  engine/floor  engine cpu s  floor cpu s\n");
   for (std::size_t k = 0; k < threads.size(); ++k) {
     const double e = median(engine_rate[k]), f = median(floor_rate[k]);
-    std::printf("%7d  %16.3g  %15.3g  %12.2f\n", threads[k], e, f, e / f);
+    std::printf("%7d  %16.3g  %15.3g  %12.2f  %12.3f  %11.3f\n", threads[k], e, f, e / f, median(engine_cpu[k]),
+                median(floor_cpu[k]));
   }
 }

@@ -6,4 +6,8 @@ target_compile_definitions(drumseg_dem PRIVATE DRUMSEG_GIT_COMMIT="${DRUMSEG_GIT
   DRUMSEG_VERSION="${PROJECT_VERSION}")
 # The engine's force loop must vectorise at -O2: GCC 12's -O2 cost model ("very cheap") refuses
 # its gathers even under `omp simd`, so the engine alone uses the dynamic model.
-set_source_files_properties(engine.cpp PROPERTIES COMPILE_OPTIONS -fvect-cost-model=dynamic)
+# No contraction into fused multiply-adds: the per-grain loops are cut at thread boundaries, and
+# a grain that falls in a vector body with one thread and in a scalar remainder with two would
+# round differently; without contraction both round alike, and runs stay bitwise equal for any
+# thread count.
+set_source_files_properties(engine.cpp PROPERTIES COMPILE_OPTIONS "-fvect-cost-model=dynamic;-ffp-contract=off")

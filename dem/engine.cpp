@@ -401,53 +401,148 @@ void Engine::block_forces(int b, const PairTable4& t) {
 
 namespace {
 
-inline void half_kick(Particles& p, std::int64_t i, double h) {
-  const double im = p.inv_mass[i], ii = p.inv_inertia[i];
-  p.vx[i] += h * im * p.fx[i];
-  p.vy[i] += h * im * p.fy[i];
-  p.vz[i] += h * im * p.fz[i];
-  p.wx[i] += h * ii * p.tx[i];
-  p.wy[i] += h * ii * p.ty[i];
-  p.wz[i] += h * ii * p.tz[i];
-}
-
-}  // namespace
-
-namespace {
-
-struct WallContact {
-  double fx = 0, fy = 0, fz = 0, tx = 0, ty = 0, tz = 0;
-  int contacts = 0;
-  double overlap = 0;
+// The grain's arrays as unaliased pointers, so that the per-grain loops vectorise.
+struct GrainArrays {
+  const double* __restrict x;
+  const double* __restrict y;
+  const double* __restrict z;
+  double* __restrict vx;
+  double* __restrict vy;
+  double* __restrict vz;
+  double* __restrict wx;
+  double* __restrict wy;
+  double* __restrict wz;
+  double* __restrict fx;
+  double* __restrict fy;
+  double* __restrict fz;
+  double* __restrict tx;
+  double* __restrict ty;
+  double* __restrict tz;
+  const double* __restrict radius;
+  const double* __restrict inv_mass;
+  const double* __restrict inv_inertia;
 };
 
-// One grain against a wall whose surface moves at (ux, uy, 0) at the contact; n points from
-// the grain into the wall. The wall is a body of infinite mass and radius.
-inline void wall_contact(WallContact& acc, const PairCoefficients& c, double delta, double r,
-                         double nx, double ny, double nz, double vx, double vy, double vz,
-                         double wx, double wy, double wz, double ux, double uy) {
+GrainArrays arrays_of(Particles& p) {
+  return {p.x.data(),  p.y.data(),  p.z.data(),  p.vx.data(), p.vy.data(),     p.vz.data(),
+          p.wx.data(), p.wy.data(), p.wz.data(), p.fx.data(), p.fy.data(),     p.fz.data(),
+          p.tx.data(), p.ty.data(), p.tz.data(), p.radius.data(), p.inv_mass.data(), p.inv_inertia.data()};
+}
+
+#pragma omp declare simd uniform(a, h) linear(i : 1)
+inline void half_kick(const GrainArrays& a, std::int64_t i, double h) {
+  const double im = a.inv_mass[i], ii = a.inv_inertia[i];
+  a.vx[i] += h * im * a.fx[i];
+  a.vy[i] += h * im * a.fy[i];
+  a.vz[i] += h * im * a.fz[i];
+  a.wx[i] += h * ii * a.tx[i];
+  a.wy[i] += h * ii * a.ty[i];
+  a.wz[i] += h * ii * a.tz[i];
+}
+
+// The force of one wall on a grain, zero where it does not touch (delta <= 0): branch-free,
+// so that the loop over grains vectorises. The wall is a body of infinite mass and radius
+// whose surface moves at (ux, uy, 0) at the contact; n points from the grain into the wall.
+struct WallForce {
+  double fx, fy, fz, tx, ty, tz;
+};
+
+inline WallForce wall_force(const PairCoefficients& c, double delta, double r, double nx, double ny, double nz,
+                            double vx, double vy, double vz, double wx, double wy, double wz, double ux, double uy) {
   const double rvx = vx + r * (wy * nz - wz * ny) - ux;
   const double rvy = vy + r * (wz * nx - wx * nz) - uy;
   const double rvz = vz + r * (wx * ny - wy * nx);
   const ContactForce f = contact_force(c, delta, nx, ny, nz, rvx, rvy, rvz);
-  acc.fx += f.fx;
-  acc.fy += f.fy;
-  acc.fz += f.fz;
-  acc.tx += r * f.tx;
-  acc.ty += r * f.ty;
-  acc.tz += r * f.tz;
-  ++acc.contacts;
-  acc.overlap = std::max(acc.overlap, delta / r);
+  const double on = delta > 0 ? 1.0 : 0.0;
+  return {on * f.fx, on * f.fy, on * f.fz, on * r * f.tx, on * r * f.ty, on * r * f.tz};
+}
+
+inline PairCoefficients pick(const PairCoefficients (&c)[species_count], bool is_large) {
+  return {is_large ? c[large].k : c[small].k, is_large ? c[large].gamma : c[small].gamma,
+          is_large ? c[large].mu : c[small].mu, is_large ? c[large].gamma_t : c[small].gamma_t};
+}
+
+// The walls of one drum, what the per-grain loop needs by value.
+struct Walls {
+  double radius, omega, cap_omega, cap_lo, cap_hi, r_split;
+  Vec3 gravity;
+  PairCoefficients cylinder[species_count], cap[species_count];
+};
+
+struct WallTally {
+  std::int64_t contacts = 0;
+  double max_overlap = 0;
+};
+
+// Gravity and the walls for grains [i0, i1): the grains' forces start here. A function of its
+// own, with everything by value, so that the loop vectorises (inside the parallel region the
+// shared captures defeat the vectoriser).
+WallTally wall_range(const GrainArrays a, const Walls w, std::int64_t i0, std::int64_t i1) {
+  std::int64_t contacts = 0;
+  double max_overlap = 0;
+  const double rd = w.radius, om = w.omega, cap_om = w.cap_omega;
+#pragma omp simd reduction(+ : contacts) reduction(max : max_overlap)
+  for (std::int64_t i = i0; i < i1; ++i) {
+    const double x = a.x[i], y = a.y[i], z = a.z[i], r = a.radius[i];
+    const double vx = a.vx[i], vy = a.vy[i], vz = a.vz[i], wx = a.wx[i], wy = a.wy[i], wz = a.wz[i];
+    const bool is_large = r > w.r_split;
+    // A grain on the axis has no cylinder normal; it is far from the cylinder anyway.
+    const double rho = std::max(std::sqrt(x * x + y * y), 1e-300);
+    const double nx = x / rho, ny = y / rho;
+    const double d_cyl = rho - (rd - r), d_lo = w.cap_lo + r - z, d_hi = z + r - w.cap_hi;
+    const WallForce c = wall_force(pick(w.cylinder, is_large), d_cyl, r, nx, ny, 0.0, vx, vy, vz, wx, wy, wz,
+                                   -om * rd * ny, om * rd * nx);
+    const PairCoefficients cc = pick(w.cap, is_large);
+    const WallForce lo = wall_force(cc, d_lo, r, 0.0, 0.0, -1.0, vx, vy, vz, wx, wy, wz, -cap_om * y, cap_om * x);
+    const WallForce hi = wall_force(cc, d_hi, r, 0.0, 0.0, 1.0, vx, vy, vz, wx, wy, wz, -cap_om * y, cap_om * x);
+    const double m = 1.0 / a.inv_mass[i];
+    a.fx[i] = ((c.fx + lo.fx) + hi.fx) + m * w.gravity.x;
+    a.fy[i] = ((c.fy + lo.fy) + hi.fy) + m * w.gravity.y;
+    a.fz[i] = ((c.fz + lo.fz) + hi.fz) + m * w.gravity.z;
+    a.tx[i] = (c.tx + lo.tx) + hi.tx;
+    a.ty[i] = (c.ty + lo.ty) + hi.ty;
+    a.tz[i] = (c.tz + lo.tz) + hi.tz;
+    contacts += (d_cyl > 0) + (d_lo > 0) + (d_hi > 0);
+    max_overlap = std::max(max_overlap, std::max(d_cyl, std::max(d_lo, d_hi)) / r);
+  }
+  return {contacts, max_overlap};
+}
+
+void add_range(const GrainArrays a, const double* __restrict bx, const double* __restrict by,
+               const double* __restrict bz, const double* __restrict cx, const double* __restrict cy,
+               const double* __restrict cz, std::int64_t lo, std::int64_t hi) {
+#pragma omp simd
+  for (std::int64_t i = lo; i < hi; ++i) {
+    a.fx[i] += bx[i];
+    a.fy[i] += by[i];
+    a.fz[i] += bz[i];
+    a.tx[i] += cx[i];
+    a.ty[i] += cy[i];
+    a.tz[i] += cz[i];
+  }
+}
+
+void kick_range(const GrainArrays a, double h, std::int64_t i0, std::int64_t i1) {
+#pragma omp simd
+  for (std::int64_t i = i0; i < i1; ++i) half_kick(a, i, h);
 }
 
 }  // namespace
 
 void Engine::wall_forces_and_reduce(double kick) {
   const std::int64_t n = static_cast<std::int64_t>(p_.size());
-  const double rd = cfg_.drum_radius, l = cfg_.drum_length, om = omega_;
-  const double cap_om = cfg_.caps_rotate ? om : 0.0;
-  const bool caps = !cfg_.periodic;
-  const Vec3 g = cfg_.gravity;
+  // Without caps the cap terms are evaluated against walls no grain can reach (finite, so that
+  // the masked force is an exact zero, not 0 x inf).
+  Walls w{cfg_.drum_radius,
+          omega_,
+          cfg_.caps_rotate ? omega_ : 0.0,
+          cfg_.periodic ? -1e30 : 0.0,
+          cfg_.periodic ? 1e30 : cfg_.drum_length,
+          0.5 * (cfg_.species.radius[small] + cfg_.species.radius[large]),
+          cfg_.gravity,
+          {cfg_.table.cylinder[small], cfg_.table.cylinder[large]},
+          {cfg_.table.cap[small], cfg_.table.cap[large]}};
+  const GrainArrays a = arrays_of(p_);
   std::int64_t contacts = 0;
   double max_overlap = 0;
 
@@ -457,56 +552,16 @@ void Engine::wall_forces_and_reduce(double kick) {
   {
     const std::int64_t nt = omp_get_num_threads(), t = omp_get_thread_num();
     const std::int64_t i0 = n * t / nt, i1 = n * (t + 1) / nt;
-    for (std::int64_t i = i0; i < i1; ++i) {
-      const double x = p_.x[i], y = p_.y[i], z = p_.z[i], r = p_.radius[i];
-      const unsigned char s = p_.species[i];
-      WallContact w;
-      const double rho2 = x * x + y * y;
-      const double reach = rd - r;
-      if (rho2 > reach * reach) {
-        const double rho = std::sqrt(rho2);
-        const double nx = x / rho, ny = y / rho;
-        wall_contact(w, cfg_.table.cylinder[s], rho - reach, r, nx, ny, 0.0, p_.vx[i], p_.vy[i], p_.vz[i],
-                     p_.wx[i], p_.wy[i], p_.wz[i], -om * rd * ny, om * rd * nx);
-      }
-      if (caps) {
-        const double dlo = r - z, dhi = z + r - l;
-        if (dlo > 0)
-          wall_contact(w, cfg_.table.cap[s], dlo, r, 0.0, 0.0, -1.0, p_.vx[i], p_.vy[i], p_.vz[i], p_.wx[i],
-                       p_.wy[i], p_.wz[i], -cap_om * y, cap_om * x);
-        if (dhi > 0)
-          wall_contact(w, cfg_.table.cap[s], dhi, r, 0.0, 0.0, 1.0, p_.vx[i], p_.vy[i], p_.vz[i], p_.wx[i],
-                       p_.wy[i], p_.wz[i], -cap_om * y, cap_om * x);
-      }
-      const double m = 1.0 / p_.inv_mass[i];
-      p_.fx[i] = w.fx + m * g.x;
-      p_.fy[i] = w.fy + m * g.y;
-      p_.fz[i] = w.fz + m * g.z;
-      p_.tx[i] = w.tx;
-      p_.ty[i] = w.ty;
-      p_.tz[i] = w.tz;
-      contacts += w.contacts;
-      max_overlap = std::max(max_overlap, w.overlap);
-    }
+    const WallTally tally = wall_range(a, w, i0, i1);
+    contacts += tally.contacts;
+    max_overlap = std::max(max_overlap, tally.max_overlap);
     for (const Block& b : blocks_) {
       const std::int64_t lo = std::max<std::int64_t>(i0, b.lo), hi = std::min<std::int64_t>(i1, b.hi);
-      const double* bx = bfx_.data() + b.offset - b.lo;
-      const double* by = bfy_.data() + b.offset - b.lo;
-      const double* bz = bfz_.data() + b.offset - b.lo;
-      const double* cx = btx_.data() + b.offset - b.lo;
-      const double* cy = bty_.data() + b.offset - b.lo;
-      const double* cz = btz_.data() + b.offset - b.lo;
-      for (std::int64_t i = lo; i < hi; ++i) {
-        p_.fx[i] += bx[i];
-        p_.fy[i] += by[i];
-        p_.fz[i] += bz[i];
-        p_.tx[i] += cx[i];
-        p_.ty[i] += cy[i];
-        p_.tz[i] += cz[i];
-      }
+      const std::size_t o = b.offset - static_cast<std::size_t>(b.lo);
+      add_range(a, bfx_.data() + o, bfy_.data() + o, bfz_.data() + o, btx_.data() + o, bty_.data() + o,
+                btz_.data() + o, lo, hi);
     }
-    if (kick != 0)
-      for (std::int64_t i = i0; i < i1; ++i) half_kick(p_, i, kick);
+    if (kick != 0) kick_range(a, kick, i0, i1);
   }
   for (int b = 0; b < force_blocks; ++b) {
     contacts += block_contacts_[b];
@@ -529,18 +584,37 @@ void Engine::forces(double kick) {
 }
 
 
+namespace {
+
+// Half kick and drift of grains [i0, i1); the largest squared displacement since the last list
+// build. A function of its own so that the loop vectorises (see wall_range).
+double kick_drift_range(const GrainArrays a, double* __restrict x, double* __restrict y, double* __restrict z,
+                        const double* __restrict rx, const double* __restrict ry, const double* __restrict rz,
+                        double h, double step, std::int64_t i0, std::int64_t i1) {
+  double max_d2 = 0;
+#pragma omp simd reduction(max : max_d2)
+  for (std::int64_t i = i0; i < i1; ++i) {
+    half_kick(a, i, h);
+    x[i] += step * a.vx[i];
+    y[i] += step * a.vy[i];
+    z[i] += step * a.vz[i];
+    const double dx = x[i] - rx[i], dy = y[i] - ry[i], dz = z[i] - rz[i];
+    max_d2 = std::max(max_d2, dx * dx + dy * dy + dz * dz);
+  }
+  return max_d2;
+}
+
+}  // namespace
+
 double Engine::kick_and_drift() {
   const std::int64_t n = static_cast<std::int64_t>(p_.size());
-  const double h = 0.5 * dt(), step = dt();
+  const GrainArrays a = arrays_of(p_);
   double max_d2 = 0;
-#pragma omp parallel for schedule(static) reduction(max : max_d2) if (n >= parallel_threshold)
-  for (std::int64_t i = 0; i < n; ++i) {
-    half_kick(p_, i, h);
-    p_.x[i] += step * p_.vx[i];
-    p_.y[i] += step * p_.vy[i];
-    p_.z[i] += step * p_.vz[i];
-    const double dx = p_.x[i] - ref_x_[i], dy = p_.y[i] - ref_y_[i], dz = p_.z[i] - ref_z_[i];
-    max_d2 = std::max(max_d2, dx * dx + dy * dy + dz * dz);
+#pragma omp parallel reduction(max : max_d2) if (n >= parallel_threshold)
+  {
+    const std::int64_t nt = omp_get_num_threads(), t = omp_get_thread_num();
+    max_d2 = kick_drift_range(a, p_.x.data(), p_.y.data(), p_.z.data(), ref_x_.data(), ref_y_.data(),
+                              ref_z_.data(), 0.5 * dt(), dt(), n * t / nt, n * (t + 1) / nt);
   }
   return max_d2;
 }

@@ -40,8 +40,12 @@ TEST(Filling, SettledBedOverlapsStayBelowOnePercent) {
   // 1-2 % of R_S at the bottom of a few centimetres of bed, physics rather than a filling
   // defect. Ten times stiffer springs (k0 = 4000 N/m) bring that to ~0.2 %; the 1 % bound then
   // checks that settling leaves no residue of the pouring impacts.
+  // The time to settle follows the pouring's chaotic history: 0.27 s, or beyond tiny.toml's
+  // 0.3 s after a last-bit change of rounding in the force loops. The bound here is on the
+  // overlaps, so settling gets twice the time.
   Scene s = tiny_scene(0.5);
   s.contact.k0 = 4000;
+  s.fill.max_settle_time = 0.6;
   Engine e(engine_config(s));
   insert_grains(e, s);
   const SettleReport rep = settle(e, s);

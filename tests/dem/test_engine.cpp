@@ -154,10 +154,10 @@ TEST(Energy, ElasticFrictionlessGrainsConserveEnergy) {
 // A bed settled with the paper's law, then made elastic and frictionless with the same grains
 // in the same places, its grains nudged at 1 mm/s: contacts stay mostly closed, so the
 // dynamics is a smooth spring network rather than a chaotic gas.
-Engine elastic_bed(const Engine& settled, double dt_fraction) {
+Engine elastic_bed(const Engine& settled, double dt_fraction, std::uint64_t nudge) {
   Engine e(engine_config(elastic_scene(dt_fraction)));
   Particles p = settled.particles();
-  Random rng(5);
+  Random rng(nudge);
   for (std::size_t i = 0; i < p.size(); ++i) {
     p.vx[i] = rng.uniform(-1e-3, 1e-3);
     p.vy[i] = rng.uniform(-1e-3, 1e-3);
@@ -173,8 +173,10 @@ TEST(Energy, ErrorConvergesAtSecondOrder) {
   // Largest |E - E0| over 0.05 s, relative to the bed's initial kinetic plus elastic energy, at
   // dt = t_c/10, /20, /40, /80: velocity Verlet's error is O(dt^2). A chaotic gas gives no
   // clean order (one trajectory's excursions depend on rare events; measured pair ratios 1.7
-  // to 10), the settled bed does: log-log slopes 1.97 and 1.85 for two random nudges. [1.6, 2.4]
-  // excludes first and third order.
+  // to 10), the settled bed does, but the largest excursion of one nudge is still a noisy
+  // statistic: single-nudge slopes measured 1.55, 2.1 and 2.0 (nudges 5, 6, 7) on one settled
+  // bed, 1.97 and 1.85 on another. The slope of the mean log error over the three nudges
+  // (1.90 on the first bed) is the estimate; [1.6, 2.4] excludes first and third order.
   omp_set_num_threads(1);
   const Scene s = settled_scene();
   Engine settled(engine_config(s));
@@ -182,17 +184,23 @@ TEST(Energy, ErrorConvergesAtSecondOrder) {
   settle(settled, s);
   double sx = 0, sy = 0, sxx = 0, sxy = 0;
   const double fractions[] = {1.0 / 10, 1.0 / 20, 1.0 / 40, 1.0 / 80};
+  const std::uint64_t nudges[] = {5, 6, 7};
   for (double f : fractions) {
-    Engine e = elastic_bed(settled, f);
-    const double e0 = total_energy(e);
-    const Energy start = e.energy();
-    const double scale = start.translational + start.rotational + start.elastic;
-    double worst = 0;
-    for (std::int64_t k = 0, n = std::llround(0.05 / e.dt()); k < n; ++k) {
-      e.step();
-      worst = std::max(worst, std::abs(total_energy(e) - e0));
+    double log_error = 0, dt = 0;
+    for (const std::uint64_t nudge : nudges) {
+      Engine e = elastic_bed(settled, f, nudge);
+      const double e0 = total_energy(e);
+      const Energy start = e.energy();
+      const double scale = start.translational + start.rotational + start.elastic;
+      double worst = 0;
+      for (std::int64_t k = 0, n = std::llround(0.05 / e.dt()); k < n; ++k) {
+        e.step();
+        worst = std::max(worst, std::abs(total_energy(e) - e0));
+      }
+      log_error += std::log(worst / scale) / std::size(nudges);
+      dt = e.dt();
     }
-    const double x = std::log(e.dt()), y = std::log(worst / scale);
+    const double x = std::log(dt), y = log_error;
     sx += x;
     sy += y;
     sxx += x * x;
