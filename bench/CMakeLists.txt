@@ -1,3 +1,7 @@
 # Speed-vs-accuracy benchmark of the continuum integrators (bench/results/README.md says how to run it).
 add_executable(continuum_speed continuum_speed.cpp)
 target_link_libraries(continuum_speed PRIVATE drumseg_continuum PkgConfig::PLPLOT)
+
+# Speed vs accuracy of the DEM time step (bench/dt_accuracy.sh runs it).
+add_executable(dt_accuracy dt_accuracy.cpp)
+target_link_libraries(dt_accuracy PRIVATE drumseg_dem)

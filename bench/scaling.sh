@@ -1,0 +1,102 @@
+#!/usr/bin/env bash
+# Cost per particle-step vs system size: bench/scaling.sh [REPS] [GRAINS...]
+# (defaults: 3 and 2000 6300 20000 63000 200000). The run B/C cross-section (examples/run_b.toml:
+# R = 96 mm, 8 small per large at equal volume, 13,050 grains per 0.40 m) with a periodic axis
+# whose length grows with N, so the bed's depth and every grain's surroundings stay the same.
+# Per N: pour, settle for at most 0.3 s (the fall over one diameter takes 0.2 s) and rotate a
+# quarter turn (spin-up, untimed), then REPS resumed runs of max(2000, 2e8/N) steps on 1 and 2
+# threads, interleaved, from the same checkpoint, each under /usr/bin/time -v (peak RSS).
+# Writes bench/results/scaling.csv (one row per run, the spin-up's own wall time as kind
+# "spinup"), bench/results/scaling_summary.csv (medians, memory per grain) and scaling.png.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+reps=${1:-3}
+shift || true
+grains=("$@")
+[ ${#grains[@]} -gt 0 ] || grains=(2000 6300 20000 63000 200000)
+[ -d build ] || cmake -S . -B build -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
+cmake --build build -j2 --target drumseg >/dev/null
+for tool in /usr/bin/time gnuplot; do
+  command -v "$tool" >/dev/null && continue
+  pkg=$([ "$tool" = gnuplot ] && echo gnuplot-nox || echo time)
+  if [ "$(id -u)" = 0 ]; then apt-get install -y --no-install-recommends "$pkg" >/dev/null; else
+    echo "scaling.sh: $tool is missing: apt-get install $pkg" >&2; exit 2; fi
+done
+drumseg=build/apps/drumseg
+scene=examples/run_b.toml
+out=bench/results/scaling.csv
+summary=bench/results/scaling_summary.csv
+commit=$(git rev-parse --short=12 HEAD 2>/dev/null || echo unknown)
+[ -z "$(git status --porcelain -- dem apps 2>/dev/null)" ] || commit="$commit+dirty"
+machine="$(nproc) cores $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //')"
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+echo "kind,grains,threads,rep,steps,wall_s,psteps_per_s,max_rss_kb,drum_length_m,commit,date,machine" > "$out"
+
+# Samples every 0.01 rotation (~500 steps): the frame's cost is timed, as a run pays it.
+common=(--set drum.axis=periodic --set fill.max_settle_time=0.3 --set output.sample_interval=0.01
+        --set output.snapshot_interval=1000 --set output.checkpoint_interval=1000)
+spinup=0.25
+for n in "${grains[@]}"; do
+  nl=$(( (n + 4) / 9 )); ns=$(( 8 * nl )); total=$(( ns + nl ))
+  length=$(awk -v t="$total" 'BEGIN{printf "%.6g", 0.40 * t / 13050}')
+  sizes=(--set grains.n_small="$ns" --set grains.n_large="$nl" --set drum.length="$length")
+  /usr/bin/time -v -o "$work/spin.time" "$drumseg" run "$scene" -o "$work/s$total.h5" --threads 2 \
+    --set time.rotations=$spinup "${common[@]}" "${sizes[@]}" 2>"$work/spin.log" >/dev/null
+  wall=$(awk '/Elapsed \(wall clock\)/{n=split($NF,a,":"); s=0; for(i=1;i<=n;i++) s=s*60+a[i]; print s}' "$work/spin.time")
+  rss=$(awk '/Maximum resident set size/{print $NF}' "$work/spin.time")
+  echo "spinup,$total,2,1,,$wall,,$rss,$length,$commit,$(date -u +%FT%TZ),$machine" | tee -a "$out"
+  spr=$(awk '/dt = /{for(i=1;i<=NF;i++) if($i=="dt") {print 1/(0.5*$(i+2)); exit}}' "$work/spin.log")
+  steps=$(( 200000000 / total )); [ "$steps" -ge 2000 ] || steps=2000
+  until=$(awk -v s="$steps" -v spr="$spr" -v u="$spinup" 'BEGIN{r=int(s/spr/0.01+0.5); if(r<1) r=1; printf "%.2f", u+0.01*r}')
+  for rep in $(seq "$reps"); do
+    for t in 1 2; do
+      cp "$work/s$total.h5" "$work/r.h5"
+      cp "$work/s$total.h5.ckpt" "$work/r.h5.ckpt"
+      /usr/bin/time -v -o "$work/r.time" "$drumseg" run "$scene" -o "$work/r.h5" --resume --threads "$t" \
+        --set time.rotations="$until" "${common[@]}" "${sizes[@]}" 2>"$work/r.log" >/dev/null
+      line=$(grep 'p-steps/s; wrote' "$work/r.log" | tail -n 1)
+      # "drumseg run: N grains, S steps in W s: R p-steps/s; wrote ..."
+      read -r g nsteps w rate < <(echo "$line" | sed -E 's/.*: ([0-9]+) grains, ([0-9]+) steps in ([0-9.e+-]+) s: ([0-9.e+-]+) p-steps.*/\1 \2 \3 \4/')
+      rss=$(awk '/Maximum resident set size/{print $NF}' "$work/r.time")
+      echo "timed,$g,$t,$rep,$nsteps,$w,$rate,$rss,$length,$commit,$(date -u +%FT%TZ),$machine" | tee -a "$out"
+    done
+  done
+  rm -f "$work/s$total".h5*
+done
+
+# Medians per (grains, threads); memory per grain between successive sizes from the median RSS.
+echo "grains,threads,runs,median_psteps_per_s,median_ns_per_pstep,median_max_rss_kb,bytes_per_grain_from_previous" > "$summary"
+awk -F, 'NR > 1 && $1 == "timed" { print $2, $3, $7, $8 }' "$out" | sort -k2,2n -k1,1n |
+  awk '
+    function med(s,  a, n, i, j, t) { n = split(s, a, " "); for (i = 1; i <= n; i++) for (j = i + 1; j <= n; j++) if (a[j] + 0 < a[i] + 0) { t = a[i]; a[i] = a[j]; a[j] = t }
+      return n % 2 ? a[(n + 1) / 2] : (a[n / 2] + a[n / 2 + 1]) / 2 }
+    { k = $2 " " $1; if (!(k in r)) { order[++m] = k }; r[k] = r[k] " " $3; s[k] = s[k] " " $4; c[k]++ }
+    END { for (i = 1; i <= m; i++) { split(order[i], q, " "); rate = med(r[order[i]]); rss = med(s[order[i]])
+        per = (q[1] == pt) ? sprintf("%.0f", (rss - prss) * 1024 / (q[2] - pn)) : ""
+        printf "%d,%d,%d,%.4g,%.4g,%d,%s\n", q[2], q[1], c[order[i]], rate, 1e9 / rate, rss, per
+        pt = q[1]; pn = q[2]; prss = rss } }' >> "$summary"
+cat "$summary"
+
+awk -F, 'NR > 1 && $2 == 1' "$summary" | tr , ' ' > "$work/t1.dat"
+awk -F, 'NR > 1 && $2 == 2' "$summary" | tr , ' ' > "$work/t2.dat"
+gnuplot <<EOF
+set terminal pngcairo size 1300,500 font ",11"
+set output "bench/results/scaling.png"
+set multiplot layout 1,2 title "DEM cost vs system size (run B/C cross-section, periodic axis; medians of $reps; $commit)"
+set logscale x
+set xlabel "grains"
+set key bottom left
+set title "cost per particle-step"
+set ylabel "ns per particle-step"
+set yrange [0:*]
+plot "$work/t1.dat" u 1:5 w lp pt 7 t "1 thread", "$work/t2.dat" u 1:5 w lp pt 7 t "2 threads"
+set title "peak resident memory (max RSS)"
+set logscale y
+set ylabel "MiB"
+set yrange [*:*]
+set key top left
+plot "$work/t1.dat" u 1:(\$6/1024) w lp pt 7 t "1 thread", "$work/t2.dat" u 1:(\$6/1024) w lp pt 7 t "2 threads"
+unset multiplot
+EOF
+echo "wrote $out, $summary and bench/results/scaling.png"
