@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Wall time of run C (examples/run_c.toml) on 2 threads, estimated from steady rotation:
-#   bench/run_c_estimate.sh [REPS] [ROTATIONS] [TARGET]     (defaults: 3 1 110)
+#   bench/run_c_estimate.sh [REPS] [ROTATIONS] [TARGET]     (defaults: 3 0.5 110)
 # Pours and settles run C exactly as a run does (timed: the settling is part of a real run) and
-# rotates half a turn, then times REPS resumed runs of ROTATIONS rotations each on 2 threads from
+# rotates a quarter turn, then times REPS resumed runs of ROTATIONS rotations each on 2 threads from
 # that checkpoint, with the scene's own output settings (samples every 0.1 rotation, a
 # checkpoint every rotation; a snapshot every 5 rotations is the only output a short run misses).
 # Estimate = settle wall time + TARGET x median wall time per rotation: run C's cost per rotation
@@ -11,7 +11,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 reps=${1:-3}
-rotations=${2:-1}
+rotations=${2:-0.5}
 target=${3:-110}
 [ -d build ] || cmake -S . -B build -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
 cmake --build build -j2 --target drumseg >/dev/null
@@ -26,7 +26,7 @@ trap 'rm -rf "$work"' EXIT
 [ -f "$out" ] || echo "kind,threads,rotations,steps,wall_s,psteps_per_s,commit,date,machine" > "$out"
 
 start=$(date +%s.%N)
-"$drumseg" run "$scene" -o "$work/spun.h5" --threads 2 --set time.rotations=0.5 2>"$work/spin.log" >/dev/null
+"$drumseg" run "$scene" -o "$work/spun.h5" --threads 2 --set time.rotations=0.25 2>"$work/spin.log" >/dev/null
 spin_wall=$(awk -v a="$start" -v b="$(date +%s.%N)" 'BEGIN{printf "%.1f", b - a}')
 # "drumseg run: settled after T s (S steps, KE ... J per grain, 1m23s)"
 settle=$(grep -E 'settled after|settle time limit' "$work/spin.log" | sed -E 's/.*, ([0-9hms]+)\)$/\1/' |
@@ -34,8 +34,8 @@ settle=$(grep -E 'settled after|settle time limit' "$work/spin.log" | sed -E 's/
         if (match(s,/[0-9]+s/)) t+=substr(s,RSTART,RLENGTH-1); print t}')
 grep -E 'settled after|settle time limit' "$work/spin.log"
 echo "settle,2,0,,$settle,,$commit,$(date -u +%FT%TZ),$machine" | tee -a "$out"
-echo "spinup,2,0.5,,$spin_wall,,$commit,$(date -u +%FT%TZ),$machine" | tee -a "$out"
-until=$(awk -v r="$rotations" 'BEGIN{printf "%.2f", 0.5 + r}')
+echo "spinup,2,0.25,,$spin_wall,,$commit,$(date -u +%FT%TZ),$machine" | tee -a "$out"
+until=$(awk -v r="$rotations" 'BEGIN{printf "%.2f", 0.25 + r}')
 for rep in $(seq "$reps"); do
   cp "$work/spun.h5" "$work/r.h5"
   cp "$work/spun.h5.ckpt" "$work/r.h5.ckpt"

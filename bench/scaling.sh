@@ -3,9 +3,10 @@
 # (defaults: 3 and 2000 6300 20000 63000 200000). The run B/C cross-section (examples/run_b.toml:
 # R = 96 mm, 8 small per large at equal volume, 13,050 grains per 0.40 m) with a periodic axis
 # whose length grows with N, so the bed's depth and every grain's surroundings stay the same.
-# Per N: pour, settle for at most 0.3 s (the fall over one diameter takes 0.2 s) and rotate a
-# quarter turn (spin-up, untimed), then REPS resumed runs of max(2000, 2e8/N) steps on 1 and 2
-# threads, interleaved, from the same checkpoint, each under /usr/bin/time -v (peak RSS).
+# Per N: pour, settle for 0.2 s (the fall over one diameter; the bed's contacts are made) and
+# rotate a twentieth of a turn (spin-up, its wall time recorded), then REPS resumed runs of max(2000, 5e7/N)
+# steps on 1 and 2 threads from that checkpoint, each under /usr/bin/time -v (peak RSS),
+# interleaved over sizes and thread counts so that the machine's slow periods spread evenly.
 # Writes bench/results/scaling.csv (one row per run, the spin-up's own wall time as kind
 # "spinup"), bench/results/scaling_summary.csv (medians, memory per grain) and scaling.png.
 set -euo pipefail
@@ -31,38 +32,46 @@ commit=$(git rev-parse --short=12 HEAD 2>/dev/null || echo unknown)
 machine="$(nproc) cores $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //')"
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-echo "kind,grains,threads,rep,steps,wall_s,psteps_per_s,max_rss_kb,drum_length_m,commit,date,machine" > "$out"
+echo "kind,grains,threads,rep,steps,wall_s,psteps_per_s,max_rss_kb,drum_length_m,omp_wait_policy,commit,date,machine" > "$out"
+# OpenMP's spinning barrier collapses when the cores are shared (10x slower on 2 threads with
+# other work running): OMP_WAIT_POLICY=passive is then the meaningful setting; it is recorded.
+policy=${OMP_WAIT_POLICY:-default}
 
 # Samples every 0.01 rotation (~500 steps): the frame's cost is timed, as a run pays it.
-common=(--set drum.axis=periodic --set fill.max_settle_time=0.3 --set output.sample_interval=0.01
+common=(--set drum.axis=periodic --set fill.max_settle_time=0.2 --set output.sample_interval=0.01
         --set output.snapshot_interval=1000 --set output.checkpoint_interval=1000)
-spinup=0.25
+spinup=0.05
+declare -A size until length
 for n in "${grains[@]}"; do
   nl=$(( (n + 4) / 9 )); ns=$(( 8 * nl )); total=$(( ns + nl ))
-  length=$(awk -v t="$total" 'BEGIN{printf "%.6g", 0.40 * t / 13050}')
-  sizes=(--set grains.n_small="$ns" --set grains.n_large="$nl" --set drum.length="$length")
+  length[$total]=$(awk -v t="$total" 'BEGIN{printf "%.6g", 0.40 * t / 13050}')
+  size[$total]="--set grains.n_small=$ns --set grains.n_large=$nl --set drum.length=${length[$total]}"
+  # shellcheck disable=SC2086
   /usr/bin/time -v -o "$work/spin.time" "$drumseg" run "$scene" -o "$work/s$total.h5" --threads 2 \
-    --set time.rotations=$spinup "${common[@]}" "${sizes[@]}" 2>"$work/spin.log" >/dev/null
+    --set time.rotations=$spinup "${common[@]}" ${size[$total]} 2>"$work/spin.log" >/dev/null
   wall=$(awk '/Elapsed \(wall clock\)/{n=split($NF,a,":"); s=0; for(i=1;i<=n;i++) s=s*60+a[i]; print s}' "$work/spin.time")
   rss=$(awk '/Maximum resident set size/{print $NF}' "$work/spin.time")
-  echo "spinup,$total,2,1,,$wall,,$rss,$length,$commit,$(date -u +%FT%TZ),$machine" | tee -a "$out"
+  echo "spinup,$total,2,1,,$wall,,$rss,${length[$total]},$policy,$commit,$(date -u +%FT%TZ),$machine" | tee -a "$out"
   spr=$(awk '/dt = /{for(i=1;i<=NF;i++) if($i=="dt") {print 1/(0.5*$(i+2)); exit}}' "$work/spin.log")
-  steps=$(( 200000000 / total )); [ "$steps" -ge 2000 ] || steps=2000
-  until=$(awk -v s="$steps" -v spr="$spr" -v u="$spinup" 'BEGIN{r=int(s/spr/0.01+0.5); if(r<1) r=1; printf "%.2f", u+0.01*r}')
-  for rep in $(seq "$reps"); do
+  steps=$(( 50000000 / total )); [ "$steps" -ge 2000 ] || steps=2000
+  until[$total]=$(awk -v s="$steps" -v spr="$spr" -v u="$spinup" 'BEGIN{r=int(s/spr/0.01+0.5); if(r<1) r=1; printf "%.2f", u+0.01*r}')
+done
+# Interleaved: every size and thread count once per repetition.
+for rep in $(seq "$reps"); do
+  for total in "${!size[@]}"; do
     for t in 1 2; do
       cp "$work/s$total.h5" "$work/r.h5"
       cp "$work/s$total.h5.ckpt" "$work/r.h5.ckpt"
+      # shellcheck disable=SC2086
       /usr/bin/time -v -o "$work/r.time" "$drumseg" run "$scene" -o "$work/r.h5" --resume --threads "$t" \
-        --set time.rotations="$until" "${common[@]}" "${sizes[@]}" 2>"$work/r.log" >/dev/null
+        --set time.rotations="${until[$total]}" "${common[@]}" ${size[$total]} 2>"$work/r.log" >/dev/null
       line=$(grep 'p-steps/s; wrote' "$work/r.log" | tail -n 1)
       # "drumseg run: N grains, S steps in W s: R p-steps/s; wrote ..."
       read -r g nsteps w rate < <(echo "$line" | sed -E 's/.*: ([0-9]+) grains, ([0-9]+) steps in ([0-9.e+-]+) s: ([0-9.e+-]+) p-steps.*/\1 \2 \3 \4/')
       rss=$(awk '/Maximum resident set size/{print $NF}' "$work/r.time")
-      echo "timed,$g,$t,$rep,$nsteps,$w,$rate,$rss,$length,$commit,$(date -u +%FT%TZ),$machine" | tee -a "$out"
+      echo "timed,$g,$t,$rep,$nsteps,$w,$rate,$rss,${length[$total]},$policy,$commit,$(date -u +%FT%TZ),$machine" | tee -a "$out"
     done
   done
-  rm -f "$work/s$total".h5*
 done
 
 # Medians per (grains, threads); memory per grain between successive sizes from the median RSS.
