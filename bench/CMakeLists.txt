@@ -6,3 +6,7 @@ target_link_libraries(continuum_speed PRIVATE drumseg_continuum PkgConfig::PLPLO
 add_executable(floor floor.cpp)
 target_link_libraries(floor PRIVATE drumseg_dem OpenMP::OpenMP_CXX)
 target_compile_definitions(floor PRIVATE DRUMSEG_GIT_COMMIT="${DRUMSEG_GIT_COMMIT}")
+
+# Speed vs accuracy of the DEM time step (bench/dt_accuracy.sh runs it).
+add_executable(dt_accuracy dt_accuracy.cpp)
+target_link_libraries(dt_accuracy PRIVATE drumseg_dem)
