@@ -1,8 +1,11 @@
 #include "apps/commands.hpp"
 
 #include "apps/figures.hpp"
+#include "apps/report.hpp"
 #include "apps/report_figures.hpp"
 #include "apps/report_text.hpp"
+#include "coupling/compare.hpp"
+#include "coupling/predict.hpp"
 #include "fields/xdmf.hpp"
 
 #include <unistd.h>
@@ -16,21 +19,74 @@ namespace drumseg::apps {
 
 namespace {
 
-struct ReportOptions {
-  std::string run, output;
-  double origin = std::numeric_limits<double>::quiet_NaN();
-  double from = -INFINITY, to = INFINITY;
-};
-
 using Plot = void (*)(const fields::RunAnalysis&, const std::string&);
 
-void make_report(const ReportOptions& opt) {
+coupling::LawFit law_of(const fields::h5::File& run, const std::string& g) {
+  coupling::LawFit law;
+  law.kind = run.attr_string(g, "law") == "power" ? coupling::LawKind::power : coupling::LawKind::logarithmic;
+  law.a = run.attr_double(g, "law_a");
+  law.b = run.attr_double(g, "law_b");
+  law.rms = run.attr_double(g, "law_rms");
+  law.r_squared = run.attr_double(g, "law_r_squared");
+  return law;
+}
+
+// The fit, ranking, prediction and comparison sections, with their figures.
+std::string coupling_sections(const fields::h5::File& run, const fields::RunAnalysis& a, const ReportOptions& opt) {
+  namespace fs = std::filesystem;
+  std::vector<FitSection> fits;
+  for (const std::string& model : coupling::fitted_models(run)) {
+    FitSection s{coupling::read_fit(run, model), {"fit_" + model + ".png", "Fit of " + model + ": DEM, model, residual", true, ""}};
+    const auto& f = s.fit;
+    const std::size_t cells = static_cast<std::size_t>(f.cells) * f.rotations.size();
+    if (f.rotations.size() < 2 || f.observed.size() != cells || f.fitted_field.size() != cells || f.residual.size() != cells) {
+      s.figure.drawn = false;
+      s.figure.why_not = "the fit record lacks the observed, fitted or residual field over two frames or more.";
+    } else {
+      std::cerr << "drumseg report: " << s.figure.file << "\n";
+      plot_fit(f, (fs::path(opt.output) / s.figure.file).string());
+    }
+    fits.push_back(std::move(s));
+  }
+  std::vector<PredictedCount> predictions;
+  for (const std::string& model : coupling::predicted_models(run)) {
+    const std::string g = "/predictions/" + model;
+    PredictedCount p;
+    p.model = model;
+    p.rotations = run.read<double>(g + "/rotations");
+    const auto n = run.read<std::int32_t>(g + "/band_count");
+    p.count.assign(n.begin(), n.end());
+    p.law = law_of(run, g);
+    p.arrested = run.attr_int(g, "arrested") != 0;
+    p.arrest_rotations = run.attr_double(g, "arrest_rotations");
+    predictions.push_back(std::move(p));
+  }
+  Figure prediction_figure{"prediction.png", "Predicted band count N(t) and coarsening law", !predictions.empty(), ""};
+  std::optional<coupling::CompareTable> table;
+  if (!predictions.empty()) {
+    std::cerr << "drumseg report: prediction.png\n";
+    plot_prediction(a, predictions, (fs::path(opt.output) / prediction_figure.file).string());
+    coupling::CompareOptions co;
+    co.oscillation.from = opt.from;
+    co.oscillation.to = opt.to;
+    co.oscillation.significance.surrogates = opt.surrogates;
+    table = coupling::compare_run(run, co, [](const std::string& step) {
+      std::cerr << "drumseg report: comparing, " << step << "\n";
+    });
+  }
+  return coupling_markdown(fits, predictions, prediction_figure, table);
+}
+
+}  // namespace
+
+std::string make_report(const ReportOptions& opt) {
   namespace fs = std::filesystem;
   const fields::h5::File run = fields::h5::File::open(opt.run, fields::h5::File::Mode::read_only);
   fields::RunAnalysisOptions ao;
   ao.origin_rotations = opt.origin;
   ao.oscillation.from = opt.from;
   ao.oscillation.to = opt.to;
+  ao.oscillation.significance.surrogates = opt.surrogates;
   const bool tty = isatty(STDERR_FILENO);
   std::cerr << "drumseg report: analysing " << opt.run << "\n";
   const fields::RunAnalysis a = fields::analyse_run(run, ao, [tty](int done, int total) {
@@ -74,11 +130,16 @@ void make_report(const ReportOptions& opt) {
   const std::string xdmf = fs::path(opt.run).stem().string() + ".xmf";
   const fs::path reference = fs::relative(fs::absolute(opt.run), fs::absolute(opt.output));
   fields::write_xdmf(run, reference.string(), (fs::path(opt.output) / xdmf).string());
-  std::ofstream md(fs::path(opt.output) / "report.md");
-  md << report_markdown(opt.run, a, figures, xdmf);
+  const std::string coupling = coupling_sections(run, a, opt);
+  const fs::path report = fs::path(opt.output) / "report.md";
+  std::ofstream md(report);
+  md << report_markdown(opt.run, a, figures, xdmf, coupling);
   if (!md) throw std::runtime_error(opt.output + "/report.md: cannot write");
-  std::cerr << "drumseg report: wrote " << figures.size() << " sections to " << opt.output << "/report.md\n";
+  std::cerr << "drumseg report: wrote " << report.string() << "\n";
+  return report.string();
 }
+
+namespace {
 
 void add_report(CLI::App& app) {
   auto opt = std::make_shared<ReportOptions>();
@@ -89,6 +150,9 @@ void add_report(CLI::App& app) {
                   "Rotation of the snapshot whose L-bands label the large grains (default: earliest with most L-bands)");
   cmd->add_option("--from", opt->from, "First rotation of the spectral window");
   cmd->add_option("--to", opt->to, "Last rotation of the spectral window");
+  cmd->add_option("--surrogates", opt->surrogates, "Surrogate fields for the oscillation significance")
+      ->check(CLI::Range(19, 100000))
+      ->capture_default_str();
   cmd->callback([opt]() { guarded("report", [&] { make_report(*opt); }); });
 }
 

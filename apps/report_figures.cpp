@@ -90,10 +90,10 @@ void vertical_line(plstream& pls, double x, double y0, double y1, int colour, in
 }
 
 // Legend entries as coloured lines of text stacked above the frame, left-aligned.
-void top_legend(plstream& pls, const std::vector<std::pair<std::string, int>>& entries) {
+void top_legend(plstream& pls, const std::vector<std::pair<std::string, int>>& entries, double base = 0.6) {
   for (std::size_t k = 0; k < entries.size(); ++k) {
     pls.col0(entries[k].second);
-    pls.mtex("t", 0.6 + 1.4 * static_cast<double>(entries.size() - 1 - k), 0.0, 0.0, entries[k].first.c_str());
+    pls.mtex("t", base + 1.4 * static_cast<double>(entries.size() - 1 - k), 0.0, 0.0, entries[k].first.c_str());
   }
   pls.col0(ink);
 }
@@ -324,7 +324,115 @@ void plot_large_by_origin(const fields::RunAnalysis& a, const std::string& png) 
   std::vector<std::pair<std::string, int>> legend;
   for (std::size_t k = 0; k < t.origin_bands.size(); ++k)
     legend.push_back({"L-band " + std::to_string(k + 1) + " at rotation " + fixed(t.origin_rotations, 1), series(static_cast<int>(k))});
-  top_legend(*pls, legend);
+  top_legend(*pls, legend, 1.0);  // clear of the frame: model names have descenders
+}
+
+}  // namespace drumseg::apps
+
+namespace drumseg::apps {
+
+namespace {
+
+// Blue (negative) through white (zero) to red (positive), for signed fields.
+void diverging_map(plstream& pls) {
+  PLFLT pos[3] = {0, 0.5, 1}, r[3] = {0.15, 1, 0.8}, g[3] = {0.3, 1, 0.1}, b[3] = {0.8, 1, 0.1};
+  pls.scmap1n(256);
+  pls.scmap1l(true, 3, pos, r, g, b, nullptr);
+}
+
+// A colour bar at the viewport's x range [x0, x1] of the page.
+void colour_bar(plstream& pls, double x0, double x1, double lo, double hi, const char* label, double label_offset) {
+  pls.vpor(x0, x1, 0.12, 0.85);
+  pls.wind(0, 1, lo, hi);
+  std::vector<PLFLT> column(64);
+  for (std::size_t i = 0; i < column.size(); ++i) column[i] = lo + (hi - lo) * static_cast<double>(i) / 63.0;
+  const PLFLT* rows[2] = {column.data(), column.data()};
+  pls.image(rows, 2, 64, 0, 1, lo, hi, lo, hi, 0, 1, lo, hi);
+  pls.col0(ink);
+  pls.box("bc", 0, 0, "bcmstv", 0, 0);
+  pls.mtex("r", label_offset, 0.5, 0.5, label);
+}
+
+}  // namespace
+
+void plot_fit(const coupling::FitRecord& fit, const std::string& png) {
+  fields::SpaceTimeField f;
+  f.length = fit.length;
+  for (int i = 0; i < fit.cells; ++i) f.z.push_back((i + 0.5) * fit.length / fit.cells);
+  f.rotations = fit.rotations;
+  double lo = INFINITY, hi = -INFINITY, big = 0;
+  for (const auto* v : {&fit.observed, &fit.fitted_field})
+    for (double x : *v) lo = std::min(lo, x), hi = std::max(hi, x);
+  for (double x : fit.residual) big = std::max(big, std::abs(x));
+  if (!(hi > lo)) hi = lo + 1e-9;
+  if (!(big > 0)) big = 1e-9;
+  auto pls = page(png, 1500, 640);
+  const std::string model_title = "model: " + fit.model;
+  const struct {
+    double x0, x1;
+    const std::vector<double>* v;
+    const char* title;
+  } panels[3] = {{0.06, 0.27, &fit.observed, "DEM field, as fitted"},
+                 {0.31, 0.52, &fit.fitted_field, model_title.c_str()},
+                 {0.67, 0.87, &fit.residual, "residual"}};
+  for (int k = 0; k < 3; ++k) {
+    if (k < 2) grey_map(*pls);
+    else diverging_map(*pls);
+    pls->vpor(panels[k].x0, panels[k].x1, 0.12, 0.85);
+    pls->wind(0, f.length * cm, f.rotations.front(), f.rotations.back());
+    if (k < 2) draw_image(*pls, f, *panels[k].v, lo, hi);
+    else draw_image(*pls, f, *panels[k].v, -big, big);
+    pls->col0(ink);
+    pls->box("bcnst", 0, 0, "bcnstv", 0, 0);
+    pls->mtex("b", 3.0, 0.5, 0.5, "z [cm]");
+    if (k == 0) pls->mtex("l", 3.5, 0.5, 0.5, "t [rotations]");
+    pls->mtex("t", 1.0, 0.5, 0.5, panels[k].title);
+    if (k == 1) {
+      grey_map(*pls);
+      colour_bar(*pls, 0.535, 0.55, lo, hi, "c#ds#u", 3.6);
+    }
+  }
+  colour_bar(*pls, 0.885, 0.9, -big, big, "residual", 4.6);
+}
+
+void plot_prediction(const fields::RunAnalysis& a, const std::vector<PredictedCount>& predictions, const std::string& png) {
+  std::vector<double> dem_t, dem_n;
+  const auto& r = a.fields.small.rotations;
+  for (std::size_t i = 0; i < r.size(); ++i)
+    if (r[i] > 0) dem_t.push_back(std::log10(r[i])), dem_n.push_back(a.coarsening.count[i]);
+  double t0 = dem_t.empty() ? 0 : dem_t.front(), t1 = dem_t.empty() ? 1 : dem_t.back(), top = 1;
+  for (double n : dem_n) top = std::max(top, n);
+  for (const auto& p : predictions) {
+    t1 = std::max(t1, std::log10(p.rotations.back()));
+    if (dem_t.empty()) t0 = std::log10(p.rotations.front());
+    for (double n : p.count) top = std::max(top, n);
+  }
+  top += 1;
+  auto pls = page(png, 900, 720);
+  // Room above the frame for one legend line per curve.
+  pls->vpor(0.1, 0.95, 0.1, 0.88 - 0.035 * static_cast<double>(predictions.size() + 1));
+  pls->wind(t0, t1, 0, top);
+  pls->col0(ink);
+  pls->box("bcnstl", 0, 0, "bcnstv", 0, 0);
+  pls->lab("t [rotations]", "number of bands N", "");
+  std::vector<std::pair<std::string, int>> legend{{"DEM (particle) N(t)", ink}};
+  plot_series(*pls, dem_t, dem_n, ink);
+  for (std::size_t k = 0; k < predictions.size(); ++k) {
+    const auto& p = predictions[k];
+    const int colour = series(static_cast<int>(k) + 1);
+    std::vector<double> lt, law;
+    for (double t : p.rotations) lt.push_back(std::log10(t));
+    plot_series(*pls, lt, p.count, colour);
+    for (double t : p.rotations) law.push_back(p.law.evaluate(t));
+    pls->lsty(2);
+    plot_series(*pls, std::vector<double>(lt.begin() + 1, lt.end()), std::vector<double>(law.begin() + 1, law.end()), colour);
+    pls->lsty(1);
+    if (p.arrested) vertical_line(*pls, std::log10(p.arrest_rotations), 0, top, colour, 3);
+    legend.push_back({p.model + ": N(t), dashed " + p.law.formula() +
+                          (p.arrested ? ", arrest at " + fixed(p.arrest_rotations, 0) + " rot (vertical)" : ", no arrest"),
+                      colour});
+  }
+  top_legend(*pls, legend, 1.0);  // clear of the frame: model names have descenders
 }
 
 }  // namespace drumseg::apps

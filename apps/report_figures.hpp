@@ -2,6 +2,8 @@
 // from a RunAnalysis into one PNG through PLplot.
 #pragma once
 
+#include "coupling/fit_record.hpp"
+#include "coupling/predict.hpp"
 #include "fields/run_analysis.hpp"
 
 #include <string>
@@ -17,5 +19,19 @@ void plot_band_count(const fields::RunAnalysis& a, const std::string& png);     
 void plot_core_fraction(const fields::RunAnalysis& a, const std::string& png);      // needs a core field
 void plot_drum_snapshot(const fields::RunAnalysis& a, const std::string& png);      // fig. 1b, last snapshot
 void plot_large_by_origin(const fields::RunAnalysis& a, const std::string& png);    // fig. 5a, needs tracking
+
+// A fit: the DEM field the model saw, the model's field and the residual, side by side over the
+// fit window (needs the record's observed, fitted_field and residual).
+void plot_fit(const coupling::FitRecord& fit, const std::string& png);
+// Predicted band counts N(t) on a log time axis, each with its coarsening law (dashed), and the
+// DEM's own N(t).
+struct PredictedCount {
+  std::string model;
+  std::vector<double> rotations, count;
+  coupling::LawFit law;
+  double arrest_rotations = 0;
+  bool arrested = false;
+};
+void plot_prediction(const fields::RunAnalysis& a, const std::vector<PredictedCount>& predictions, const std::string& png);
 
 }  // namespace drumseg::apps

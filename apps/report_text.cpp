@@ -98,7 +98,7 @@ void numbers_for(std::ostringstream& md, const std::string& file, const fields::
 }  // namespace
 
 std::string report_markdown(const std::string& run_path, const fields::RunAnalysis& a, const std::vector<Figure>& figures,
-                            const std::string& xdmf_name) {
+                            const std::string& xdmf_name, const std::string& coupling) {
   std::ostringstream md;
   const auto& f = a.fields.small;
   md << "# drumseg report: " << run_path << "\n\n"
@@ -114,8 +114,56 @@ std::string report_markdown(const std::string& run_path, const fields::RunAnalys
       md << "## " << fig.title << "\n\nNot drawn: " << fig.why_not << "\n\n";
     }
   }
+  md << coupling;
   md << "## ParaView\n\nOpen `" << xdmf_name << "` (Xdmf3 reader): the particle snapshots as a time series of points "
      << "and the slice fields as a z x rotations grid.\n";
+  return md.str();
+}
+
+std::string coupling_markdown(const std::vector<FitSection>& fits, const std::vector<PredictedCount>& predictions,
+                              const Figure& prediction_figure, const std::optional<coupling::CompareTable>& table) {
+  std::ostringstream md;
+  for (const FitSection& s : fits) {
+    const auto& f = s.fit;
+    md << "## " << s.figure.title << "\n\n";
+    if (s.figure.drawn) md << "![" << s.figure.title << "](" << s.figure.file << ")\n\n";
+    else md << "Not drawn: " << s.figure.why_not << "\n\n";
+    md << "  - window: rotations " << num(f.from_rotations) << " to " << num(f.to_rotations) << ", held out "
+       << num(f.holdout_from_rotations) << " to " << num(f.holdout_to_rotations) << "; " << f.observations
+       << " residuals, rms misfit " << num(f.misfit) << ", held-out rms " << num(f.holdout_error) << "; "
+       << (f.converged ? "converged" : "NOT converged") << " in " << f.iterations << " iterations\n";
+    md << "  - fitted: ";
+    for (std::size_t i = 0; i < f.fitted.size(); ++i)
+      md << (i ? ", " : "") << f.fitted[i] << " = " << num(f.values[i], "%.4g") << " +- " << num(f.stderrs[i], "%.2g");
+    if (f.fitted.empty()) md << "none";
+    md << "\n\n";
+  }
+  if (!fits.empty()) {
+    std::vector<const coupling::FitRecord*> order;
+    for (const FitSection& s : fits) order.push_back(&s.fit);
+    std::stable_sort(order.begin(), order.end(), [](const auto* x, const auto* y) { return x->aic < y->aic; });
+    md << "## Ranking of the fitted models\n\nBy AIC on the fit window (lowest first); the held-out error is the rms "
+       << "residual on the later window the fit did not see.\n\n| rank | model | AIC | BIC | rms misfit | held-out rms | "
+       << "parameters fitted |\n|---|---|---|---|---|---|---|\n";
+    for (std::size_t k = 0; k < order.size(); ++k)
+      md << "| " << k + 1 << " | " << order[k]->model << (k == 0 ? " (lowest AIC)" : "") << " | " << num(order[k]->aic, "%.5g")
+         << " | " << num(order[k]->bic, "%.5g") << " | " << num(order[k]->misfit) << " | " << num(order[k]->holdout_error)
+         << " | " << order[k]->fitted.size() << " |\n";
+    md << "\n";
+  }
+  if (!predictions.empty()) {
+    md << "## " << prediction_figure.title << "\n\n![" << prediction_figure.title << "](" << prediction_figure.file
+       << ")\n\n";
+    for (const PredictedCount& p : predictions)
+      md << "  - " << p.model << ": rotations " << num(p.rotations.front()) << " to " << num(p.rotations.back()) << ", N from "
+         << num(p.count.front()) << " to " << num(p.count.back()) << "; law " << p.law.formula() << " ("
+         << coupling::law_name(p.law.kind) << ", rms " << num(p.law.rms) << " bands); "
+         << (p.arrested ? "arrest at rotation " + num(p.arrest_rotations) : std::string("no arrest within the prediction"))
+         << "\n";
+    md << "\n";
+  }
+  if (table) md << "## Particle vs continuum\n\nDefinitions: docs/coupling.md (\"Comparison\") and docs/analysis.md.\n\n"
+                << table->markdown() << "\n";
   return md.str();
 }
 

@@ -4,3 +4,15 @@ foreach(name restart kill_resume kill_stress threads bad_input contacts report c
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/${name}.sh $<TARGET_FILE:drumseg> ${CMAKE_SOURCE_DIR})
   set_tests_properties(e2e_${name} PROPERTIES TIMEOUT 300)
 endforeach()
+
+# A fit record made from a model file, standing in for `drumseg fit` in predict and compare.
+add_executable(drumseg_fit_fixture fit_fixture.cpp)
+target_link_libraries(drumseg_fit_fixture PRIVATE drumseg_coupling)
+add_test(NAME e2e_predict_compare
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/predict_compare.sh $<TARGET_FILE:drumseg> ${CMAKE_SOURCE_DIR}
+          $<TARGET_FILE:drumseg_fit_fixture>)
+set_tests_properties(e2e_predict_compare PROPERTIES TIMEOUT 300)
+
+# The whole demo on a reduced setting (2 rotations, a prediction to 100): under 2 minutes on 2 cores.
+add_test(NAME e2e_demo COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/demo.sh $<TARGET_FILE:drumseg> ${CMAKE_SOURCE_DIR})
+set_tests_properties(e2e_demo PROPERTIES TIMEOUT 300)

@@ -1,0 +1,91 @@
+#include "apps/commands.hpp"
+
+#include "coupling/predict.hpp"
+#include "dem/run.hpp"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <iomanip>
+#include <iostream>
+#include <memory>
+
+namespace drumseg::apps {
+
+namespace {
+
+void print_prediction(const coupling::Prediction& p, bool json) {
+  const auto& c = p.coarsening;
+  const int final_count = p.band_count.empty() ? 0 : p.band_count.back();
+  if (json) {
+    std::printf(
+        "{\"model\": \"%s\", \"start_rotations\": %.10g, \"until_rotations\": %.10g, \"frames\": %zu, "
+        "\"final_band_count\": %d, \"law\": \"%s\", \"law_formula\": \"%s\", \"law_a\": %.10g, \"law_b\": %.10g, "
+        "\"law_rms\": %.10g, \"law_r_squared\": %.10g, \"arrested\": %s, \"arrest_rotations\": %.10g, "
+        "\"last_change_rotations\": %s, \"steps\": %ld, \"wall_seconds\": %.4g}\n",
+        p.model.c_str(), p.start_rotations, p.until_rotations, p.fields.small.n_t(), final_count,
+        coupling::law_name(p.law.kind), p.law.formula().c_str(), p.law.a, p.law.b, p.law.rms, p.law.r_squared,
+        c.arrested ? "true" : "false", c.arrest_rotations,
+        std::isnan(c.last_change_rotations) ? "null" : std::to_string(c.last_change_rotations).c_str(),
+        p.statistics.steps, p.wall_seconds);
+    return;
+  }
+  std::printf("prediction of %s: rotations %.4g to %.4g, %zu frames, written to /predictions/%s\n", p.model.c_str(),
+              p.start_rotations, p.until_rotations, p.fields.small.n_t(), p.model.c_str());
+  std::printf("band count: %d at the start, %d at rotation %.4g\n", p.band_count.front(), final_count, p.until_rotations);
+  std::printf("coarsening law: %s (%s, rms %.3g bands, R^2 %.3f, t in rotations)\n", p.law.formula().c_str(),
+              coupling::law_name(p.law.kind), p.law.rms, p.law.r_squared);
+  if (c.arrested)
+    std::printf("predicted arrest: rotation %.4g (neither N nor Delta_seg changes after it)\n", c.arrest_rotations);
+  else
+    std::printf("predicted arrest: none by rotation %.4g (last change of N at %.4g)\n", p.until_rotations,
+                c.last_change_rotations);
+  std::printf("CVODE: %ld steps in %.2f s\n", p.statistics.steps, p.wall_seconds);
+}
+
+void add_predict(CLI::App& app) {
+  auto opt = std::make_shared<coupling::PredictRunOptions>();
+  auto json = std::make_shared<bool>(false);
+  CLI::App* cmd = app.add_subcommand(
+      "predict", "Long-time coarsening from a fit: integrates /fits/MODEL to --until, writes /predictions/MODEL");
+  cmd->add_option("run", opt->run, "Run file with a fit (drumseg fit or select)")->required();
+  cmd->add_option("--model", opt->model, "The fitted model to predict with")->required();
+  cmd->add_option("--until", opt->until, "Last rotation of the prediction (after the data's end)")->capture_default_str();
+  cmd->add_option("--uniform-frames", opt->uniform_frames, "Frames at the data's spacing after the fit's end")
+      ->check(CLI::Range(1, 100000))
+      ->capture_default_str();
+  cmd->add_option("--geometric-frames", opt->geometric_frames, "Frames spaced geometrically from there to --until")
+      ->check(CLI::Range(0, 100000))
+      ->capture_default_str();
+  cmd->add_flag("--json", *json, "Machine-readable output");
+  cmd->callback([opt, json]() {
+    guarded("predict", [&] {
+      const bool tty = isatty(STDERR_FILENO);
+      const auto start = std::chrono::steady_clock::now();
+      std::size_t shown = 0;
+      const auto progress = [&](std::size_t frame, std::size_t frames, double t) {
+        if (!tty || (frame != frames && frame < shown + frames / 50)) return;
+        shown = frame;
+        const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        const double eta = elapsed * static_cast<double>(frames - frame) / static_cast<double>(frame);
+        std::cerr << "\rdrumseg predict: rotation " << std::setprecision(5) << t << " / " << opt->until << " (frame "
+                  << frame << "/" << frames << "), ETA " << std::fixed << std::setprecision(0) << eta << " s   "
+                  << std::defaultfloat << std::flush;
+        if (frame == frames) std::cerr << "\n";
+      };
+      try {
+        print_prediction(coupling::predict_run(*opt, progress), *json);
+      } catch (const continuum::SolveError& e) {
+        throw dem::RunError(e.what(), e.exit_code());
+      }
+    });
+  });
+}
+
+const CommandRegistration registration{35, add_predict};
+
+}  // namespace
+
+}  // namespace drumseg::apps

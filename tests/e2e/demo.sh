@@ -1,0 +1,18 @@
+# `drumseg demo` end to end on a reduced setting (2 rotations, a prediction to rotation 100,
+# 19 surrogates): every step runs, the report is written, and the summary says where it is and
+# what was found.
+source "$(dirname "$0")/common.sh"
+"$drumseg" demo -o "$work/demo" --set time.rotations=2 --until 100 --surrogates 19 --threads 2 > "$work/out.txt" 2> "$work/err.txt" ||
+  fail "demo failed: $(tail -5 "$work/err.txt")"
+for k in 1 2 3 4 5 6; do grep -qF "[$k/6]" "$work/err.txt" || fail "no progress line for step $k"; done
+for text in "what it found" "radial core: core" "bands: " "chosen model: " "report: $work/demo/report.md"; do
+  grep -qF "$text" "$work/out.txt" || fail "the summary lacks '$text': $(cat "$work/out.txt")"
+done
+[ -s "$work/demo/report.md" ] || fail "no report.md"
+h5ls "$work/demo/demo.h5/spectra/power" >/dev/null || fail "no /spectra in the demo's run file"
+# Every fitted model was predicted and has a column in the comparison.
+for m in $(h5ls "$work/demo/demo.h5/fits" 2>/dev/null | awk '{print $1}'); do
+  h5ls "$work/demo/demo.h5/predictions/$m/c_small" >/dev/null || fail "fit of $m not predicted"
+  grep -qF "| $m |" "$work/demo/report.md" || grep -qF " $m |" "$work/demo/report.md" || fail "no column for $m"
+done
+echo "demo: 1 passed, 0 failed"
