@@ -179,7 +179,7 @@ void demo(const DemoOptions& opt) {
 
   std::printf("\ndrumseg demo: what it found\n");
   std::printf("  radial core: %s\n", radial.c_str());
-  std::printf("  bands: %s at the end; birth at rotation %s; mergings at %s; oscillation: %s\n",
+  std::printf("  bands: final count %s; born at rotation %s; mergings at rotations %s; oscillation: %s\n",
               cell(table, "final band count", 0).text.c_str(), cell(table, "band birth", 0).text.c_str(),
               cell(table, "merging", 0).text.c_str(),
               osc.oscillating ? ("period " + std::to_string(osc.period_rotations) + " rotations").c_str()

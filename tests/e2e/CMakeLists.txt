@@ -13,6 +13,6 @@ add_test(NAME e2e_predict_compare
           $<TARGET_FILE:drumseg_fit_fixture>)
 set_tests_properties(e2e_predict_compare PROPERTIES TIMEOUT 300)
 
-# The whole demo on a reduced setting (2 rotations, a prediction to 100): under 2 minutes on 2 cores.
+# The whole demo on a reduced setting (475 grains, 1 rotation, a prediction to 100): ~10 s on 2 cores.
 add_test(NAME e2e_demo COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/demo.sh $<TARGET_FILE:drumseg> ${CMAKE_SOURCE_DIR})
 set_tests_properties(e2e_demo PROPERTIES TIMEOUT 300)

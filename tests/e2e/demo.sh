@@ -1,11 +1,12 @@
-# `drumseg demo` end to end on a reduced setting (2 rotations, a prediction to rotation 100,
-# 19 surrogates): every step runs, the report is written, and the summary says where it is and
-# what was found.
+# `drumseg demo` end to end on a reduced setting (a quarter of the grains, 1 rotation, a
+# prediction to rotation 100, 19 surrogates; ~10 s on 2 cores): every step runs, the report is
+# written, and the summary says where it is and what was found.
 source "$(dirname "$0")/common.sh"
-"$drumseg" demo -o "$work/demo" --set time.rotations=2 --until 100 --surrogates 19 --threads 2 > "$work/out.txt" 2> "$work/err.txt" ||
+"$drumseg" demo -o "$work/demo" --set time.rotations=1 --set grains.n_small=422 \
+  --set grains.n_large=53 --until 100 --surrogates 19 --threads 2 > "$work/out.txt" 2> "$work/err.txt" ||
   fail "demo failed: $(tail -5 "$work/err.txt")"
 for k in 1 2 3 4 5 6; do grep -qF "[$k/6]" "$work/err.txt" || fail "no progress line for step $k"; done
-for text in "what it found" "radial core: core" "bands: " "chosen model: " "report: $work/demo/report.md"; do
+for text in "what it found" "radial core: core" "bands: final count" "chosen model: " "report: $work/demo/report.md"; do
   grep -qF "$text" "$work/out.txt" || fail "the summary lacks '$text': $(cat "$work/out.txt")"
 done
 [ -s "$work/demo/report.md" ] || fail "no report.md"
