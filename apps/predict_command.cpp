@@ -32,15 +32,15 @@ void print_prediction(const coupling::Prediction& p, bool json) {
         p.statistics.steps, p.wall_seconds);
     return;
   }
-  std::printf("prediction of %s: rotations %.4g to %.4g, %zu frames, written to /predictions/%s\n", p.model.c_str(),
+  std::printf("prediction of %s: rotations %.6g to %.6g, %zu frames, written to /predictions/%s\n", p.model.c_str(),
               p.start_rotations, p.until_rotations, p.fields.small.n_t(), p.model.c_str());
-  std::printf("band count: %d at the start, %d at rotation %.4g\n", p.band_count.front(), final_count, p.until_rotations);
+  std::printf("band count: %d at the start, %d at rotation %.6g\n", p.band_count.front(), final_count, p.until_rotations);
   std::printf("coarsening law: %s (%s, rms %.3g bands, R^2 %.3f, t in rotations)\n", p.law.formula().c_str(),
               coupling::law_name(p.law.kind), p.law.rms, p.law.r_squared);
   if (c.arrested)
     std::printf("predicted arrest: rotation %.4g (neither N nor Delta_seg changes after it)\n", c.arrest_rotations);
   else
-    std::printf("predicted arrest: none by rotation %.4g (last change of N at %.4g)\n", p.until_rotations,
+    std::printf("predicted arrest: none by rotation %.6g (last change of N at %.4g)\n", p.until_rotations,
                 c.last_change_rotations);
   std::printf("CVODE: %ld steps in %.2f s\n", p.statistics.steps, p.wall_seconds);
 }

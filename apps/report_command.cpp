@@ -66,9 +66,9 @@ std::string coupling_sections(const fields::h5::File& run, const fields::RunAnal
   if (!predictions.empty()) {
     std::cerr << "drumseg report: prediction.png\n";
     plot_prediction(a, predictions, (fs::path(opt.output) / prediction_figure.file).string());
+    // The table as `drumseg compare` gives it: whole fields (the spectral window of --from and
+    // --to is the DEM's; the prediction starts where the DEM ends).
     coupling::CompareOptions co;
-    co.oscillation.from = opt.from;
-    co.oscillation.to = opt.to;
     co.oscillation.significance.surrogates = opt.surrogates;
     table = coupling::compare_run(run, co, [](const std::string& step) {
       std::cerr << "drumseg report: comparing, " << step << "\n";

@@ -155,10 +155,10 @@ std::string coupling_markdown(const std::vector<FitSection>& fits, const std::ve
     md << "## " << prediction_figure.title << "\n\n![" << prediction_figure.title << "](" << prediction_figure.file
        << ")\n\n";
     for (const PredictedCount& p : predictions)
-      md << "  - " << p.model << ": rotations " << num(p.rotations.front()) << " to " << num(p.rotations.back()) << ", N from "
+      md << "  - " << p.model << ": rotations " << num(p.rotations.front(), "%.6g") << " to " << num(p.rotations.back(), "%.6g") << ", N from "
          << num(p.count.front()) << " to " << num(p.count.back()) << "; law " << p.law.formula() << " ("
          << coupling::law_name(p.law.kind) << ", rms " << num(p.law.rms) << " bands); "
-         << (p.arrested ? "arrest at rotation " + num(p.arrest_rotations) : std::string("no arrest within the prediction"))
+         << (p.arrested ? "arrest at rotation " + num(p.arrest_rotations, "%.6g") : std::string("no arrest within the prediction"))
          << "\n";
     md << "\n";
   }
