@@ -12,7 +12,9 @@ done
 [ -s "$work/demo/report.md" ] || fail "no report.md"
 h5ls "$work/demo/demo.h5/spectra/power" >/dev/null || fail "no /spectra in the demo's run file"
 # Every fitted model was predicted and has a column in the comparison.
-for m in $(h5ls "$work/demo/demo.h5/fits" 2>/dev/null | awk '{print $1}'); do
+fits=""
+if h5ls "$work/demo/demo.h5" | grep -q '^fits '; then fits=$(h5ls "$work/demo/demo.h5/fits" | awk '{print $1}'); fi
+for m in $fits; do
   h5ls "$work/demo/demo.h5/predictions/$m/c_small" >/dev/null || fail "fit of $m not predicted"
   grep -qF "| $m |" "$work/demo/report.md" || grep -qF " $m |" "$work/demo/report.md" || fail "no column for $m"
 done
