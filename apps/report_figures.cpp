@@ -299,12 +299,16 @@ void plot_large_by_origin(const fields::RunAnalysis& a, const std::string& png) 
   double xmax = 0;
   for (double x : o.x) xmax = std::max(xmax, std::abs(x));
   xmax += 5e-3;
-  auto pls = page(png, 1200, 520 * static_cast<int>(shown.size()) + 80);
+  // The panels keep their pixels; the page grows by a legend line per origin band above them.
+  const int panels_height = 520 * static_cast<int>(shown.size()) + 80;
+  const int height = panels_height + 42 * static_cast<int>(t.origin_bands.size());
+  const double f = static_cast<double>(panels_height) / height;
+  auto pls = page(png, 1200, height);
   const double h = 0.9 / static_cast<double>(shown.size());
   for (std::size_t p = 0; p < shown.size(); ++p) {
     const fields::Snapshot& s = a.snapshots[shown[p]];
     // To scale (round grains) inside the panel's share of the page.
-    pls->vpas(0.08, 0.98, 0.92 - h * (static_cast<double>(p) + 1) + 0.07, 0.92 - h * static_cast<double>(p) - 0.03,
+    pls->vpas(0.08, 0.98, f * (0.92 - h * (static_cast<double>(p) + 1) + 0.07), f * (0.92 - h * static_cast<double>(p) - 0.03),
               2 * xmax / l);
     pls->wind(0, l * cm, -xmax * cm, xmax * cm);
     for (std::size_t i = 0; i < s.z.size(); ++i) {
@@ -319,12 +323,12 @@ void plot_large_by_origin(const fields::RunAnalysis& a, const std::string& png) 
     pls->mtex("t", 1.0, 0.0, 0.0, ("rotation " + fixed(s.rotations, 1)).c_str());
     if (p + 1 == shown.size()) pls->mtex("b", 3.2, 0.5, 0.5, "z [cm]");
   }
-  pls->vpor(0.08, 0.98, 0.93, 0.95);
+  pls->vpor(0.08, 0.98, f * 0.93, f * 0.95);
   pls->wind(0, 1, 0, 1);
   std::vector<std::pair<std::string, int>> legend;
   for (std::size_t k = 0; k < t.origin_bands.size(); ++k)
     legend.push_back({"L-band " + std::to_string(k + 1) + " at rotation " + fixed(t.origin_rotations, 1), series(static_cast<int>(k))});
-  top_legend(*pls, legend, 1.0);  // clear of the frame: model names have descenders
+  top_legend(*pls, legend);
 }
 
 }  // namespace drumseg::apps
@@ -408,14 +412,22 @@ void plot_prediction(const fields::RunAnalysis& a, const std::vector<PredictedCo
     for (double n : p.count) top = std::max(top, n);
   }
   top += 1;
+  // Legend lines first: the frame leaves room above it for one line each.
+  std::vector<std::pair<std::string, int>> legend{{"DEM (particle) N(t)", ink}};
+  for (std::size_t k = 0; k < predictions.size(); ++k) {
+    const auto& p = predictions[k];
+    const int colour = series(static_cast<int>(k) + 1);
+    legend.push_back({p.model + ": N(t); dashed: " + p.law.formula(), colour});
+    legend.push_back({p.model + ": " + (p.arrested ? "arrest at " + fixed(p.arrest_rotations, 0) + " rot (vertical line)"
+                                                   : std::string("no arrest by the end")),
+                      colour});
+  }
   auto pls = page(png, 900, 720);
-  // Room above the frame for one legend line per curve.
-  pls->vpor(0.1, 0.95, 0.1, 0.88 - 0.035 * static_cast<double>(predictions.size() + 1));
+  pls->vpor(0.1, 0.95, 0.1, 0.88 - 0.035 * static_cast<double>(legend.size()));
   pls->wind(t0, t1, 0, top);
   pls->col0(ink);
   pls->box("bcnstl", 0, 0, "bcnstv", 0, 0);
   pls->lab("t [rotations]", "number of bands N", "");
-  std::vector<std::pair<std::string, int>> legend{{"DEM (particle) N(t)", ink}};
   plot_series(*pls, dem_t, dem_n, ink);
   for (std::size_t k = 0; k < predictions.size(); ++k) {
     const auto& p = predictions[k];
@@ -428,9 +440,6 @@ void plot_prediction(const fields::RunAnalysis& a, const std::vector<PredictedCo
     plot_series(*pls, std::vector<double>(lt.begin() + 1, lt.end()), std::vector<double>(law.begin() + 1, law.end()), colour);
     pls->lsty(1);
     if (p.arrested) vertical_line(*pls, std::log10(p.arrest_rotations), 0, top, colour, 3);
-    legend.push_back({p.model + ": N(t), dashed " + p.law.formula() +
-                          (p.arrested ? ", arrest at " + fixed(p.arrest_rotations, 0) + " rot (vertical)" : ", no arrest"),
-                      colour});
   }
   top_legend(*pls, legend, 1.0);  // clear of the frame: model names have descenders
 }

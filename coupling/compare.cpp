@@ -15,7 +15,7 @@ namespace {
 
 std::string num(double v) {
   char buf[32];
-  std::snprintf(buf, sizeof buf, "%.6g", v);
+  std::snprintf(buf, sizeof buf, "%.5g", v);
   return buf;
 }
 
