@@ -8,6 +8,7 @@
 #include <cvodes/cvodes.h>
 #include <cvodes/cvodes_ls.h>
 
+#include <algorithm>
 #include <cmath>
 
 namespace drumseg::continuum::detail {
@@ -34,7 +35,8 @@ struct SensitivityVectors {
 
 Statistics run_cvode(Model& model, const std::vector<double>& y0, double t0, const std::vector<double>& times,
                      const SolverSettings& s, const FrameSink& frame, const std::vector<int>& sens,
-                     const SensitivitySink& sensitivities) {
+                     const SensitivitySink& sensitivities,
+                     const std::vector<std::vector<double>>& initial_sensitivities) {
   Context ctx;
   Vector y(y0, ctx);
   BandSolver band(model, y, ctx);
@@ -57,7 +59,12 @@ Statistics run_cvode(Model& model, const std::vector<double>& y0, double t0, con
   std::vector<double> pbar;
   N_Vector* ys = owned.v;
   if (ns > 0) {
-    for (int k = 0; k < ns; ++k) N_VConst(0.0, ys[k]);
+    for (int k = 0; k < ns; ++k) {
+      N_VConst(0.0, ys[k]);
+      if (initial_sensitivities.empty()) continue;
+      if (initial_sensitivities[k].size() != y0.size()) throw SolveError("initial sensitivity of the wrong size", exit_refused);
+      std::copy(initial_sensitivities[k].begin(), initial_sensitivities[k].end(), N_VGetArrayPointer(ys[k]));
+    }
     ok(CVodeSensInit1(cv.mem, ns, CV_STAGGERED, nullptr, ys), "CVodeSensInit1");
     ok(CVodeSensEEtolerances(cv.mem), "CVodeSensEEtolerances");
     ok(CVodeSetSensErrCon(cv.mem, SUNTRUE), "CVodeSetSensErrCon");

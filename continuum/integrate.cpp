@@ -74,7 +74,7 @@ Statistics integrate(Model& model, std::vector<double> y0, double t0, const std:
                      const SolverSettings& settings, const FrameSink& frame) {
   SolverSettings s = settings;
   switch (s.method) {
-    case Method::cvode: return detail::run_cvode(model, y0, t0, output_times, s, frame, {}, {});
+    case Method::cvode: return detail::run_cvode(model, y0, t0, output_times, s, frame, {}, {}, {});
     case Method::arkode: return detail::run_arkode(model, y0, t0, output_times, s, frame);
     case Method::explicit_rk4: {
       Statistics limit;
@@ -88,7 +88,8 @@ Statistics integrate(Model& model, std::vector<double> y0, double t0, const std:
 }
 
 Trajectory solve(Model& model, const std::vector<double>& y0, double t0, const std::vector<double>& output_times,
-                 const SolverSettings& settings, const std::vector<std::string>& sensitivity_parameters) {
+                 const SolverSettings& settings, const std::vector<std::string>& sensitivity_parameters,
+                 const std::vector<std::vector<double>>& initial_sensitivities) {
   Trajectory out;
   auto frame = [&](double t, const std::vector<double>& y) {
     out.times.push_back(t);
@@ -112,7 +113,9 @@ Trajectory solve(Model& model, const std::vector<double>& y0, double t0, const s
   auto sens = [&](double, const std::vector<std::vector<double>>& s) {
     for (std::size_t k = 0; k < s.size(); ++k) out.dy_dp[k].push_back(s[k]);
   };
-  out.statistics = detail::run_cvode(model, y0, t0, output_times, settings, frame, indices, sens);
+  if (!initial_sensitivities.empty() && initial_sensitivities.size() != indices.size())
+    throw SolveError("one initial sensitivity per sensitivity parameter", exit_refused);
+  out.statistics = detail::run_cvode(model, y0, t0, output_times, settings, frame, indices, sens, initial_sensitivities);
   return out;
 }
 

@@ -66,9 +66,12 @@ using FrameSink = std::function<void(double t, const std::vector<double>& y)>;
 Statistics integrate(Model& model, std::vector<double> y0, double t0, const std::vector<double>& output_times,
                      const SolverSettings& settings, const FrameSink& frame);
 
-// The trajectory on the output grid; sensitivities (CVODE only) for the named parameters.
+// The trajectory on the output grid; sensitivities (CVODE only) for the named parameters,
+// starting from dy0/dp (initial_sensitivities[parameter], zero if empty) for an initial state
+// that itself depends on the parameters.
 Trajectory solve(Model& model, const std::vector<double>& y0, double t0, const std::vector<double>& output_times,
-                 const SolverSettings& settings, const std::vector<std::string>& sensitivity_parameters = {});
+                 const SolverSettings& settings, const std::vector<std::string>& sensitivity_parameters = {},
+                 const std::vector<std::vector<double>>& initial_sensitivities = {});
 
 // The largest stable step of the classical RK4 for the model linearised at (t, y): the
 // Gershgorin bound rho of the Jacobian's spectrum and RK4's reach on the negative real axis.

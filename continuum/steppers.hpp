@@ -10,7 +10,8 @@ using SensitivitySink = std::function<void(double t, const std::vector<std::vect
 
 Statistics run_cvode(Model& model, const std::vector<double>& y0, double t0, const std::vector<double>& times,
                      const SolverSettings& settings, const FrameSink& frame,
-                     const std::vector<int>& sensitivity_parameters, const SensitivitySink& sensitivities);
+                     const std::vector<int>& sensitivity_parameters, const SensitivitySink& sensitivities,
+                     const std::vector<std::vector<double>>& initial_sensitivities);
 Statistics run_arkode(Model& model, const std::vector<double>& y0, double t0, const std::vector<double>& times,
                       const SolverSettings& settings, const FrameSink& frame);
 Statistics run_explicit(Model& model, std::vector<double> y, double t0, const std::vector<double>& times,

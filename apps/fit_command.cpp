@@ -1,0 +1,48 @@
+#include "apps/commands.hpp"
+
+#include "coupling/fit.hpp"
+#include "coupling/fit_options.hpp"
+
+#include <cstdio>
+#include <iostream>
+#include <memory>
+
+namespace drumseg::apps {
+
+namespace {
+
+void print_fit(const coupling::FitRecord& f, const coupling::Observations& obs) {
+  std::printf("model %s: window rotations %.4g to %.4g, held out %.4g to %.4g, %ld residuals\n", f.model.c_str(),
+              f.from_rotations, f.to_rotations, f.holdout_from_rotations, f.holdout_to_rotations, f.observations);
+  for (std::size_t i = 0; i < f.fitted.size(); ++i)
+    std::printf("  %-14s %.6g +- %.3g\n", f.fitted[i].c_str(), f.values[i], f.stderrs[i]);
+  std::printf("misfit %.4g (c_small rms; frame noise %.4g), held-out error %.4g, AIC %.6g, BIC %.6g\n", f.misfit,
+              obs.small.noise, f.holdout_error, f.aic, f.bic);
+  std::printf("%s after %d iterations; written to /fits/%s\n", f.converged ? "converged" : "NOT converged", f.iterations,
+              f.model.c_str());
+}
+
+void run_fit(const coupling::FitCommandOptions& opt) {
+  const coupling::FitOptions fit_options = coupling::fit_options(opt, opt.model);
+  fields::h5::File run = coupling::open_run(opt.run);
+  const coupling::Observations obs = coupling::read_observations(run, opt.phi_mid, opt.phi_amp);
+  const coupling::FitRecord f = coupling::fit(obs, fit_options);
+  coupling::write_fit(run, f);
+  run.close();
+  if (opt.json) std::printf("%s\n", coupling::fit_json(f, obs).c_str());
+  else print_fit(f, obs);
+}
+
+void add_fit(CLI::App& app) {
+  auto opt = std::make_shared<coupling::FitCommandOptions>();
+  CLI::App* cmd = app.add_subcommand("fit", "Fit a continuum model to a run's slice fields; writes /fits/<model>");
+  cmd->add_option("--model", opt->model, "Model to fit (cahn_hilliard, aranson_tsimring, core_mediated)")->required();
+  coupling::add_fit_options(*cmd, *opt);
+  cmd->callback([opt]() { guarded("fit", [&] { run_fit(*opt); }); });
+}
+
+const CommandRegistration registration{52, add_fit};
+
+}  // namespace
+
+}  // namespace drumseg::apps

@@ -1,0 +1,150 @@
+#include "coupling/levenberg.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <exception>
+#include <stdexcept>
+
+namespace drumseg::coupling {
+
+namespace {
+
+using Matrix = std::vector<double>;  // row-major n x n
+
+double squared_norm(const std::vector<double>& r) {
+  double s = 0;
+  for (double v : r) s += v * v;
+  return s;
+}
+
+Matrix normal_matrix(const std::vector<std::vector<double>>& j) {
+  const std::size_t n = j.size();
+  Matrix a(n * n, 0.0);
+  for (std::size_t p = 0; p < n; ++p)
+    for (std::size_t q = p; q < n; ++q) {
+      double s = 0;
+      for (std::size_t k = 0; k < j[p].size(); ++k) s += j[p][k] * j[q][k];
+      a[p * n + q] = a[q * n + p] = s;
+    }
+  return a;
+}
+
+// Cholesky factor L (lower, row-major) of a; false if a is not positive definite.
+bool cholesky(Matrix a, std::size_t n, Matrix& l) {
+  l.assign(n * n, 0.0);
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t k = 0; k <= i; ++k) {
+      double s = a[i * n + k];
+      for (std::size_t m = 0; m < k; ++m) s -= l[i * n + m] * l[k * n + m];
+      if (i == k) {
+        if (!(s > 0)) return false;
+        l[i * n + i] = std::sqrt(s);
+      } else {
+        l[i * n + k] = s / l[k * n + k];
+      }
+    }
+  return true;
+}
+
+std::vector<double> cholesky_solve(const Matrix& l, std::size_t n, std::vector<double> b) {
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t m = 0; m < i; ++m) b[i] -= l[i * n + m] * b[m];
+    b[i] /= l[i * n + i];
+  }
+  for (std::size_t i = n; i-- > 0;) {
+    for (std::size_t m = i + 1; m < n; ++m) b[i] -= l[m * n + i] * b[m];
+    b[i] /= l[i * n + i];
+  }
+  return b;
+}
+
+}  // namespace
+
+std::vector<double> normal_inverse(const std::vector<std::vector<double>>& jacobian) {
+  const std::size_t n = jacobian.size();
+  Matrix l;
+  if (!cholesky(normal_matrix(jacobian), n, l))
+    throw std::runtime_error("J^T J is singular: a parameter is not determined by the data");
+  Matrix inv(n * n);
+  for (std::size_t c = 0; c < n; ++c) {
+    std::vector<double> e(n, 0.0);
+    e[c] = 1;
+    const auto col = cholesky_solve(l, n, e);
+    for (std::size_t r = 0; r < n; ++r) inv[r * n + c] = col[r];
+  }
+  return inv;
+}
+
+LevenbergResult levenberg_marquardt(const LeastSquaresProblem& problem, std::vector<double> x0,
+                                    const LevenbergOptions& opt) {
+  LevenbergResult res;
+  res.x = std::move(x0);
+  res.at_x = problem(res.x, true);
+  res.cost = squared_norm(res.at_x.residual);
+  const std::size_t n = res.x.size();
+  double lambda = opt.lambda0;
+  while (res.iterations < opt.max_iterations && !res.converged) {
+    ++res.iterations;
+    const auto& j = res.at_x.jacobian;
+    const Matrix a = normal_matrix(j);
+    std::vector<double> g(n, 0.0);
+    for (std::size_t p = 0; p < n; ++p)
+      for (std::size_t k = 0; k < j[p].size(); ++k) g[p] -= j[p][k] * res.at_x.residual[k];
+    bool accepted = false;
+    // Retry the same linearisation with growing damping until a step lowers the cost.
+    for (int attempt = 0; attempt < 12 && !accepted; ++attempt) {
+      Matrix damped = a;
+      for (std::size_t p = 0; p < n; ++p) damped[p * n + p] += lambda * std::max(a[p * n + p], 1e-300);
+      Matrix l;
+      if (!cholesky(damped, n, l)) {
+        lambda *= 10;
+        continue;
+      }
+      std::vector<double> dx = cholesky_solve(l, n, g);
+      double longest = 0;
+      for (double d : dx) longest = std::max(longest, std::abs(d));
+      if (longest > opt.max_step)
+        for (double& d : dx) d *= opt.max_step / longest;
+      std::vector<double> trial = res.x;
+      bool small = true;
+      for (std::size_t p = 0; p < n; ++p) {
+        trial[p] += dx[p];
+        small = small && std::abs(dx[p]) < opt.step_tolerance * (1 + std::abs(res.x[p]));
+      }
+      LeastSquaresEvaluation e;
+      try {
+        e = problem(trial, false);
+      } catch (const std::exception&) {
+        lambda *= 10;  // e.g. the model blew up at these parameters: a shorter step
+        continue;
+      }
+      const double cost = squared_norm(e.residual);
+      if (cost < res.cost) {
+        const double drop = res.cost - cost, decrease = drop / res.cost;
+        res.x = trial;
+        res.at_x = problem(res.x, true);
+        res.cost = squared_norm(res.at_x.residual);
+        lambda = std::max(lambda / 3, 1e-12);
+        accepted = true;
+        const double dof = std::max(1.0, static_cast<double>(res.at_x.residual.size()) - static_cast<double>(n));
+        res.converged = decrease < opt.cost_tolerance || small || drop < opt.chi2_tolerance * res.cost / dof;
+      } else {
+        if (small) {
+          res.converged = true;  // no lower cost within the step tolerance: a minimum
+          break;
+        }
+        lambda *= 4;
+      }
+    }
+    if (opt.on_iteration) opt.on_iteration(res.iterations, res.cost);
+    if (!accepted) {
+      // No step lowered the cost even with a damping grown by 4^12: the cost is at a minimum to
+      // the precision the residuals are computed with.
+      res.converged = true;
+      break;
+    }
+  }
+  return res;
+}
+
+}  // namespace drumseg::coupling

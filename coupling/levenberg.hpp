@@ -1,0 +1,51 @@
+// Levenberg-Marquardt for a least-squares problem min |r(x)|^2 with a Jacobian the caller supplies
+// (CVODES sensitivities or difference quotients): steps solve (J^T J + lambda diag(J^T J)) dx = -J^T r,
+// lambda shrinks after a step that lowers the cost and grows after one that does not (or whose
+// residual could not be computed: the evaluation throws).
+#pragma once
+
+#include <functional>
+#include <vector>
+
+namespace drumseg::coupling {
+
+struct LeastSquaresEvaluation {
+  std::vector<double> residual;
+  std::vector<std::vector<double>> jacobian;  // [parameter][residual]; empty if not asked for
+};
+
+// Evaluates r(x) and, if `with_jacobian`, dr/dx.
+using LeastSquaresProblem = std::function<LeastSquaresEvaluation(const std::vector<double>& x, bool with_jacobian)>;
+
+struct LevenbergOptions {
+  int max_iterations = 40;
+  // Converged: an accepted step lowered the cost by less than this fraction. For weighted residuals
+  // the cost is ~ n, so 1e-6 is a chi^2 change of ~1e-6 n, far below the 1 of one standard error.
+  double cost_tolerance = 1e-6;
+  // Converged also when the decrease is below chi2_tolerance * cost / (residuals - parameters):
+  // in units of the residual variance, a chi^2 change of 0.01 moves the parameters by ~0.1
+  // standard error along the flattest direction.
+  double chi2_tolerance = 0.01;
+  double step_tolerance = 1e-7;  // converged: |dx_i| < step_tolerance (1 + |x_i|) for all i
+  double lambda0 = 1e-3;
+  // A step is shortened to |dx_i| <= max_step (in log p, a factor e^2): the linearisation of a
+  // nonlinear model rarely holds further, and far-off trial parameters can make the model stiff.
+  double max_step = 2;
+  std::function<void(int iteration, double cost)> on_iteration;  // after each iteration
+};
+
+struct LevenbergResult {
+  std::vector<double> x;
+  LeastSquaresEvaluation at_x;  // residual and Jacobian at x
+  double cost = 0;              // |r|^2
+  int iterations = 0;
+  bool converged = false;
+};
+
+LevenbergResult levenberg_marquardt(const LeastSquaresProblem& problem, std::vector<double> x0,
+                                    const LevenbergOptions& options = {});
+
+// (J^T J)^-1 by Cholesky; throws std::runtime_error if J^T J is not positive definite.
+std::vector<double> normal_inverse(const std::vector<std::vector<double>>& jacobian);
+
+}  // namespace drumseg::coupling

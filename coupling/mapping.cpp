@@ -1,0 +1,156 @@
+#include "coupling/mapping.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <stdexcept>
+
+namespace drumseg::coupling {
+
+namespace h5 = fields::h5;
+
+namespace {
+
+std::vector<double> counts(const h5::File& run, const std::string& path) {
+  const auto n = run.read<std::int32_t>(path);
+  return {n.begin(), n.end()};
+}
+
+// Small-grain volume fraction from counts: NaN where the slice (or its core) holds no grain.
+std::vector<double> volume_fraction(const h5::File& run, const std::string& small, const std::string& large) {
+  const auto ns = counts(run, small), nl = counts(run, large);
+  if (ns.size() != nl.size()) throw std::invalid_argument(run.path() + ": " + small + " and " + large + " differ in size");
+  const double rs = run.attr_double("/scene", "grains.small_radius");
+  const double rl = run.attr_double("/scene", "grains.large_radius");
+  const double vs = rs * rs * rs, vl = rl * rl * rl;  // 4/3 pi cancels
+  std::vector<double> c(ns.size());
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    const double s = ns[i] * vs, total = s + nl[i] * vl;
+    c[i] = total > 0 ? s / total : std::nan("");
+  }
+  return c;
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0.0 : v[v.size() / 2];
+}
+
+// The first rotation at which the one-rotation running mean of the radial segregation index
+// reaches 90 % of its median over the run's second half.
+double settled_from_rsi(const std::vector<double>& rsi, const std::vector<double>& rotations) {
+  const std::size_t n = std::min(rsi.size(), rotations.size());
+  if (n < 4) return rotations.empty() ? 0.0 : rotations.front();
+  const double target = 0.9 * median(std::vector<double>(rsi.begin() + n / 2, rsi.begin() + n));
+  std::vector<double> running(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    double sum = 0;
+    int k = 0;
+    for (std::size_t j = 0; j < n; ++j)
+      if (std::abs(rotations[j] - rotations[i]) <= 0.5) sum += rsi[j], ++k;
+    running[i] = sum / k;
+  }
+  std::size_t first = 0;
+  while (first + 1 < n && running[first] < target) ++first;
+  return rotations[first];
+}
+
+}  // namespace
+
+double frame_noise(const std::vector<double>& values, int cells) {
+  double sum = 0, sum2 = 0;
+  long n = 0;
+  for (std::size_t i = cells; i < values.size(); ++i) {
+    const double d = values[i] - values[i - cells];
+    if (std::isnan(d)) continue;
+    sum += d;
+    sum2 += d * d;
+    ++n;
+  }
+  if (n < 2) return 0;
+  const double mean = sum / n;
+  return std::sqrt(std::max(sum2 / n - mean * mean, 0.0) / 2);
+}
+
+Observations read_observations(const h5::File& run, std::optional<double> phi_mid, std::optional<double> phi_amp) {
+  Observations obs;
+  if (!run.exists("/fields/z") || !run.exists("/fields/rotations"))
+    throw std::invalid_argument(run.path() + ": no /fields/z or /fields/rotations (not a run file)");
+  obs.cells = static_cast<int>(run.read<double>("/fields/z").size());
+  obs.rotations = run.read<double>("/fields/rotations");
+  obs.length = run.attr_double("/scene", "drum.length");
+  obs.small.name = "c_small";
+  const bool continuum = run.exists("/fields/c_small");
+  if (continuum) obs.small.values = run.read<double>("/fields/c_small");
+  else if (run.exists("/fields/n_small") && run.exists("/fields/n_large"))
+    obs.small.values = volume_fraction(run, "/fields/n_small", "/fields/n_large");
+  else
+    throw std::invalid_argument(run.path() + ": neither /fields/c_small nor /fields/n_small and n_large");
+  // A run killed between appends may hold one more row in some datasets; use whole frames.
+  const std::size_t frames = std::min(obs.rotations.size(), obs.small.values.size() / obs.cells);
+  if (frames < 3) throw std::invalid_argument(run.path() + ": fewer than 3 frames");
+  obs.rotations.resize(frames);
+  const auto take = [&](const std::string& name, std::vector<double> values) -> std::optional<ObservedField> {
+    if (values.size() < frames * obs.cells) return std::nullopt;
+    values.resize(frames * obs.cells);
+    return ObservedField{name, std::move(values), 0};
+  };
+  obs.small = *take("c_small", obs.small.values);
+  if (run.exists("/fields/angle")) obs.angle = take("angle", run.read<double>("/fields/angle"));
+  if (run.exists("/fields/core_small")) obs.core = take("core_small", run.read<double>("/fields/core_small"));
+  else if (run.exists("/fields/n_small_core") && run.exists("/fields/n_large_core"))
+    obs.core = take("core_small", volume_fraction(run, "/fields/n_small_core", "/fields/n_large_core"));
+  for (ObservedField* f : {&obs.small, obs.angle ? &*obs.angle : nullptr, obs.core ? &*obs.core : nullptr})
+    if (f) f->noise = frame_noise(f->values, obs.cells);
+
+  // A continuum run carries its model's map; a DEM run maps the mixture's small-grain fraction to
+  // u = 0 and pure bands of either kind to u = +-1 (as far as the mixture allows).
+  double mid = 0.5, amp = 0.5;
+  if (run.has_attr("/scene", "phi_mid") && run.has_attr("/scene", "phi_amp")) {
+    mid = run.attr_double("/scene", "phi_mid");
+    amp = run.attr_double("/scene", "phi_amp");
+  } else if (run.has_attr("/scene", "grains.volume_ratio")) {
+    const double ratio = run.attr_double("/scene", "grains.volume_ratio");
+    mid = ratio / (1 + ratio);
+    amp = std::min(mid, 1 - mid);
+  }
+  obs.phi_mid = phi_mid.value_or(mid);
+  obs.phi_amp = phi_amp.value_or(amp);
+  if (run.has_attr("/scene", "angle_unit")) obs.angle_unit = run.attr_double("/scene", "angle_unit");
+  if (!(obs.phi_amp > 0)) throw std::invalid_argument("phi_amp must be > 0");
+  obs.settled_rotations = run.exists("/series/rsi") ? settled_from_rsi(run.read<double>("/series/rsi"), obs.rotations)
+                                                    : obs.rotations.front();
+  return obs;
+}
+
+std::vector<double> start_profile(const Observations& obs, const std::vector<double>& values, double t0,
+                                  double half_width) {
+  std::vector<int> frames;
+  for (int f = 0; f < obs.frames(); ++f)
+    if (std::abs(obs.rotations[f] - t0) <= half_width) frames.push_back(f);
+  // At least the 3 frames nearest t0.
+  if (frames.size() < 3) {
+    frames.clear();
+    std::vector<int> order(obs.frames());
+    for (int f = 0; f < obs.frames(); ++f) order[f] = f;
+    std::sort(order.begin(), order.end(), [&](int a, int b) {
+      return std::abs(obs.rotations[a] - t0) < std::abs(obs.rotations[b] - t0);
+    });
+    frames.assign(order.begin(), order.begin() + std::min<std::size_t>(3, order.size()));
+  }
+  std::vector<double> profile(obs.cells);
+  for (int i = 0; i < obs.cells; ++i) {
+    double n = 0, st = 0, sv = 0, stt = 0, stv = 0;
+    for (int f : frames) {
+      const double v = values[static_cast<std::size_t>(f) * obs.cells + i];
+      if (std::isnan(v)) continue;
+      const double t = obs.rotations[f] - t0;
+      n += 1, st += t, sv += v, stt += t * t, stv += t * v;
+    }
+    const double det = n * stt - st * st;
+    profile[i] = n == 0 ? std::nan("") : det > 1e-12 * n * n ? (stt * sv - st * stv) / det : sv / n;
+  }
+  return profile;
+}
+
+}  // namespace drumseg::coupling
