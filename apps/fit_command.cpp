@@ -27,6 +27,7 @@ void run_fit(const coupling::FitCommandOptions& opt) {
   fields::h5::File run = coupling::open_run(opt.run);
   const coupling::Observations obs = coupling::read_observations(run, opt.phi_mid, opt.phi_amp);
   const coupling::FitRecord f = coupling::fit(obs, fit_options);
+  if (fit_options.levenberg.on_iteration) std::cerr << "\n";
   coupling::write_fit(run, f);
   run.close();
   if (opt.json) std::printf("%s\n", coupling::fit_json(f, obs).c_str());

@@ -1,0 +1,35 @@
+// `drumseg select`: fit every registered model on the same data and window and choose the simplest
+// model the data support (docs/coupling.md, Selection).
+#pragma once
+
+#include "coupling/fit.hpp"
+
+#include <string>
+#include <vector>
+
+namespace drumseg::coupling {
+
+struct Candidate {
+  std::string model;
+  bool ok = false;
+  std::string error;  // why the fit failed, if it did
+  FitRecord fit;
+  long small_residuals = 0;  // c_small residuals: the data every model is compared on
+  int parameters = 0;        // fitted model parameters (the start profile not counted)
+  double aic_small = 0;      // AIC on the c_small residuals alone
+};
+
+struct Selection {
+  std::vector<Candidate> ranking;  // the chosen model first, then by aic_small
+  std::string chosen, reason;
+  double margin = 0;
+};
+
+// A more complex model must lower the AIC on c_small by more than this.
+inline constexpr double kAicMargin = 10;
+
+// `options.model` is ignored; `options.start` entries apply to the models that have them.
+Selection select_model(const Observations& obs, const FitOptions& options, double margin = kAicMargin);
+std::string selection_json(const Selection& s);
+
+}  // namespace drumseg::coupling
