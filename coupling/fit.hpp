@@ -60,16 +60,13 @@ public:
 
   const std::vector<FittedParameter>& fitted() const { return fitted_; }
   const Window& window() const { return window_; }
-  const std::vector<std::string>& fields() const { return field_names_; }  // the fitted outputs
   std::vector<double> start_x() const;
   std::vector<double> to_parameters(const std::vector<double>& x) const;
   LeastSquaresEvaluation evaluate(const std::vector<double>& x, bool with_jacobian, JacobianMethod method);
   // The trajectory at x through the held-out window (and frames of both windows).
   continuum::Trajectory trajectory(const std::vector<double>& x, bool through_holdout);
   continuum::Model& model() { return *model_; }
-  const std::vector<double>& start_state() const { return y0_; }
   double t0() const;
-  const Observations& observations() const { return obs_; }
   // Jacobians that fell back from sensitivities to difference quotients (a solve failure).
   int sensitivity_fallbacks() const { return sensitivity_fallbacks_; }
   const std::string& fallback_reason() const { return fallback_reason_; }  // the last one
