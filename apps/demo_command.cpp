@@ -5,7 +5,9 @@
 #include "apps/report.hpp"
 #include "coupling/compare.hpp"
 #include "coupling/fit_record.hpp"
+#include "coupling/fit_options.hpp"
 #include "coupling/predict.hpp"
+#include "coupling/select.hpp"
 #include "dem/run.hpp"
 #include "fields/h5.hpp"
 #include "fields/oscillation.hpp"
@@ -72,25 +74,25 @@ fields::Oscillation run_spectrum(const std::string& run_file, int surrogates) {
   return result;
 }
 
-// 3. Model selection: fit the candidate models and write /fits/<model> for each (`drumseg
-// select`). Returns the models fitted. Model selection is not part of this build yet: the step
-// fits nothing, and predict and compare then have no model to work with.
-std::vector<std::string> select_models(const std::string& run_file) {
-  std::cerr << "drumseg demo: model selection (drumseg select) is not in this build: no model fitted to " << run_file
-            << "\n";
-  return {};
-}
-
-// The chosen model: the lowest AIC among the fits.
-std::optional<std::string> chosen_model(const std::string& run_file) {
-  const fields::h5::File run = fields::h5::File::open(run_file, fields::h5::File::Mode::read_only);
-  std::optional<std::string> best;
-  double best_aic = INFINITY;
-  for (const std::string& model : coupling::fitted_models(run)) {
-    const double aic = run.attr_double("/fits/" + model, "aic");
-    if (!best || aic < best_aic) best = model, best_aic = aic;
-  }
-  return best;
+// 3. Model selection: fit every model on the same window and choose the simplest the data
+// support (`drumseg select`); writes /fits/<model> and the choice. Returns the chosen model.
+std::optional<std::string> select_models(const std::string& run_file) {
+  fields::h5::File run = coupling::open_run(run_file);
+  const coupling::Observations obs = coupling::read_observations(run, std::nullopt, std::nullopt);
+  coupling::FitOptions options = coupling::fit_options(coupling::FitCommandOptions{}, "");
+  options.levenberg.on_iteration = coupling::fit_progress("drumseg demo: select", options.levenberg.max_iterations);
+  const coupling::Selection s = coupling::select_model(obs, options);
+  if (terminal()) std::cerr << "\n";
+  coupling::write_selection(run, s);
+  for (const coupling::Candidate& c : s.ranking)
+    std::cerr << "drumseg demo:   " << c.model
+              << (c.ok ? ": AIC(c_small) " + std::to_string(c.aic_small) + ", held-out error " +
+                             std::to_string(c.fit.holdout_error)
+                       : ": failed: " + c.error)
+              << "\n";
+  if (s.chosen.empty()) return std::nullopt;
+  std::cerr << "drumseg demo:   chosen " << s.chosen << " (" << s.reason << ")\n";
+  return s.chosen;
 }
 
 // 4. The long-time prediction of a fitted model (/predictions/<model>), as `drumseg predict`.
@@ -158,8 +160,7 @@ void demo(const DemoOptions& opt) {
   step(2, "band-oscillation spectra");
   const fields::Oscillation osc = run_spectrum(run, opt.surrogates);
   step(3, "model selection");
-  select_models(run);
-  const std::optional<std::string> chosen = chosen_model(run);
+  const std::optional<std::string> chosen = select_models(run);
   std::vector<std::string> fitted;
   {
     const fields::h5::File f = fields::h5::File::open(run, fields::h5::File::Mode::read_only);
@@ -186,7 +187,7 @@ void demo(const DemoOptions& opt) {
                               : "no significant line");
   if (chosen) {
     const auto col = static_cast<std::size_t>(std::find(table.columns.begin(), table.columns.end(), *chosen) - table.columns.begin());
-    std::printf("  chosen model: %s (lowest AIC)\n", chosen->c_str());
+    std::printf("  chosen model: %s (drumseg select: the simplest model the data support)\n", chosen->c_str());
     if (col < table.columns.size())
       std::printf("  predicted arrest: %s; final band count %s\n", cell(table, "coarsening arrest", col).text.c_str(),
                   cell(table, "final band count", col).text.c_str());

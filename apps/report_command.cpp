@@ -6,6 +6,7 @@
 #include "apps/report_text.hpp"
 #include "coupling/compare.hpp"
 #include "coupling/predict.hpp"
+#include "coupling/select.hpp"
 #include "fields/xdmf.hpp"
 
 #include <unistd.h>
@@ -74,7 +75,9 @@ std::string coupling_sections(const fields::h5::File& run, const fields::RunAnal
       std::cerr << "drumseg report: comparing, " << step << "\n";
     });
   }
-  return coupling_markdown(fits, predictions, prediction_figure, table);
+  const Choice choice{coupling::chosen_model(run),
+                      run.exists("/fits") && run.has_attr("/fits", "chosen_reason") ? run.attr_string("/fits", "chosen_reason") : ""};
+  return coupling_markdown(fits, choice, predictions, prediction_figure, table);
 }
 
 }  // namespace

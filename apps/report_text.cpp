@@ -120,8 +120,9 @@ std::string report_markdown(const std::string& run_path, const fields::RunAnalys
   return md.str();
 }
 
-std::string coupling_markdown(const std::vector<FitSection>& fits, const std::vector<PredictedCount>& predictions,
-                              const Figure& prediction_figure, const std::optional<coupling::CompareTable>& table) {
+std::string coupling_markdown(const std::vector<FitSection>& fits, const Choice& choice,
+                              const std::vector<PredictedCount>& predictions, const Figure& prediction_figure,
+                              const std::optional<coupling::CompareTable>& table) {
   std::ostringstream md;
   for (const FitSection& s : fits) {
     const auto& f = s.fit;
@@ -146,10 +147,14 @@ std::string coupling_markdown(const std::vector<FitSection>& fits, const std::ve
        << "residual on the later window the fit did not see.\n\n| rank | model | AIC | BIC | rms misfit | held-out rms | "
        << "parameters fitted |\n|---|---|---|---|---|---|---|\n";
     for (std::size_t k = 0; k < order.size(); ++k)
-      md << "| " << k + 1 << " | " << order[k]->model << (k == 0 ? " (lowest AIC)" : "") << " | " << num(order[k]->aic, "%.5g")
+      md << "| " << k + 1 << " | " << order[k]->model << (k == 0 ? " (lowest AIC)" : "")
+         << (order[k]->model == choice.model ? " (chosen)" : "") << " | " << num(order[k]->aic, "%.5g")
          << " | " << num(order[k]->bic, "%.5g") << " | " << num(order[k]->misfit) << " | " << num(order[k]->holdout_error)
          << " | " << order[k]->fitted.size() << " |\n";
     md << "\n";
+    if (!choice.model.empty())
+      md << "`drumseg select` chose **" << choice.model << "**: " << choice.reason
+         << " (its AIC is on the small-grain field alone, the data every model predicts).\n\n";
   }
   if (!predictions.empty()) {
     md << "## " << prediction_figure.title << "\n\n![" << prediction_figure.title << "](" << prediction_figure.file

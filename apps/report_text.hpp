@@ -28,9 +28,16 @@ struct FitSection {
   Figure figure;
 };
 
-// The fits (figures and parameters), their ranking by AIC with the held-out error, the
-// prediction (figure and law) and the particle-vs-continuum table; each only when present.
-std::string coupling_markdown(const std::vector<FitSection>& fits, const std::vector<PredictedCount>& predictions,
-                              const Figure& prediction_figure, const std::optional<coupling::CompareTable>& table);
+// What `drumseg select` chose and why (empty when the fits were made one by one).
+struct Choice {
+  std::string model, reason;
+};
+
+// The fits (figures and parameters), their ranking by AIC with the held-out error and the
+// selection's choice, the prediction (figure and law) and the particle-vs-continuum table; each
+// only when present.
+std::string coupling_markdown(const std::vector<FitSection>& fits, const Choice& choice,
+                              const std::vector<PredictedCount>& predictions, const Figure& prediction_figure,
+                              const std::optional<coupling::CompareTable>& table);
 
 }  // namespace drumseg::apps
