@@ -1,5 +1,6 @@
 #include "dem/run.hpp"
 
+#include "dem/data_file.hpp"
 #include "dem/engine.hpp"
 #include "dem/fill.hpp"
 #include "dem/observe.hpp"
@@ -53,9 +54,13 @@ struct Schedule {
 
 const char* const slice_fields[] = {"n_small",      "n_large",       "n_small_core",
                                     "n_large_core", "n_small_shell", "n_large_shell"};
+// kinetic_energy is translational + rotational; kinetic_translational is the translational part
+// alone (what other codes' "ke" reports).
 const char* const series_names[] = {"time",        "rotations", "kinetic_energy", "contacts",
                                     "max_overlap", "delta_seg", "delta_left",     "delta_right",
-                                    "rsi",         "com_angle", "core_small",     "shell_small"};
+                                    "rsi",         "com_angle", "core_small",     "shell_small",
+                                    "kinetic_translational"};
+constexpr int series_count = static_cast<int>(std::size(series_names));
 
 std::vector<std::string> appendable_paths() {
   std::vector<std::string> paths = {"/fields/t", "/fields/rotations", "/fields/angle"};
@@ -116,6 +121,7 @@ void create_layout(h5::File& f, const Scene& scene, const ContactTable& table) {
   for (const char* name : slice_fields) f.create_appendable<std::int32_t>(std::string("/fields/") + name, nz);
   for (const char* name : series_names) f.create_appendable<double>(std::string("/series/") + name, 1);
   f.set_attr("/series/kinetic_energy", "unit", std::string("J"));
+  f.set_attr("/series/kinetic_translational", "unit", std::string("J"));
   f.set_attr("/series/max_overlap", "unit", std::string("fraction of the smaller radius"));
   f.set_attr("/fields", "dt", table.dt);
   f.set_attr("/fields", "core_fraction", scene.output.core_fraction);
@@ -134,8 +140,10 @@ void append_frame(h5::File& f, const Observation& o, const Engine& e, double t, 
   const ContactStats cs = e.contact_stats();
   const double values[] = {t,         rot,           o.bed.kinetic, static_cast<double>(cs.contacts),
                            cs.max_overlap, seg.total, seg.left,      seg.right,
-                           o.bed.rsi, o.bed.com_angle, o.bed.core_small, o.bed.shell_small};
-  for (int k = 0; k < 12; ++k) f.append_row(std::string("/series/") + series_names[k], &values[k], 1);
+                           o.bed.rsi, o.bed.com_angle, o.bed.core_small, o.bed.shell_small,
+                           e.energy().translational};
+  static_assert(std::size(values) == series_count);
+  for (int k = 0; k < series_count; ++k) f.append_row(std::string("/series/") + series_names[k], &values[k], 1);
   f.flush();
 }
 
@@ -376,6 +384,27 @@ void settle_phase(Engine& engine, const Scene& scene, h5::File& file, const RunO
     throw RunError(opt.output + ": unstable while settling: " + why, exit_unstable);
 }
 
+// The grains of initial.from, at the file's velocities; counts the scene gives must be the file's.
+GrainCounts load_initial_grains(Engine& engine, const Scene& scene, const std::string& scene_path) {
+  try {
+    load_data_grains(engine, read_data_file(scene.initial.from), scene.initial.from, scene);
+  } catch (const DataFileError& e) {
+    throw RunError(e.what(), exit_bad_input);
+  }
+  GrainCounts counts;
+  for (const unsigned char s : engine.particles().species) ++(s == small ? counts.small : counts.large);
+  const auto& g = scene.grains;
+  if (g.n_small > 0 && (g.n_small != counts.small || g.n_large != counts.large))
+    throw RunError(scene_path + ": grains.n_small: the scene has " + std::to_string(g.n_small) + " small + " +
+                       std::to_string(g.n_large) + " large grains, " + scene.initial.from + " holds " +
+                       std::to_string(counts.small) + " + " + std::to_string(counts.large),
+                   exit_bad_input);
+  if (counts.small + counts.large == 0) throw RunError(scene.initial.from + ": holds no grains", exit_bad_input);
+  engine.rebuild();
+  engine.compute_forces();
+  return counts;
+}
+
 }  // namespace
 
 std::string checkpoint_path(const std::string& run_file) { return run_file + ".ckpt"; }
@@ -420,6 +449,7 @@ RunSummary run(const RunOptions& opt, std::ostream& log) {
   const Schedule sched(scene, table.dt);
   const double omega = 2 * std::numbers::pi * scene.drum.rotation_rate;
   Progress pr;
+  bool start_rotation = false;  // a new run, or one resumed while settling: rotation starts at step 0
   std::unique_ptr<h5::File> file;
   try {
     if (opt.resume) {
@@ -427,19 +457,31 @@ RunSummary run(const RunOptions& opt, std::ostream& log) {
       log << "drumseg run: resuming " << opt.output << (pr.settling ? " while settling" : "") << " at rotation "
           << sched.rotations(engine->step_count()) << " (step " << engine->step_count() << ")\n";
     } else {
+      // The data file is read before the run file is created, so a bad file leaves nothing behind.
+      const bool from_file = !scene.initial.from.empty();
+      GrainCounts counts;
+      if (from_file) {
+        counts = load_initial_grains(*engine, scene, opt.scene_path);
+      } else {
+        counts = grain_counts(scene);
+      }
       file = std::make_unique<h5::File>(create_run_file(opt, scene, *engine));
-      insert_grains(*engine, scene);
-      const GrainCounts counts = grain_counts(scene);
+      if (!from_file) insert_grains(*engine, scene);
       file->set_attr("/fields", "n_small", counts.small);
       file->set_attr("/fields", "n_large", counts.large);
       file->flush();
-      // The poured state is the first checkpoint: settling is deterministic, so a run killed
+      // The initial state is the first checkpoint: settling is deterministic, so a run killed
       // while settling resumes by settling again from here.
-      pr.settling = true;
-      write_checkpoint(*file, *engine, scene, pr);
-      log << "drumseg run: " << counts.small << " small + " << counts.large << " large grains; settling\n";
+      pr.settling = !from_file || scene.initial.settle;
+      start_rotation = true;
+      if (pr.settling) write_checkpoint(*file, *engine, scene, pr);
+      log << "drumseg run: " << counts.small << " small + " << counts.large << " large grains"
+          << (from_file ? " from " + scene.initial.from : std::string()) << (pr.settling ? "; settling" : "") << "\n";
     }
-    if (pr.settling) settle_phase(*engine, scene, *file, opt, log);
+    if (pr.settling) {
+      settle_phase(*engine, scene, *file, opt, log);
+      start_rotation = true;
+    }
   } catch (const h5::Error& e) {
     throw RunError(e.what(), exit_bad_input);
   }
@@ -459,7 +501,7 @@ RunSummary run(const RunOptions& opt, std::ostream& log) {
       pr.labelled = true;
     }
   };
-  if (pr.settling) {
+  if (start_rotation) {
     pr.settling = false;
     engine->set_step_count(0);
     label_if_due();

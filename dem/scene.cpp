@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <charconv>
 #include <climits>
+#include <cstdio>
 #include <cmath>
 #include <fstream>
 #include <iomanip>
@@ -21,7 +22,7 @@ namespace {
 // One scene key: where it lives in the TOML and in the struct. The list below is the single
 // source of the key names, their order in to_toml and the set of accepted keys.
 using Ref = std::variant<double*, bool*, std::int64_t*, std::uint64_t*, int*, Scaling*,
-                         Tangential*, Axis*>;
+                         Tangential*, Axis*, std::string*>;
 struct Field {
   std::string_view section;  // empty for top-level keys
   std::string_view key;
@@ -75,12 +76,15 @@ const Field kFields[] = {
     DRUMSEG_FIELD(output, core_fraction),
     DRUMSEG_FIELD(output, label_time),
     DRUMSEG_FIELD(output, label_bins),
+    DRUMSEG_FIELD(initial, from),
+    DRUMSEG_FIELD(initial, settle),
 };
 
 #undef DRUMSEG_FIELD
 
 constexpr std::string_view kSections[] = {"drum", "grains", "contact",   "friction",
-                                          "time", "fill",   "neighbour", "output"};
+                                          "time", "fill",   "neighbour", "output",
+                                          "initial"};
 
 std::string path_of(const Field& f) {
   return f.section.empty() ? std::string(f.key) : std::string(f.section) + "." + std::string(f.key);
@@ -105,6 +109,24 @@ std::string format_double(double v) {
   std::string s(buf, end);
   if (s.find_first_of(".e") == std::string::npos) s += ".0";
   return s;
+}
+
+// A TOML basic string: quotes, backslashes and control characters escaped.
+std::string toml_string(const std::string& text) {
+  std::string out = "\"";
+  for (const char c : text) {
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += c;
+    } else if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\u%04x", static_cast<unsigned>(static_cast<unsigned char>(c)));
+      out += buf;
+    } else {
+      out += c;
+    }
+  }
+  return out + "\"";
 }
 
 std::string percent(double fraction) {
@@ -192,6 +214,9 @@ void read_value(const toml::node& n, Ref ref, const std::string& path, const Rep
         } else if constexpr (std::is_same_v<T, bool>) {
           if (!n.is_boolean()) rep.fail(path, "expected a boolean (got " + type_name(n) + ")");
           *p = *n.value<bool>();
+        } else if constexpr (std::is_same_v<T, std::string>) {
+          if (!n.is_string()) rep.fail(path, "expected a string (got " + type_name(n) + ")");
+          *p = *n.value<std::string>();
         } else if constexpr (std::is_integral_v<T>) {
           if (!n.is_integer()) rep.fail(path, "expected an integer (got " + type_name(n) + ")");
           std::int64_t v = *n.value<std::int64_t>();
@@ -216,6 +241,7 @@ std::string literal(Ref ref) {
         if constexpr (std::is_same_v<T, double>) return format_double(*p);
         else if constexpr (std::is_same_v<T, bool>) return *p ? "true" : "false";
         else if constexpr (std::is_integral_v<T>) return std::to_string(*p);
+        else if constexpr (std::is_same_v<T, std::string>) return toml_string(*p);
         else return "\"" + std::string(name(*p)) + "\"";
       },
       ref);
@@ -364,6 +390,8 @@ void validate(const Scene& s, const Reporter& rep) {
   require(o.label_time >= 0, rep, "output.label_time", ">= 0", o.label_time);
   if (o.label_bins < 1)
     rep.fail("output.label_bins", "must be >= 1 (got " + std::to_string(o.label_bins) + ")");
+  if (s.initial.settle && s.initial.from.empty())
+    rep.fail("initial.settle", "applies only to grains read with initial.from (poured grains always settle)");
 }
 
 void read_table(const toml::table& root, Scene& scene, const Reporter& rep) {

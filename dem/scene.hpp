@@ -96,6 +96,13 @@ struct OutputSpec {
   int label_bins = 3;               // labels = axial bin (of this many) a grain sits in then
 };
 
+// Where the grains come from: poured and settled (the default), or read from a LAMMPS/LIGGGHTS
+// data file (dem/data_file.hpp), which replaces pouring; settling is then optional.
+struct InitialSpec {
+  std::string from;     // data file path (relative to the working directory); empty = pour
+  bool settle = false;  // settle the file's grains (drum at rest) before rotation starts
+};
+
 struct Scene {
   std::uint64_t seed = 1;
   DrumSpec drum;
@@ -106,6 +113,7 @@ struct Scene {
   FillSpec fill;
   NeighbourSpec neighbour;
   OutputSpec output;
+  InitialSpec initial;
   std::string source_text;  // the TOML text as given (with overrides applied), for /scene
 
   double cap_friction_small() const { return friction.S_cap < 0 ? friction.SW : friction.S_cap; }
