@@ -459,12 +459,7 @@ RunSummary run(const RunOptions& opt, std::ostream& log) {
     } else {
       // The data file is read before the run file is created, so a bad file leaves nothing behind.
       const bool from_file = !scene.initial.from.empty();
-      GrainCounts counts;
-      if (from_file) {
-        counts = load_initial_grains(*engine, scene, opt.scene_path);
-      } else {
-        counts = grain_counts(scene);
-      }
+      const GrainCounts counts = from_file ? load_initial_grains(*engine, scene, opt.scene_path) : grain_counts(scene);
       file = std::make_unique<h5::File>(create_run_file(opt, scene, *engine));
       if (!from_file) insert_grains(*engine, scene);
       file->set_attr("/fields", "n_small", counts.small);
