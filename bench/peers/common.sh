@@ -19,7 +19,7 @@ need() {
 need liggghts:liggghts lmp:lammps mpirun:openmpi-bin gnuplot:gnuplot-nox python3:python3 h5dump:hdf5-tools
 
 commit=$(git -C "$root" rev-parse --short=12 HEAD 2>/dev/null || echo unknown)
-machine="$(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //')"
+machine="$(nproc --all) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //')"
 v_liggghts=$(dpkg-query -W -f '${Version}' liggghts)
 v_lammps=$(dpkg-query -W -f '${Version}' lammps)
 

@@ -8,12 +8,12 @@
 # the peers' "Loop time" (thermo every 1,000 steps); start-up and reading excluded for all three.
 # Writes bench/results/peers.csv (one row per run; commit, machine and versions in the first line)
 # and bench/results/peers.png (median particle-steps per second).
-#   bench/peers/run.sh [--quick]     --quick: 2,000 steps per run (a few minutes), writes peers_quick.*
+#   bench/peers/run.sh [--quick]     --quick: 1,000 steps per run (minutes), writes peers_quick.*
 # Environment: REPS (default 3), NSTEPS (default 20,000; a multiple of 1,000).
 source "$(dirname "$0")/common.sh"
 name=peers
 nsteps=${NSTEPS:-20000}
-if [ "${1:-}" = --quick ]; then name=peers_quick; nsteps=${NSTEPS:-2000}; fi
+if [ "${1:-}" = --quick ]; then name=peers_quick; nsteps=${NSTEPS:-1000}; fi
 reps=${REPS:-3}
 work=$(mktemp -d /tmp/peers-run.XXXXXX)
 trap 'rm -rf "$work"' EXIT
