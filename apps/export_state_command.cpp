@@ -125,10 +125,14 @@ void export_state(const ExportOptions& o) {
   dem::write_data_file(o.output, e.p, e.scene, o.atom_types, t);
   if (o.json) {
     std::printf("{\"output\": \"%s\", \"source\": \"%s\", \"grains\": %zu, \"small\": %lld, \"large\": %lld, "
-                "\"rotations\": %.17g, \"time\": %.17g, \"dt\": %.17g, \"angular_velocities\": %s, \"before_rotation\": %s}\n",
+                "\"rotations\": %.17g, \"time\": %.17g, \"dt\": %.17g, \"angular_velocities\": %s, \"before_rotation\": %s, "
+                "\"scene\": {\"drum_radius\": %.17g, \"drum_length\": %.17g, \"rotation_rate\": %.17g, \"gravity\": %.17g, "
+                "\"small_radius\": %.17g, \"large_radius\": %.17g, \"density\": %.17g, \"skin\": %.17g, \"slices\": %d}}\n",
                 o.output.c_str(), e.source.c_str(), e.p.size(), static_cast<long long>(n_small),
                 static_cast<long long>(n_large), e.rotations, e.time, dt, e.has_spin ? "true" : "false",
-                e.settling ? "true" : "false");
+                e.settling ? "true" : "false", e.scene.drum.radius, e.scene.drum.length, e.scene.drum.rotation_rate,
+                e.scene.drum.gravity, e.scene.grains.small_radius, e.scene.grains.large_radius, e.scene.grains.density,
+                e.scene.neighbour.skin, e.scene.slice_count());
   } else {
     std::printf("drumseg export-state: wrote %zu grains (%lld small, %lld large) of %s at rotation %.6g to %s%s%s\n",
                 e.p.size(), static_cast<long long>(n_small), static_cast<long long>(n_large), e.source.c_str(),
