@@ -72,3 +72,33 @@ run_liggghts() {
 # rot STATE.json N: N steps in rotations at the state's dt and rotation rate; drumseg's schedule
 # rounds intervals to whole steps, so this makes exactly N steps.
 rot() { python3 -c "import json,sys; s=json.load(open(sys.argv[1])); print(repr(int(sys.argv[2])*s['dt']*abs(s['scene']['rotation_rate'])))" "$1" "$2"; }
+
+# plot_peers CSV PNG: median particle-steps per second per code and thread count, as bars; the
+# CSV's first line (command, date, commit, versions, machine) is the caption.
+plot_peers() {
+  local medians chart reps
+  medians=$(awk -F, '/^[a-z]/ && !/^code,/ {print $1 "_" $2, $6}' "$1" | python3 "$peers/peers.py" median | sort)
+  reps=$(awk -F, '/^drumseg,1,/' "$1" | wc -l)
+  chart=$(for code in drumseg lammps liggghts; do
+    echo "$code $(echo "$medians" | awk -v k="${code}_1" '$1 == k {print $2}') $(echo "$medians" | awk -v k="${code}_2" '$1 == k {print $2}')"
+  done)
+  echo "medians (particle-steps/s) of $reps runs each:"
+  echo "$medians"
+  gnuplot <<GP
+set terminal pngcairo size 900,560 font ",10" noenhanced
+set output "$2"
+set title "Run B/C drum, $(awk -F, '/^drumseg,/ {print $3 " grains, " $4 " steps"; exit}' "$1") from one spun-up state, median of $reps interleaved runs\n$(head -n 1 "$1" | cut -c3- | sed 's/; lammps/\\nlammps/')" font ",9"
+set style data histograms
+set style histogram clustered gap 1
+set style fill solid 0.8 border -1
+set ylabel "particle-steps per second"
+set format y "%.1e"
+set yrange [0:*]
+set key top right
+set grid ytics
+\$data << EOD
+$chart
+EOD
+plot \$data using 2:xtic(1) title "1 thread / rank", "" using 3 title "2 threads / ranks"
+GP
+}

@@ -9,8 +9,10 @@
 # Writes bench/results/peers.csv (one row per run; commit, machine and versions in the first line)
 # and bench/results/peers.png (median particle-steps per second).
 #   bench/peers/run.sh [--quick]     --quick: 1,000 steps per run (minutes), writes peers_quick.*
-# Environment: REPS (default 3), NSTEPS (default 20,000; a multiple of 1,000).
+#   bench/peers/run.sh --plot CSV PNG   redraws the chart of a CSV
+# Environment: REPS (default 3), NSTEPS (default 20,000; a multiple of 1,000), SPUN (common.sh).
 source "$(dirname "$0")/common.sh"
+if [ "${1:-}" = --plot ]; then plot_peers "$2" "$3"; exit; fi
 name=peers
 nsteps=${NSTEPS:-20000}
 if [ "${1:-}" = --quick ]; then name=peers_quick; nsteps=${NSTEPS:-1000}; fi
@@ -48,25 +50,5 @@ for rep in $(seq "$reps"); do
   done
 done
 
-# Medians per code and thread count, and the chart.
-awk -F, '/^[a-z]/ && NR > 2 {print $1 "_" $2, $6}' "$csv" | python3 "$peers/peers.py" median | sort > "$work/medians"
-echo "medians (particle-steps/s) of $reps runs of $nsteps steps:"
-cat "$work/medians"
-for code in drumseg lammps liggghts; do
-  echo "$code $(awk -v k="${code}_1" '$1 == k {print $2}' "$work/medians") $(awk -v k="${code}_2" '$1 == k {print $2}' "$work/medians")"
-done > "$work/chart.dat"
-gnuplot <<GP
-set terminal pngcairo size 900,560 font ",10"
-set output "$root/bench/results/$name.png"
-set title "Run B/C drum, $grains grains, $nsteps steps from one spun-up state, median of $reps interleaved runs\n$machine\ndrumseg $commit; LAMMPS $v_lammps; LIGGGHTS $v_liggghts" font ",9"
-set style data histograms
-set style histogram clustered gap 1
-set style fill solid 0.8 border -1
-set ylabel "particle-steps per second"
-set format y "%.0e"
-set yrange [0:*]
-set key top right
-set grid ytics
-plot "$work/chart.dat" using 2:xtic(1) title "1 thread / rank", "" using 3 title "2 threads / ranks"
-GP
+plot_peers "$csv" "$root/bench/results/$name.png"
 echo "wrote $csv and bench/results/$name.png"
