@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -42,7 +43,12 @@ std::vector<FittedParameter> fitted_parameters(const Model& m, const Observation
   std::vector<FittedParameter> out;
   for (const std::string& n : names) {
     const Parameter& q = m.parameter_list().at(m.parameter_index(n));
-    out.push_back({n, q.rule == Parameter::Rule::positive || q.rule == Parameter::Rule::non_negative});
+    using S = FittedParameter::Scale;
+    // core_mediated reads chi only through chi^2 (w scales with chi): the cost is flat in chi and in
+    // log chi at chi = 0, which holds the minimisation in the uncoupled model. Its core's lag ~1 /
+    // exchange_rate vanishes smoothly in the fast limit, where the cost is flat in log rate.
+    const bool positive = q.rule == Parameter::Rule::positive || q.rule == Parameter::Rule::non_negative;
+    out.push_back({n, n == "chi" ? S::square : n == "exchange_rate" ? S::reciprocal : positive ? S::log : S::linear});
   }
   return out;
 }
@@ -80,6 +86,50 @@ void default_start(Model& m, const Observations& obs, const Window& w) {
     m.set_parameter("core_lifetime", 10 * std::max(w.holdout_to, span));
   }
 }
+
+}  // namespace
+
+double FittedParameter::to_x(double p) const {
+  switch (scale) {
+    case Scale::log: return std::log(p);
+    case Scale::square: return p * p;
+    case Scale::reciprocal: return 1 / p;
+    case Scale::linear: break;
+  }
+  return p;
+}
+
+double FittedParameter::from_x(double x) const {
+  if ((scale == Scale::square || scale == Scale::reciprocal) && !(x > 0))
+    throw std::domain_error(name + " fitted in a variable <= 0");
+  switch (scale) {
+    case Scale::log: return std::exp(x);
+    case Scale::square: return std::sqrt(x);
+    case Scale::reciprocal: return 1 / x;
+    case Scale::linear: break;
+  }
+  return x;
+}
+
+double FittedParameter::dp_dx(double p) const {
+  switch (scale) {
+    case Scale::log: return p;
+    case Scale::square: return 0.5 / p;
+    case Scale::reciprocal: return -p * p;
+    case Scale::linear: break;
+  }
+  return 1;
+}
+
+double FittedParameter::lower_x() const {
+  // A squared coupling of 1e-8 acts like none and keeps dp/dx = 1 / (2 p) finite; a rate of 1000
+  // (per rotation) follows the bands within the solver's resolution of a frame.
+  if (scale == Scale::square) return 1e-8;
+  if (scale == Scale::reciprocal) return 1e-3;
+  return -std::numeric_limits<double>::infinity();
+}
+
+namespace {
 
 int output_index(const Model& m, const std::string& name) {
   const auto f = m.output_fields();
@@ -135,7 +185,9 @@ FitProblem::FitProblem(const Observations& obs, const FitOptions& options)
   fitted_ = fitted_parameters(*model_, obs);
   for (const FittedParameter& p : fitted_) {
     const double v = model_->parameter_values()[model_->parameter_index(p.name)];
-    if (p.log && !(v > 0)) throw std::invalid_argument("--start " + p.name + " must be > 0 (it is fitted as log)");
+    if (p.scale != FittedParameter::Scale::linear && !(v > 0))
+      throw std::invalid_argument("--start " + p.name + " must be > 0 (it is fitted as " +
+                                  (p.scale == FittedParameter::Scale::log ? "log" : p.scale == FittedParameter::Scale::square ? "its square" : "its reciprocal") + ")");
     start_values_.push_back(v);
   }
   field_names_ = {"c_small"};
@@ -157,14 +209,20 @@ double FitProblem::t0() const { return obs_.rotations[window_.first]; }
 
 std::vector<double> FitProblem::start_x() const {
   std::vector<double> x;
-  for (std::size_t k = 0; k < fitted_.size(); ++k) x.push_back(fitted_[k].log ? std::log(start_values_[k]) : start_values_[k]);
+  for (std::size_t k = 0; k < fitted_.size(); ++k) x.push_back(fitted_[k].to_x(start_values_[k]));
   x.insert(x.end(), profile_.begin(), profile_.end());
   return x;
 }
 
+std::vector<double> FitProblem::lower_bounds() const {
+  std::vector<double> lower(fitted_.size() + profile_.size(), -std::numeric_limits<double>::infinity());
+  for (std::size_t k = 0; k < fitted_.size(); ++k) lower[k] = fitted_[k].lower_x();
+  return lower;
+}
+
 std::vector<double> FitProblem::to_parameters(const std::vector<double>& x) const {
   std::vector<double> p(fitted_.size());
-  for (std::size_t k = 0; k < p.size(); ++k) p[k] = fitted_[k].log ? std::exp(x[k]) : x[k];
+  for (std::size_t k = 0; k < p.size(); ++k) p[k] = fitted_[k].from_x(x[k]);
   return p;
 }
 
@@ -208,7 +266,9 @@ LeastSquaresEvaluation FitProblem::evaluate(const std::vector<double>& x, bool w
     // Central quotients in x: steps h (relative in p for log parameters, absolute in u for the
     // start profile): truncation ~h^2 against solver noise ~rtol / h.
     for (std::size_t k = 0; k < nx; ++k) {
-      const double h = options_.difference_step * (k < np && !fitted_[k].log ? std::max(1.0, std::abs(x[k])) : 1.0);
+      const bool relative = k < np && fitted_[k].scale != FittedParameter::Scale::log;
+      double h = options_.difference_step * (relative ? std::max(1.0, std::abs(x[k])) : 1.0);
+      if (k < np) h = std::min(h, 0.5 * (x[k] - fitted_[k].lower_x()));  // both points inside the bound
       std::vector<double> up = x, down = x;
       up[k] += h;
       down[k] -= h;
@@ -269,7 +329,7 @@ LeastSquaresEvaluation FitProblem::evaluate(const std::vector<double>& x, bool w
   for (std::size_t k = 0; k < nx; ++k) {
     auto& col = e.jacobian[k];
     col.reserve(e.residual.size());
-    const double chain = k < np && fitted_[k].log ? p[k] : 1.0;
+    const double chain = k < np ? fitted_[k].dp_dx(p[k]) : 1.0;
     for (std::size_t f = 0; f < observed_.size(); ++f) {
       const int which = output_index(*model_, field_names_[f]);
       for (std::size_t j = 0; j < window_.frames.size(); ++j) {
@@ -310,7 +370,9 @@ FitRecord fit(const Observations& obs, const FitOptions& options) {
   const LeastSquaresProblem lsq = [&](const std::vector<double>& x, bool j) {
     return problem.evaluate(x, j, options.jacobian);
   };
-  const LevenbergResult lm = levenberg_marquardt(lsq, problem.start_x(), options.levenberg);
+  LevenbergOptions levenberg = options.levenberg;
+  levenberg.lower = problem.lower_bounds();
+  const LevenbergResult lm = levenberg_marquardt(lsq, problem.start_x(), levenberg);
   const Window& w = problem.window();
   // k model parameters, and the start profile's cells as nuisance parameters.
   const std::size_t k = problem.fitted().size(), nx = lm.x.size(), n = lm.at_x.residual.size();
@@ -321,15 +383,15 @@ FitRecord fit(const Observations& obs, const FitOptions& options) {
   rec.length = obs.length;
   for (const FittedParameter& q : problem.fitted()) rec.fitted.push_back(q.name);
   rec.values = problem.to_parameters(lm.x);
-  // Covariance s^2 (J^T J)^-1 in x; for log parameters se(p) = p se(log p) (first order), and the
-  // correlations are those of x.
+  // Covariance s^2 (J^T J)^-1 in x; se(p) = |dp/dx| se(x) (first order: p se(log p) for log
+  // parameters), and the correlations are those of x.
   const double s2 = n > nx ? lm.cost / static_cast<double>(n - nx) : std::nan("");
   rec.stderrs.assign(k, std::nan(""));
   rec.correlation.assign(k * k, std::nan(""));
   try {
     const auto inv = normal_inverse(lm.at_x.jacobian);
     for (std::size_t a = 0; a < k; ++a) {
-      rec.stderrs[a] = std::sqrt(s2 * inv[a * nx + a]) * (problem.fitted()[a].log ? rec.values[a] : 1.0);
+      rec.stderrs[a] = std::sqrt(s2 * inv[a * nx + a]) * std::abs(problem.fitted()[a].dp_dx(rec.values[a]));
       for (std::size_t b = 0; b < k; ++b)
         rec.correlation[a * k + b] = inv[a * nx + b] / std::sqrt(inv[a * nx + a] * inv[b * nx + b]);
     }

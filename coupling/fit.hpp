@@ -43,14 +43,22 @@ struct Window {
 // std::invalid_argument naming --from/--to/--holdout-to when a bound lies outside the run.
 Window resolve_window(const Observations& obs, const FitOptions& options);
 
-// A fitted parameter: its name and whether it is fitted as log(p) (positive parameters).
+// A fitted parameter and the variable x it is fitted in: log p for positive parameters; p^2 for a
+// coupling that acts only through its square and 1 / p for a rate whose fast limit is a regime of
+// the model, so that p = 0 or p = infinity is a point with a slope of the cost rather than a flat
+// plateau at x = -inf or +inf that traps the minimisation; p itself for the rest.
 struct FittedParameter {
+  enum class Scale { linear, log, square, reciprocal };
   std::string name;
-  bool log = false;
+  Scale scale = Scale::linear;
+  double to_x(double p) const;
+  double from_x(double x) const;  // throws std::domain_error for x <= 0 of square or reciprocal
+  double dp_dx(double p) const;
+  double lower_x() const;         // lower bound of x, -inf where none
 };
 
 // The least-squares problem of one model on one window: weighted residuals
-// (model - observed) / noise of each fitted field, in x = (log p or p).
+// (model - observed) / noise of each fitted field, in x (FittedParameter) and the start profile.
 class FitProblem {
 public:
   FitProblem(const Observations& obs, const FitOptions& options);
@@ -62,6 +70,7 @@ public:
   const Window& window() const { return window_; }
   std::vector<double> start_x() const;
   std::vector<double> to_parameters(const std::vector<double>& x) const;
+  std::vector<double> lower_bounds() const;  // of x, -inf where none
   LeastSquaresEvaluation evaluate(const std::vector<double>& x, bool with_jacobian, JacobianMethod method);
   // The trajectory at x through the held-out window (and frames of both windows).
   continuum::Trajectory trajectory(const std::vector<double>& x, bool through_holdout);

@@ -90,17 +90,27 @@ LevenbergResult levenberg_marquardt(const LeastSquaresProblem& problem, std::vec
     std::vector<double> g(n, 0.0);
     for (std::size_t p = 0; p < n; ++p)
       for (std::size_t k = 0; k < j[p].size(); ++k) g[p] -= j[p][k] * res.at_x.residual[k];
+    std::vector<bool> held(n, false);
+    if (!opt.lower.empty())
+      for (std::size_t p = 0; p < n; ++p) held[p] = res.x[p] <= opt.lower[p] && g[p] < 0;
     bool accepted = false;
     // Retry the same linearisation with growing damping until a step lowers the cost.
     for (int attempt = 0; attempt < 12 && !accepted; ++attempt) {
       Matrix damped = a;
       for (std::size_t p = 0; p < n; ++p) damped[p * n + p] += lambda * std::max(a[p * n + p], 1e-300);
+      std::vector<double> rhs = g;
+      for (std::size_t p = 0; p < n; ++p)
+        if (held[p]) {
+          for (std::size_t q = 0; q < n; ++q) damped[p * n + q] = damped[q * n + p] = 0;
+          damped[p * n + p] = 1;
+          rhs[p] = 0;
+        }
       Matrix l;
       if (!cholesky(damped, n, l)) {
         lambda *= 10;
         continue;
       }
-      std::vector<double> dx = cholesky_solve(l, n, g);
+      std::vector<double> dx = cholesky_solve(l, n, rhs);
       double longest = 0;
       for (double d : dx) longest = std::max(longest, std::abs(d));
       if (longest > opt.max_step)
@@ -109,6 +119,7 @@ LevenbergResult levenberg_marquardt(const LeastSquaresProblem& problem, std::vec
       bool small = true;
       for (std::size_t p = 0; p < n; ++p) {
         trial[p] += dx[p];
+        if (!opt.lower.empty() && trial[p] < opt.lower[p]) trial[p] = opt.lower[p], dx[p] = trial[p] - res.x[p];
         small = small && std::abs(dx[p]) < opt.step_tolerance * (1 + std::abs(res.x[p]));
       }
       LeastSquaresEvaluation e;

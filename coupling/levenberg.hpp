@@ -31,6 +31,10 @@ struct LevenbergOptions {
   // A step is shortened to |dx_i| <= max_step (in log p, a factor e^2): the linearisation of a
   // nonlinear model rarely holds further, and far-off trial parameters can make the model stiff.
   double max_step = 2;
+  // Lower bounds on x (empty: none): a step is cut at a bound, and a variable on its bound that the
+  // descent direction pushes out is held there for that step (an active set), so that the others
+  // still move.
+  std::vector<double> lower;
   std::function<void(int iteration, double cost)> on_iteration;  // after each iteration
 };
 

@@ -49,6 +49,22 @@ Truth aranson_tsimring_truth() {
   return t;
 }
 
+// Bands coupled to a core that follows them with a lag the frames 0.5 apart resolve: with
+// exchange_rate 0.1 the start profile's modes (k = 1.05, 1.57 /m) relax at Gamma beta (1 + l_c^2 k^2)
+// = 1.1 and 2.3 per rotation. The core field is measured at the c noise and erodes within the 20
+// rotations. (With exchange_rate 1 the core follows within 0.1 rotation and its rate is not
+// determined by these frames.)
+Truth core_mediated_truth() {
+  Truth t;
+  t.model = "core_mediated";
+  t.parameters = {{"D0", 1.0}, {"xi", 1.0}, {"eta", 0.3}, {"phi_mid", 0.5}, {"phi_amp", 0.45}, {"chi", 0.5},
+                  {"beta", 1.0}, {"core_range", 3.0}, {"exchange_rate", 0.1}, {"core_lifetime", 20.0}};
+  t.cells = 12;
+  t.length = 12;
+  t.until = 20;
+  return t;
+}
+
 // Fits 20 seeds; per fitted parameter, how many intervals value +- 2 stderr hold the truth.
 std::map<std::string, int> coverage(const Truth& truth, const FitOptions& options, int seeds) {
   std::map<std::string, int> hits;
@@ -80,6 +96,16 @@ TEST(FitRecovery, AransonTsimringWithinTwoStandardErrors) {
   const auto hits = coverage(t,
                              options_for(t, {{"D0", 1.5}, {"xi", 0.8}, {"eta", 0.0}, {"theta_c", -0.2}, {"theta0", 1.0},
                                              {"alpha", 0.2}, {"gamma", 1.0}, {"angle_unit", 1.0}}, 14),
+                             20);
+  ASSERT_EQ(hits.size(), 7u);
+  for (const auto& [name, n] : hits) EXPECT_GE(n, 18) << name;
+}
+
+TEST(FitRecovery, CoreMediatedWithinTwoStandardErrors) {
+  const Truth t = core_mediated_truth();
+  const auto hits = coverage(t,
+                             options_for(t, {{"D0", 1.5}, {"xi", 0.8}, {"eta", 0.0}, {"chi", 0.3}, {"core_range", 2.0},
+                                             {"exchange_rate", 0.06}, {"core_lifetime", 30.0}}, 14),
                              20);
   ASSERT_EQ(hits.size(), 7u);
   for (const auto& [name, n] : hits) EXPECT_GE(n, 18) << name;
