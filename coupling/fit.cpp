@@ -122,8 +122,8 @@ double FittedParameter::dp_dx(double p) const {
 }
 
 double FittedParameter::lower_x() const {
-  // A squared coupling of 1e-8 acts like none and keeps dp/dx = 1 / (2 p) finite; a rate of 1000
-  // (per rotation) follows the bands within the solver's resolution of a frame.
+  // A squared coupling of 1e-8 acts like none and keeps dp/dx = 1 / (2 p) finite; at a rate of 1000
+  // per rotation the core follows within 1e-3 rotation, instantly at any frame spacing.
   if (scale == Scale::square) return 1e-8;
   if (scale == Scale::reciprocal) return 1e-3;
   return -std::numeric_limits<double>::infinity();
