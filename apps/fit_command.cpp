@@ -42,7 +42,7 @@ void add_fit(CLI::App& app) {
   cmd->callback([opt]() { guarded("fit", [&] { run_fit(*opt); }); });
 }
 
-const CommandRegistration registration{52, add_fit};
+const CommandRegistration registration{42, add_fit};
 
 }  // namespace
 

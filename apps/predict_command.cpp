@@ -84,7 +84,7 @@ void add_predict(CLI::App& app) {
   });
 }
 
-const CommandRegistration registration{35, add_predict};
+const CommandRegistration registration{44, add_predict};
 
 }  // namespace
 

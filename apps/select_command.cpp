@@ -50,7 +50,7 @@ void add_select(CLI::App& app) {
   cmd->callback([opt]() { guarded("select", [&] { run_select(*opt); }); });
 }
 
-const CommandRegistration registration{53, add_select};
+const CommandRegistration registration{43, add_select};
 
 }  // namespace
 
