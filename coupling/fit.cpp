@@ -15,14 +15,6 @@ namespace {
 using continuum::Model;
 using continuum::Parameter;
 
-std::string number(double v) {
-  if (!std::isfinite(v)) return "null";
-  std::ostringstream o;
-  o.precision(10);
-  o << v;
-  return o.str();
-}
-
 std::string rotations_text(const Observations& obs) {
   std::ostringstream o;
   o << "(the run covers rotations " << obs.rotations.front() << " to " << obs.rotations.back() << ")";
@@ -365,6 +357,14 @@ LeastSquaresEvaluation FitProblem::evaluate(const std::vector<double>& x, bool w
   return e;
 }
 
+std::string json_number(double v) {
+  if (!std::isfinite(v)) return "null";
+  std::ostringstream o;
+  o.precision(10);
+  o << v;
+  return o.str();
+}
+
 FitRecord fit(const Observations& obs, const FitOptions& options) {
   FitProblem problem(obs, options);
   const LeastSquaresProblem lsq = [&](const std::vector<double>& x, bool j) {
@@ -448,29 +448,29 @@ std::string fit_json(const FitRecord& fit, const Observations& obs) {
   std::ostringstream o;
   o << "{\"model\": \"" << fit.model << "\", \"parameters\": {";
   for (std::size_t i = 0; i < fit.fitted.size(); ++i)
-    o << (i ? ", " : "") << "\"" << fit.fitted[i] << "\": {\"value\": " << number(fit.values[i])
-      << ", \"stderr\": " << number(fit.stderrs[i]) << "}";
+    o << (i ? ", " : "") << "\"" << fit.fitted[i] << "\": {\"value\": " << json_number(fit.values[i])
+      << ", \"stderr\": " << json_number(fit.stderrs[i]) << "}";
   o << "}, \"held\": {";
   bool first = true;
   for (const auto& [name, value] : fit.parameters) {
     if (std::find(fit.fitted.begin(), fit.fitted.end(), name) != fit.fitted.end()) continue;
-    o << (first ? "" : ", ") << "\"" << name << "\": " << number(value);
+    o << (first ? "" : ", ") << "\"" << name << "\": " << json_number(value);
     first = false;
   }
   o << "}, \"correlation\": [";
   const std::size_t k = fit.fitted.size();
   for (std::size_t a = 0; a < k; ++a) {
     o << (a ? ", " : "") << "[";
-    for (std::size_t b = 0; b < k; ++b) o << (b ? ", " : "") << number(fit.correlation[a * k + b]);
+    for (std::size_t b = 0; b < k; ++b) o << (b ? ", " : "") << json_number(fit.correlation[a * k + b]);
     o << "]";
   }
-  o << "], \"misfit\": " << number(fit.misfit) << ", \"noise\": " << number(obs.small.noise)
-    << ", \"aic\": " << number(fit.aic) << ", \"bic\": " << number(fit.bic)
-    << ", \"holdout_error\": " << number(fit.holdout_error) << ", \"converged\": " << (fit.converged ? "true" : "false")
+  o << "], \"misfit\": " << json_number(fit.misfit) << ", \"noise\": " << json_number(obs.small.noise)
+    << ", \"aic\": " << json_number(fit.aic) << ", \"bic\": " << json_number(fit.bic)
+    << ", \"holdout_error\": " << json_number(fit.holdout_error) << ", \"converged\": " << (fit.converged ? "true" : "false")
     << ", \"iterations\": " << fit.iterations << ", \"observations\": " << fit.observations
-    << ", \"window\": {\"from\": " << number(fit.from_rotations) << ", \"to\": " << number(fit.to_rotations)
-    << ", \"holdout_from\": " << number(fit.holdout_from_rotations) << ", \"holdout_to\": "
-    << number(fit.holdout_to_rotations) << "}}";
+    << ", \"window\": {\"from\": " << json_number(fit.from_rotations) << ", \"to\": " << json_number(fit.to_rotations)
+    << ", \"holdout_from\": " << json_number(fit.holdout_from_rotations) << ", \"holdout_to\": "
+    << json_number(fit.holdout_to_rotations) << "}}";
   return o.str();
 }
 

@@ -101,5 +101,7 @@ FitRecord fit(const Observations& obs, const FitOptions& options);
 
 // JSON of a fit: parameters (name -> value, stderr), misfit, aic, bic, holdout_error, converged, ...
 std::string fit_json(const FitRecord& fit, const Observations& obs);
+// A number as JSON: 10 significant digits, null when not finite.
+std::string json_number(double v);
 
 }  // namespace drumseg::coupling

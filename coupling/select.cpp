@@ -10,14 +10,6 @@ namespace drumseg::coupling {
 
 namespace {
 
-std::string number(double v) {
-  if (!std::isfinite(v)) return "null";
-  std::ostringstream o;
-  o.precision(10);
-  o << v;
-  return o.str();
-}
-
 Candidate fit_candidate(const Observations& obs, FitOptions options, const std::string& model) {
   Candidate c;
   c.model = model;
@@ -97,7 +89,7 @@ Selection select_model(const Observations& obs, const FitOptions& options, doubl
 std::string selection_json(const Selection& s) {
   std::ostringstream o;
   o << "{\"chosen\": " << (s.chosen.empty() ? "null" : "\"" + s.chosen + "\"") << ", \"reason\": \"" << s.reason
-    << "\", \"aic_margin\": " << number(s.margin) << ", \"ranking\": [";
+    << "\", \"aic_margin\": " << json_number(s.margin) << ", \"ranking\": [";
   for (std::size_t i = 0; i < s.ranking.size(); ++i) {
     const Candidate& c = s.ranking[i];
     o << (i ? ", " : "") << "{\"model\": \"" << c.model << "\"";
@@ -105,9 +97,9 @@ std::string selection_json(const Selection& s) {
       o << ", \"error\": \"" << c.error << "\", \"aic\": null, \"holdout_error\": null}";
       continue;
     }
-    o << ", \"aic\": " << number(c.aic_small) << ", \"aic_fit\": " << number(c.fit.aic) << ", \"bic_fit\": "
-      << number(c.fit.bic) << ", \"holdout_error\": " << number(c.fit.holdout_error) << ", \"misfit\": "
-      << number(c.fit.misfit) << ", \"parameters\": " << c.parameters << ", \"converged\": "
+    o << ", \"aic\": " << json_number(c.aic_small) << ", \"aic_fit\": " << json_number(c.fit.aic) << ", \"bic_fit\": "
+      << json_number(c.fit.bic) << ", \"holdout_error\": " << json_number(c.fit.holdout_error) << ", \"misfit\": "
+      << json_number(c.fit.misfit) << ", \"parameters\": " << c.parameters << ", \"converged\": "
       << (c.fit.converged ? "true" : "false") << "}";
   }
   o << "]}";

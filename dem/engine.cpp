@@ -533,7 +533,7 @@ void Engine::wall_forces_and_reduce(double kick) {
   const std::int64_t n = static_cast<std::int64_t>(p_.size());
   // Without caps the cap terms are evaluated against walls no grain can reach (finite, so that
   // the masked force is an exact zero, not 0 x inf).
-  Walls w{cfg_.drum_radius,
+  const Walls w{cfg_.drum_radius,
           omega_,
           cfg_.caps_rotate ? omega_ : 0.0,
           cfg_.periodic ? -1e30 : 0.0,
