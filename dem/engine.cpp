@@ -13,6 +13,31 @@ namespace drumseg::dem {
 namespace {
 // Below this many grains a parallel region costs more than it saves.
 constexpr std::int64_t parallel_threshold = 1024;
+
+// The near list's skin as a fraction of the list's. The cost of a step's filter goes as the
+// near list's pairs plus the list's pairs over the steps between refreshes; this fraction
+// about minimises the sum in the run B/C drum (bench/results/README.md).
+constexpr double near_skin_fraction = 0.2;
+
+// The pairs pi/pj[0, count) closer than `gap` to touching, in order, into out_i/out_j,
+// branch-free (the output has room for all of them); returns their number.
+template <bool Periodic>
+std::size_t compact_pairs(const std::int32_t* pi, const std::int32_t* pj, std::size_t count, double gap,
+                          const double* x, const double* y, const double* z, const double* rad, double l,
+                          std::int32_t* out_i, std::int32_t* out_j) {
+  std::size_t n = 0;
+  for (std::size_t k = 0; k < count; ++k) {
+    const std::int32_t i = pi[k], j = pj[k];
+    const double dx = x[j] - x[i], dy = y[j] - y[i];
+    double dz = z[j] - z[i];
+    if constexpr (Periodic) dz -= l * std::nearbyint(dz / l);
+    const double reach = rad[i] + rad[j] + gap;
+    out_i[n] = i;
+    out_j[n] = j;
+    n += dx * dx + dy * dy + dz * dz < reach * reach;
+  }
+  return n;
+}
 }  // namespace
 
 void Particles::resize(std::size_t n) {
@@ -32,6 +57,7 @@ Engine::Engine(EngineConfig config) : cfg_(std::move(config)) {
   cell_w_ = width / nx_;
   nz_ = std::max(1, static_cast<int>(cfg_.drum_length / reach));
   cell_wz_ = cfg_.drum_length / nz_;
+  near_skin_ = near_skin_fraction * cfg_.skin;
   if (cfg_.periodic && nz_ < 3)
     throw std::invalid_argument("drum.length: a periodic drum must be at least 3 neighbour cells (" +
                                 std::to_string(3 * reach) + " m) long");
@@ -245,6 +271,10 @@ void Engine::plan_blocks() {
   for (auto* v : {&bfx_, &bfy_, &bfz_, &btx_, &bty_, &btz_}) v->resize(offset);
   touch_i_.resize(np);
   touch_j_.resize(np);
+  near_i_.resize(np);
+  near_j_.resize(np);
+  near_count_.assign(force_blocks, 0);
+  near_stale_ = true;
   for (auto* v : {&cfx_, &cfy_, &cfz_, &ctx_, &cty_, &ctz_}) v->resize(np);
   block_contacts_.assign(force_blocks, 0);
   block_overlap_.assign(force_blocks, 0.0);
@@ -253,6 +283,7 @@ void Engine::plan_blocks() {
 void Engine::rebuild() {
   sort_by_cell();
   build_pairs(p_.x.data(), p_.y.data(), p_.z.data());
+  find_wall_candidates(p_.x.data(), p_.y.data(), p_.z.data());
   plan_blocks();
   ref_x_ = p_.x;
   ref_y_ = p_.y;
@@ -275,6 +306,7 @@ void Engine::restore(Particles p, std::vector<double> ref_x, std::vector<double>
   if (!std::is_sorted(cell_id.begin(), cell_id.end()))
     throw std::invalid_argument("checkpoint: particles are not in the order of their last list build");
   build_pairs(ref_x_.data(), ref_y_.data(), ref_z_.data());
+  find_wall_candidates(ref_x_.data(), ref_y_.data(), ref_z_.data());
   plan_blocks();
   step_ = step;
   force_rebuild_ = false;
@@ -291,14 +323,19 @@ void Engine::pair_forces() {
       t.mu[2 * a + b] = c.mu;
       t.gamma_t[2 * a + b] = c.gamma_t;
     }
+  const bool refresh = near_stale_;
 #pragma omp parallel for schedule(static, 1) if (static_cast<std::int64_t>(p_.size()) >= parallel_threshold)
-  for (int b = 0; b < force_blocks; ++b) block_forces<Periodic>(b, t);
+  for (int b = 0; b < force_blocks; ++b) block_forces<Periodic>(b, t, refresh);
+  if (refresh) {
+    near_stale_ = false;
+    near_travel_ = 0;
+  }
 }
 
 // One block of the pair list: its own pointers and locals, so that the vector loop sees no
 // aliasing through the parallel region's shared data.
 template <bool Periodic>
-void Engine::block_forces(int b, const PairTable4& t) {
+void Engine::block_forces(int b, const PairTable4& t, bool refresh_near) {
   const double l = cfg_.drum_length;
   const double kSS = t.k[0], kSL = t.k[1], kLL = t.k[3], gSS = t.gamma[0], gSL = t.gamma[1], gLL = t.gamma[3];
   const double mSS = t.mu[0], mSL = t.mu[1], mLL = t.mu[3], tSS = t.gamma_t[0], tSL = t.gamma_t[1],
@@ -314,23 +351,19 @@ void Engine::block_forces(int b, const PairTable4& t) {
   const double* wy = p_.wy.data();
   const double* wz = p_.wz.data();
   const double* rad = p_.radius.data();
-  const std::int32_t* pi = pair_i_.data();
-  const std::int32_t* pj = pair_j_.data();
   const Block& blk = blocks_[b];
-  // Phase 1: the touching pairs of the list, branch-free.
+  // Phase 1: the near pairs of the block's list, when they are due; then the touching pairs of
+  // those. Both keep list order, so the touching pairs do not depend on when the near list was
+  // refreshed.
+  std::int32_t* near_i = near_i_.data() + blk.pair_begin;
+  std::int32_t* near_j = near_j_.data() + blk.pair_begin;
+  if (refresh_near)
+    near_count_[b] = compact_pairs<Periodic>(pair_i_.data() + blk.pair_begin, pair_j_.data() + blk.pair_begin,
+                                             blk.pair_end - blk.pair_begin, near_skin_, x, y, z, rad, l, near_i,
+                                             near_j);
   std::int32_t* ti = touch_i_.data() + blk.pair_begin;
   std::int32_t* tj = touch_j_.data() + blk.pair_begin;
-  std::size_t n = 0;
-  for (std::size_t k = blk.pair_begin; k < blk.pair_end; ++k) {
-    const std::int32_t i = pi[k], j = pj[k];
-    const double dx = x[j] - x[i], dy = y[j] - y[i];
-    double dz = z[j] - z[i];
-    if constexpr (Periodic) dz -= l * std::nearbyint(dz / l);
-    const double sum = rad[i] + rad[j];
-    ti[n] = i;
-    tj[n] = j;
-    n += dx * dx + dy * dy + dz * dz < sum * sum;
-  }
+  const std::size_t n = compact_pairs<Periodic>(near_i, near_j, near_count_[b], 0.0, x, y, z, rad, l, ti, tj);
   // Phase 2: their forces, vectorised, into per-contact arrays.
   double* tfx = cfx_.data() + blk.pair_begin;
   double* tfy = cfy_.data() + blk.pair_begin;
@@ -469,32 +502,73 @@ struct Walls {
   PairCoefficients cylinder[species_count], cap[species_count];
 };
 
+Walls walls_of(const EngineConfig& cfg, double omega) {
+  // Without caps the cap terms are evaluated against walls no grain can reach (finite, so that
+  // the masked force is an exact zero, not 0 x inf).
+  return {cfg.drum_radius,
+          omega,
+          cfg.caps_rotate ? omega : 0.0,
+          cfg.periodic ? -1e30 : 0.0,
+          cfg.periodic ? 1e30 : cfg.drum_length,
+          0.5 * (cfg.species.radius[small] + cfg.species.radius[large]),
+          cfg.gravity,
+          {cfg.table.cylinder[small], cfg.table.cylinder[large]},
+          {cfg.table.cap[small], cfg.table.cap[large]}};
+}
+
+// Overlaps of a grain with the cylinder and the caps (negative: the gap), and its distance
+// from the axis (a grain on the axis has no cylinder normal; it is far from the cylinder).
+struct WallGaps {
+  double cyl, lo, hi, rho;
+};
+
+inline WallGaps wall_gaps(const Walls& w, double x, double y, double z, double r) {
+  const double rho = std::max(std::sqrt(x * x + y * y), 1e-300);
+  return {rho - (w.radius - r), w.cap_lo + r - z, z + r - w.cap_hi, rho};
+}
+
 struct WallTally {
   std::int64_t contacts = 0;
   double max_overlap = 0;
 };
 
-// Gravity and the walls for grains [i0, i1): the grains' forces start here. A function of its
-// own, with everything by value, so that the loop vectorises (inside the parallel region the
-// shared captures defeat the vectoriser).
-WallTally wall_range(const GrainArrays a, const Walls w, std::int64_t i0, std::int64_t i1) {
+// Gravity alone for grains [i0, i1): every grain's force starts here.
+void gravity_range(const GrainArrays a, const Vec3 g, std::int64_t i0, std::int64_t i1) {
+#pragma omp simd
+  for (std::int64_t i = i0; i < i1; ++i) {
+    const double m = 1.0 / a.inv_mass[i];
+    a.fx[i] = m * g.x;
+    a.fy[i] = m * g.y;
+    a.fz[i] = m * g.z;
+    a.tx[i] = 0;
+    a.ty[i] = 0;
+    a.tz[i] = 0;
+  }
+}
+
+// Walls and gravity for the wall candidates grains[k0, k1) (distinct grains, so the indirect
+// stores carry no dependence). The sums are those of a pass over every grain, whose masked
+// wall forces are exact zeros away from the walls. A function of its own, with everything by
+// value, so that the loop vectorises (inside the parallel region the shared captures defeat
+// the vectoriser).
+WallTally wall_range(const GrainArrays a, const Walls w, const std::int32_t* __restrict grains, std::int64_t k0,
+                     std::int64_t k1) {
   std::int64_t contacts = 0;
   double max_overlap = 0;
   const double rd = w.radius, om = w.omega, cap_om = w.cap_omega;
 #pragma omp simd reduction(+ : contacts) reduction(max : max_overlap)
-  for (std::int64_t i = i0; i < i1; ++i) {
+  for (std::int64_t k = k0; k < k1; ++k) {
+    const std::int64_t i = grains[k];
     const double x = a.x[i], y = a.y[i], z = a.z[i], r = a.radius[i];
     const double vx = a.vx[i], vy = a.vy[i], vz = a.vz[i], wx = a.wx[i], wy = a.wy[i], wz = a.wz[i];
     const bool is_large = r > w.r_split;
-    // A grain on the axis has no cylinder normal; it is far from the cylinder anyway.
-    const double rho = std::max(std::sqrt(x * x + y * y), 1e-300);
-    const double nx = x / rho, ny = y / rho;
-    const double d_cyl = rho - (rd - r), d_lo = w.cap_lo + r - z, d_hi = z + r - w.cap_hi;
-    const WallForce c = wall_force(pick(w.cylinder, is_large), d_cyl, r, nx, ny, 0.0, vx, vy, vz, wx, wy, wz,
+    const WallGaps d = wall_gaps(w, x, y, z, r);
+    const double nx = x / d.rho, ny = y / d.rho;
+    const WallForce c = wall_force(pick(w.cylinder, is_large), d.cyl, r, nx, ny, 0.0, vx, vy, vz, wx, wy, wz,
                                    -om * rd * ny, om * rd * nx);
     const PairCoefficients cc = pick(w.cap, is_large);
-    const WallForce lo = wall_force(cc, d_lo, r, 0.0, 0.0, -1.0, vx, vy, vz, wx, wy, wz, -cap_om * y, cap_om * x);
-    const WallForce hi = wall_force(cc, d_hi, r, 0.0, 0.0, 1.0, vx, vy, vz, wx, wy, wz, -cap_om * y, cap_om * x);
+    const WallForce lo = wall_force(cc, d.lo, r, 0.0, 0.0, -1.0, vx, vy, vz, wx, wy, wz, -cap_om * y, cap_om * x);
+    const WallForce hi = wall_force(cc, d.hi, r, 0.0, 0.0, 1.0, vx, vy, vz, wx, wy, wz, -cap_om * y, cap_om * x);
     const double m = 1.0 / a.inv_mass[i];
     a.fx[i] = ((c.fx + lo.fx) + hi.fx) + m * w.gravity.x;
     a.fy[i] = ((c.fy + lo.fy) + hi.fy) + m * w.gravity.y;
@@ -502,8 +576,8 @@ WallTally wall_range(const GrainArrays a, const Walls w, std::int64_t i0, std::i
     a.tx[i] = (c.tx + lo.tx) + hi.tx;
     a.ty[i] = (c.ty + lo.ty) + hi.ty;
     a.tz[i] = (c.tz + lo.tz) + hi.tz;
-    contacts += (d_cyl > 0) + (d_lo > 0) + (d_hi > 0);
-    max_overlap = std::max(max_overlap, std::max(d_cyl, std::max(d_lo, d_hi)) / r);
+    contacts += (d.cyl > 0) + (d.lo > 0) + (d.hi > 0);
+    max_overlap = std::max(max_overlap, std::max(d.cyl, std::max(d.lo, d.hi)) / r);
   }
   return {contacts, max_overlap};
 }
@@ -529,19 +603,21 @@ void kick_range(const GrainArrays a, double h, std::int64_t i0, std::int64_t i1)
 
 }  // namespace
 
+void Engine::find_wall_candidates(const double* px, const double* py, const double* pz) {
+  // Forces are evaluated no further than half a skin from these positions (see kick_drift), and
+  // a grain's gap to a wall closes by at most its displacement.
+  const Walls w = walls_of(cfg_, omega_);
+  const double reach = -0.5 * cfg_.skin;
+  wall_candidates_.clear();
+  for (std::size_t i = 0; i < p_.size(); ++i) {
+    const WallGaps d = wall_gaps(w, px[i], py[i], pz[i], p_.radius[i]);
+    if (std::max({d.cyl, d.lo, d.hi}) > reach) wall_candidates_.push_back(static_cast<std::int32_t>(i));
+  }
+}
+
 void Engine::wall_forces_and_reduce(double kick) {
   const std::int64_t n = static_cast<std::int64_t>(p_.size());
-  // Without caps the cap terms are evaluated against walls no grain can reach (finite, so that
-  // the masked force is an exact zero, not 0 x inf).
-  const Walls w{cfg_.drum_radius,
-          omega_,
-          cfg_.caps_rotate ? omega_ : 0.0,
-          cfg_.periodic ? -1e30 : 0.0,
-          cfg_.periodic ? 1e30 : cfg_.drum_length,
-          0.5 * (cfg_.species.radius[small] + cfg_.species.radius[large]),
-          cfg_.gravity,
-          {cfg_.table.cylinder[small], cfg_.table.cylinder[large]},
-          {cfg_.table.cap[small], cfg_.table.cap[large]}};
+  const Walls w = walls_of(cfg_, omega_);
   const GrainArrays a = arrays_of(p_);
   std::int64_t contacts = 0;
   double max_overlap = 0;
@@ -552,7 +628,11 @@ void Engine::wall_forces_and_reduce(double kick) {
   {
     const std::int64_t nt = omp_get_num_threads(), t = omp_get_thread_num();
     const std::int64_t i0 = n * t / nt, i1 = n * (t + 1) / nt;
-    const WallTally tally = wall_range(a, w, i0, i1);
+    gravity_range(a, w.gravity, i0, i1);
+    const auto first = wall_candidates_.begin();
+    const WallTally tally =
+        wall_range(a, w, wall_candidates_.data(), std::lower_bound(first, wall_candidates_.end(), i0) - first,
+                   std::lower_bound(first, wall_candidates_.end(), i1) - first);
     contacts += tally.contacts;
     max_overlap = std::max(max_overlap, tally.max_overlap);
     for (const Block& b : blocks_) {
@@ -586,13 +666,18 @@ void Engine::forces(double kick) {
 
 namespace {
 
-// Half kick and drift of grains [i0, i1); the largest squared displacement since the last list
-// build. A function of its own so that the loop vectorises (see wall_range).
-double kick_drift_range(const GrainArrays a, double* __restrict x, double* __restrict y, double* __restrict z,
+struct Travel {
+  double max_d2;  // largest squared displacement since the last list build
+  double max_v2;  // largest squared speed of the drift
+};
+
+// Half kick and drift of grains [i0, i1). A function of its own so that the loop vectorises
+// (see wall_range).
+Travel kick_drift_range(const GrainArrays a, double* __restrict x, double* __restrict y, double* __restrict z,
                         const double* __restrict rx, const double* __restrict ry, const double* __restrict rz,
                         double h, double step, std::int64_t i0, std::int64_t i1) {
-  double max_d2 = 0;
-#pragma omp simd reduction(max : max_d2)
+  double max_d2 = 0, max_v2 = 0;
+#pragma omp simd reduction(max : max_d2, max_v2)
   for (std::int64_t i = i0; i < i1; ++i) {
     half_kick(a, i, h);
     x[i] += step * a.vx[i];
@@ -600,8 +685,9 @@ double kick_drift_range(const GrainArrays a, double* __restrict x, double* __res
     z[i] += step * a.vz[i];
     const double dx = x[i] - rx[i], dy = y[i] - ry[i], dz = z[i] - rz[i];
     max_d2 = std::max(max_d2, dx * dx + dy * dy + dz * dz);
+    max_v2 = std::max(max_v2, a.vx[i] * a.vx[i] + a.vy[i] * a.vy[i] + a.vz[i] * a.vz[i]);
   }
-  return max_d2;
+  return {max_d2, max_v2};
 }
 
 }  // namespace
@@ -609,13 +695,17 @@ double kick_drift_range(const GrainArrays a, double* __restrict x, double* __res
 double Engine::kick_and_drift() {
   const std::int64_t n = static_cast<std::int64_t>(p_.size());
   const GrainArrays a = arrays_of(p_);
-  double max_d2 = 0;
-#pragma omp parallel reduction(max : max_d2) if (n >= parallel_threshold)
+  double max_d2 = 0, max_v2 = 0;
+#pragma omp parallel reduction(max : max_d2, max_v2) if (n >= parallel_threshold)
   {
     const std::int64_t nt = omp_get_num_threads(), t = omp_get_thread_num();
-    max_d2 = kick_drift_range(a, p_.x.data(), p_.y.data(), p_.z.data(), ref_x_.data(), ref_y_.data(),
-                              ref_z_.data(), 0.5 * dt(), dt(), n * t / nt, n * (t + 1) / nt);
+    const Travel tr = kick_drift_range(a, p_.x.data(), p_.y.data(), p_.z.data(), ref_x_.data(), ref_y_.data(),
+                                       ref_z_.data(), 0.5 * dt(), dt(), n * t / nt, n * (t + 1) / nt);
+    max_d2 = tr.max_d2;
+    max_v2 = tr.max_v2;
   }
+  // No grain moves further in a step than the fastest one's dt |v|.
+  near_travel_ += dt() * std::sqrt(max_v2);
   return max_d2;
 }
 
@@ -623,6 +713,7 @@ bool Engine::kick_drift() {
   const double max_d2 = kick_and_drift();
   // A pair can close by the sum of both grains' displacements: rebuild at half the skin.
   const double half_skin = 0.5 * cfg_.skin;
+  if (near_travel_ > 0.5 * near_skin_) near_stale_ = true;
   return force_rebuild_ || max_d2 > half_skin * half_skin;
 }
 

@@ -99,12 +99,14 @@ private:
     double k[4], gamma[4], mu[4], gamma_t[4];
   };
   template <bool Periodic> void pair_forces();
-  template <bool Periodic> void block_forces(int block, const PairTable4& table);
+  template <bool Periodic> void block_forces(int block, const PairTable4& table, bool refresh_near);
   // Pair forces, then walls, gravity and the block buffers; a non-zero `kick` (dt/2) applies
   // the closing half kick in the same pass.
   void forces(double kick);
   void wall_forces_and_reduce(double kick);
-  double kick_and_drift();  // returns the largest squared displacement since the last build
+  // Returns the largest squared displacement since the last build; adds the step's largest
+  // distance moved to near_travel_.
+  double kick_and_drift();
   void sort_by_cell();
   void build_pairs(const double* x, const double* y, const double* z);
   struct PairBuffer {
@@ -117,6 +119,7 @@ private:
   std::size_t append_pairs(std::int32_t i, std::int32_t a, std::int32_t b, const double* x, const double* y,
                            const double* z, PairBuffer& out, std::size_t n) const;
   void fill_cells(const double* x, const double* y, const double* z, std::vector<std::int32_t>& cell_id);
+  void find_wall_candidates(const double* x, const double* y, const double* z);
   void plan_blocks();
   int cell_of(double x, double y, double z) const;
 
@@ -135,6 +138,9 @@ private:
   std::vector<double> ref_x_, ref_y_, ref_z_;
 
   std::vector<std::int32_t> pair_i_, pair_j_;
+  // Grains within half a skin of a wall at the last build, in index order: no other grain can
+  // touch one before the next build, so the wall forces are evaluated for these alone.
+  std::vector<std::int32_t> wall_candidates_;
   std::vector<PairBuffer> layer_buffers_;  // per range of cell layers, while building
   struct Block {
     std::size_t pair_begin = 0, pair_end = 0;
@@ -142,6 +148,13 @@ private:
     std::size_t offset = 0;       // into the buffers
   };
   std::vector<Block> blocks_;
+  // The near list: the pairs of each block's range of the list within near_skin of touching,
+  // in list order, refreshed from the list once the grains may have moved half of near_skin
+  // since (near_travel_ bounds that). The touching pairs are filtered from it at every step.
+  double near_skin_ = 0, near_travel_ = 0;
+  bool near_stale_ = true;
+  std::vector<std::int32_t> near_i_, near_j_;
+  std::vector<std::size_t> near_count_;
   std::vector<double> bfx_, bfy_, bfz_, btx_, bty_, btz_;
   // Per list pair scratch of the force loop: touching pairs, their force and n x F_t.
   std::vector<std::int32_t> touch_i_, touch_j_;

@@ -1,0 +1,145 @@
+// The engine's lists against no lists at all: at every step of a poured, fast-spun drum, the
+// forces and torques on every grain and the number of contacts equal a sum over all pairs and
+// every wall, written here from the contact law alone. A pair missing from the neighbour list
+// or the near list, or a grain missing from the wall candidates, shows as a wrong count.
+#include "dem/engine.hpp"
+#include "dem/fill.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <string>
+#include <vector>
+
+using namespace drumseg::dem;
+
+namespace {
+
+struct Reference {
+  std::vector<double> fx, fy, fz, tx, ty, tz;
+  std::int64_t contacts = 0;
+};
+
+struct Body {
+  double x, y, z, vx, vy, vz, wx, wy, wz, r;
+};
+
+// The force and torque on grain a from a contact of normal n (from a towards the other body);
+// `other_v` is the velocity of the other body's surface at the contact.
+void add_contact(Reference& out, std::size_t a, const Body& g, const PairCoefficients& c, double delta, Vec3 n,
+                 Vec3 other_v, double torque_radius_other, std::size_t b, bool pair) {
+  const Vec3 own{g.vx + g.r * (g.wy * n.z - g.wz * n.y), g.vy + g.r * (g.wz * n.x - g.wx * n.z),
+                 g.vz + g.r * (g.wx * n.y - g.wy * n.x)};
+  const ContactForce f =
+      contact_force(c, delta, n.x, n.y, n.z, own.x - other_v.x, own.y - other_v.y, own.z - other_v.z);
+  out.fx[a] += f.fx;
+  out.fy[a] += f.fy;
+  out.fz[a] += f.fz;
+  out.tx[a] += g.r * f.tx;
+  out.ty[a] += g.r * f.ty;
+  out.tz[a] += g.r * f.tz;
+  if (pair) {
+    out.fx[b] -= f.fx;
+    out.fy[b] -= f.fy;
+    out.fz[b] -= f.fz;
+    out.tx[b] += torque_radius_other * f.tx;
+    out.ty[b] += torque_radius_other * f.ty;
+    out.tz[b] += torque_radius_other * f.tz;
+  }
+  ++out.contacts;
+}
+
+// Forces at the state a step ended in: its velocities less the closing half kick are those the
+// forces were computed with.
+Reference all_pairs(const Engine& e) {
+  const Particles& p = e.particles();
+  const EngineConfig& cfg = e.config();
+  const std::size_t n = p.size();
+  const double h = 0.5 * e.dt(), l = cfg.drum_length, om = e.omega(), cap_om = cfg.caps_rotate ? om : 0.0;
+  std::vector<Body> b(n);
+  for (std::size_t i = 0; i < n; ++i)
+    b[i] = {p.x[i],
+            p.y[i],
+            p.z[i],
+            p.vx[i] - h * p.inv_mass[i] * p.fx[i],
+            p.vy[i] - h * p.inv_mass[i] * p.fy[i],
+            p.vz[i] - h * p.inv_mass[i] * p.fz[i],
+            p.wx[i] - h * p.inv_inertia[i] * p.tx[i],
+            p.wy[i] - h * p.inv_inertia[i] * p.ty[i],
+            p.wz[i] - h * p.inv_inertia[i] * p.tz[i],
+            p.radius[i]};
+  Reference out;
+  for (auto* v : {&out.fx, &out.fy, &out.fz, &out.tx, &out.ty, &out.tz}) v->assign(n, 0.0);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double m = 1.0 / p.inv_mass[i];
+    out.fx[i] += m * cfg.gravity.x;
+    out.fy[i] += m * cfg.gravity.y;
+    out.fz[i] += m * cfg.gravity.z;
+    for (std::size_t j = i + 1; j < n; ++j) {
+      double dz = b[j].z - b[i].z;
+      if (cfg.periodic) dz -= l * std::round(dz / l);
+      const double dx = b[j].x - b[i].x, dy = b[j].y - b[i].y, d = std::sqrt(dx * dx + dy * dy + dz * dz);
+      const double delta = b[i].r + b[j].r - d;
+      if (delta <= 0) continue;
+      const Vec3 nrm{dx / d, dy / d, dz / d};
+      // j's surface at the contact: v_j + w_j x (-R_j n).
+      const Vec3 other{b[j].vx - b[j].r * (b[j].wy * nrm.z - b[j].wz * nrm.y),
+                       b[j].vy - b[j].r * (b[j].wz * nrm.x - b[j].wx * nrm.z),
+                       b[j].vz - b[j].r * (b[j].wx * nrm.y - b[j].wy * nrm.x)};
+      add_contact(out, i, b[i], cfg.table.pair[p.species[i]][p.species[j]], delta, nrm, other, b[j].r, j, true);
+    }
+    const unsigned char s = p.species[i];
+    const double rho = std::hypot(b[i].x, b[i].y);
+    if (rho + b[i].r > cfg.drum_radius) {
+      const Vec3 nrm{b[i].x / rho, b[i].y / rho, 0};
+      // The cylinder's surface turns at omega about z.
+      add_contact(out, i, b[i], cfg.table.cylinder[s], rho + b[i].r - cfg.drum_radius, nrm,
+                  {-om * cfg.drum_radius * nrm.y, om * cfg.drum_radius * nrm.x, 0}, 0, i, false);
+    }
+    if (!cfg.periodic) {
+      const Vec3 cap_v{-cap_om * b[i].y, cap_om * b[i].x, 0};
+      if (b[i].r - b[i].z > 0) add_contact(out, i, b[i], cfg.table.cap[s], b[i].r - b[i].z, {0, 0, -1}, cap_v, 0, i, false);
+      if (b[i].z + b[i].r - l > 0)
+        add_contact(out, i, b[i], cfg.table.cap[s], b[i].z + b[i].r - l, {0, 0, 1}, cap_v, 0, i, false);
+    }
+  }
+  return out;
+}
+
+class Lists : public ::testing::TestWithParam<Axis> {};
+
+TEST_P(Lists, ForcesAndContactsEqualTheAllPairsSumAtEveryStep) {
+  // The grains are poured from a loose layer into a drum spun at 3 rev/s: they fall, hit the
+  // bed at up to ~0.7 m/s and are thrown along the wall, so the lists are rebuilt and the near
+  // list refreshed often. Tolerance: the two sums add the same terms in other orders, and the
+  // velocities are recovered from the half kick, both ~1e-16 of forces below 0.1 N; a missed
+  // contact is off by k delta, with delta of order v dt ~ 1e-5 m here (~1e-3 N).
+  Scene s = load_scene(DRUMSEG_SOURCE_DIR "/tests/scenes/tiny.toml", {});
+  s.drum.axis = GetParam();
+  s.drum.rotation_rate = 3.0;
+  Engine e(engine_config(s));
+  insert_grains(e, s);
+  e.set_omega(2 * std::numbers::pi * s.drum.rotation_rate);
+  e.compute_forces();
+  const int steps = 3000;
+  for (int step = 0; step < steps; ++step) {
+    e.step();
+    const Reference ref = all_pairs(e);
+    const Particles& p = e.particles();
+    ASSERT_EQ(e.contact_stats().contacts, ref.contacts) << "step " << step;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      const double got[6] = {p.fx[i], p.fy[i], p.fz[i], p.tx[i], p.ty[i], p.tz[i]};
+      const double want[6] = {ref.fx[i], ref.fy[i], ref.fz[i], ref.tx[i], ref.ty[i], ref.tz[i]};
+      for (int c = 0; c < 6; ++c) ASSERT_NEAR(got[c], want[c], 1e-12) << "step " << step << " grain " << i;
+    }
+  }
+  // The scene did what it is for: many list builds, and grains at the walls and in contact.
+  EXPECT_GT(e.rebuild_count(), 30);
+  EXPECT_GT(e.contact_stats().contacts, static_cast<std::int64_t>(e.particles().size()) / 2);
+}
+
+INSTANTIATE_TEST_SUITE_P(Axes, Lists, ::testing::Values(Axis::caps, Axis::periodic),
+                         [](const auto& info) { return std::string(info.param == Axis::caps ? "caps" : "periodic"); });
+
+}  // namespace
