@@ -139,25 +139,34 @@ void Engine::sort_by_cell() {
   permute(p_.label);
 }
 
-// Candidates j of grain i in [a, b), a contiguous run of sorted grains; pairs within
-// R_i + R_j + skin are appended branch-free (the output has room for all of them).
+// The candidates [k0, k1) of grain i in out's gathered cell neighbourhood: the distance test
+// runs vectorised over them, then the pairs within R_i + R_j + skin are appended branch-free
+// (the output has room for all of them).
 template <bool Periodic>
-std::size_t Engine::append_pairs(std::int32_t i, std::int32_t a, std::int32_t b, const double* px, const double* py,
+std::size_t Engine::append_pairs(std::int32_t i, std::size_t k0, std::size_t k1, const double* px, const double* py,
                                  const double* pz, PairBuffer& out, std::size_t n) const {
-  const double l = cfg_.drum_length, skin = cfg_.skin;
-  const double xi = px[i], yi = py[i], zi = pz[i], ri = p_.radius[i] + skin;
-  const double* rad = p_.radius.data();
-  std::int32_t* out_i = out.i.data();
-  std::int32_t* out_j = out.j.data();
-  for (std::int32_t j = a; j < b; ++j) {
-    const double dx = px[j] - xi, dy = py[j] - yi;
-    double dz = pz[j] - zi;
+  const double l = cfg_.drum_length;
+  const double xi = px[i], yi = py[i], zi = pz[i], ri = p_.radius[i] + cfg_.skin;
+  const double* __restrict hx = out.hx.data();
+  const double* __restrict hy = out.hy.data();
+  const double* __restrict hz = out.hz.data();
+  const double* __restrict hr = out.hr.data();
+  unsigned char* __restrict within = out.within.data();
+  for (std::size_t k = k0; k < k1; ++k) {
+    const double dx = hx[k] - xi, dy = hy[k] - yi;
+    double dz = hz[k] - zi;
     if constexpr (Periodic) dz -= l * std::nearbyint(dz / l);
-    const double reach = ri + rad[j];
-    out_i[n] = i;
-    out_j[n] = j;
-    n += dx * dx + dy * dy + dz * dz < reach * reach;
+    const double reach = ri + hr[k];
+    within[k] = dx * dx + dy * dy + dz * dz < reach * reach;
   }
+  const std::int32_t* hj = out.hj.data();
+  std::int32_t* out_j = out.j.data();
+  const std::size_t first = n;
+  for (std::size_t k = k0; k < k1; ++k) {
+    out_j[n] = hj[k];
+    n += within[k];
+  }
+  std::fill(out.i.begin() + static_cast<std::ptrdiff_t>(first), out.i.begin() + static_cast<std::ptrdiff_t>(n), i);
   return n;
 }
 
@@ -167,12 +176,15 @@ void Engine::layer_pairs(int z0, int z1, const double* px, const double* py, con
                          PairBuffer& out) const {
   std::size_t n = 0;
   // Sorted grains make every row of neighbour cells (x - 1 .. x + 1) one contiguous run, so the
-  // 13 forward cells of the half stencil are at most five runs.
+  // 13 forward cells of the half stencil are at most five runs: the grain's own cell and the
+  // next one in x, the row above in y, and three rows of the next layer in z. They are gathered
+  // once per cell, own cell first, so that grain i's candidates are one contiguous stretch.
   const auto row = [&](int cy, int cz, int cx) -> std::pair<std::int32_t, std::int32_t> {
     if (cy < 0 || cy >= ny_) return {0, 0};
     const int first = (cz * ny_ + cy) * nx_;
     return {cell_start_[first + std::max(cx - 1, 0)], cell_start_[first + std::min(cx + 1, nx_ - 1) + 1]};
   };
+  const double* rad = p_.radius.data();
   out.i.resize(out.i.capacity());
   out.j.resize(out.j.capacity());
   for (int cz = z0; cz < z1; ++cz) {
@@ -181,21 +193,35 @@ void Engine::layer_pairs(int z0, int z1, const double* px, const double* py, con
     for (int cy = 0; cy < ny_; ++cy)
       for (int cx = 0; cx < nx_; ++cx) {
         const int c = (cz * ny_ + cy) * nx_ + cx;
-        const std::int32_t own_end = cell_start_[c + (cx + 1 < nx_ ? 2 : 1)];
-        std::pair<std::int32_t, std::int32_t> runs[4] = {row(cy + 1, cz, cx), {0, 0}, {0, 0}, {0, 0}};
+        const std::int32_t own = cell_start_[c], own_grains = cell_start_[c + 1] - own;
+        if (own_grains == 0) continue;
+        std::pair<std::int32_t, std::int32_t> runs[5] = {
+            {own, cell_start_[c + (cx + 1 < nx_ ? 2 : 1)]}, row(cy + 1, cz, cx), {0, 0}, {0, 0}, {0, 0}};
         if (up >= 0)
-          for (int dy = -1; dy <= 1; ++dy) runs[2 + dy] = row(cy + dy, up, cx);
-        std::size_t span = static_cast<std::size_t>(own_end - cell_start_[c]);
+          for (int dy = -1; dy <= 1; ++dy) runs[3 + dy] = row(cy + dy, up, cx);
+        std::size_t span = 0;
         for (const auto& [a, b] : runs) span += static_cast<std::size_t>(b - a);
-        const std::size_t need = static_cast<std::size_t>(cell_start_[c + 1] - cell_start_[c]) * span;
+        if (span > out.hj.size()) {
+          for (auto* v : {&out.hx, &out.hy, &out.hz, &out.hr}) v->resize(2 * span);
+          out.hj.resize(2 * span);
+          out.within.resize(2 * span);
+        }
+        std::size_t k = 0;
+        for (const auto& [a, b] : runs)
+          for (std::int32_t j = a; j < b; ++j, ++k) {
+            out.hx[k] = px[j];
+            out.hy[k] = py[j];
+            out.hz[k] = pz[j];
+            out.hr[k] = rad[j];
+            out.hj[k] = j;
+          }
+        const std::size_t need = static_cast<std::size_t>(own_grains) * span;
         if (n + need > out.i.size()) {
           out.i.resize(2 * (n + need));
           out.j.resize(2 * (n + need));
         }
-        for (std::int32_t i = cell_start_[c]; i < cell_start_[c + 1]; ++i) {
-          n = append_pairs<Periodic>(i, i + 1, own_end, px, py, pz, out, n);
-          for (const auto& [a, b] : runs) n = append_pairs<Periodic>(i, a, b, px, py, pz, out, n);
-        }
+        for (std::int32_t g = 0; g < own_grains; ++g)
+          n = append_pairs<Periodic>(own + g, static_cast<std::size_t>(g) + 1, span, px, py, pz, out, n);
       }
   }
   out.count = n;
@@ -206,7 +232,7 @@ void Engine::build_pairs(const double* px, const double* py, const double* pz) {
   // is the serial one for any number of threads.
   const int parts = std::min(nz_, force_blocks);
   layer_buffers_.resize(parts);
-#pragma omp parallel for schedule(static, 1) if (static_cast<std::int64_t>(p_.size()) >= parallel_threshold)
+#pragma omp parallel for schedule(static) if (static_cast<std::int64_t>(p_.size()) >= parallel_threshold)
   for (int part = 0; part < parts; ++part) {
     const int z0 = nz_ * part / parts, z1 = nz_ * (part + 1) / parts;
     if (cfg_.periodic)
@@ -268,7 +294,8 @@ void Engine::plan_blocks() {
     blocks_.back().pair_end = np;
     finish(blocks_.back());
   }
-  for (auto* v : {&bfx_, &bfy_, &bfz_, &btx_, &bty_, &btz_}) v->resize(offset);
+  // Zero here, then left zero by every reduction (drain_range).
+  for (auto* v : {&bfx_, &bfy_, &bfz_, &btx_, &bty_, &btz_}) v->assign(offset, 0.0);
   touch_i_.resize(np);
   touch_j_.resize(np);
   near_i_.resize(np);
@@ -324,7 +351,10 @@ void Engine::pair_forces() {
       t.gamma_t[2 * a + b] = c.gamma_t;
     }
   const bool refresh = near_stale_;
-#pragma omp parallel for schedule(static, 1) if (static_cast<std::int64_t>(p_.size()) >= parallel_threshold)
+  // Contiguous blocks per thread, as the grain ranges of the per-grain loops are: a thread then
+  // reads mostly grains it moved itself, and its buffers are mostly drained by itself (blocks
+  // dealt round-robin cost 1.7x the CPU time on 2 threads, in cache-line transfers).
+#pragma omp parallel for schedule(static) if (static_cast<std::int64_t>(p_.size()) >= parallel_threshold)
   for (int b = 0; b < force_blocks; ++b) block_forces<Periodic>(b, t, refresh);
   if (refresh) {
     near_stale_ = false;
@@ -402,16 +432,13 @@ void Engine::block_forces(int b, const PairTable4& t, bool refresh_near) {
     ttz[m] = f.tz;
     max_overlap = std::max(max_overlap, delta / std::min(ri, rj));
   }
-  // Phase 3: scatter into the block's buffer, in list order (the order fixes the sums).
-  const std::size_t width = static_cast<std::size_t>(blk.hi - blk.lo);
+  // Phase 3: scatter into the block's buffer (zero), in list order (the order fixes the sums).
   double* fx = bfx_.data() + blk.offset - blk.lo;
   double* fy = bfy_.data() + blk.offset - blk.lo;
   double* fz = bfz_.data() + blk.offset - blk.lo;
   double* tx = btx_.data() + blk.offset - blk.lo;
   double* ty = bty_.data() + blk.offset - blk.lo;
   double* tz = btz_.data() + blk.offset - blk.lo;
-  for (auto* buffer : {&bfx_, &bfy_, &bfz_, &btx_, &bty_, &btz_})
-    std::fill_n(buffer->data() + blk.offset, width, 0.0);
   for (std::size_t m = 0; m < n; ++m) {
     const std::int32_t i = ti[m], j = tj[m];
     const double ri = rad[i], rj = rad[j];
@@ -582,9 +609,11 @@ WallTally wall_range(const GrainArrays a, const Walls w, const std::int32_t* __r
   return {contacts, max_overlap};
 }
 
-void add_range(const GrainArrays a, const double* __restrict bx, const double* __restrict by,
-               const double* __restrict bz, const double* __restrict cx, const double* __restrict cy,
-               const double* __restrict cz, std::int64_t lo, std::int64_t hi) {
+// Adds a block's buffer into the grains' sums and leaves it zero for the next scatter, in the
+// same pass (a separate clearing pass costs as much as this one).
+void drain_range(const GrainArrays a, double* __restrict bx, double* __restrict by, double* __restrict bz,
+                 double* __restrict cx, double* __restrict cy, double* __restrict cz, std::int64_t lo,
+                 std::int64_t hi) {
 #pragma omp simd
   for (std::int64_t i = lo; i < hi; ++i) {
     a.fx[i] += bx[i];
@@ -593,6 +622,7 @@ void add_range(const GrainArrays a, const double* __restrict bx, const double* _
     a.tx[i] += cx[i];
     a.ty[i] += cy[i];
     a.tz[i] += cz[i];
+    bx[i] = by[i] = bz[i] = cx[i] = cy[i] = cz[i] = 0;
   }
 }
 
@@ -638,7 +668,7 @@ void Engine::wall_forces_and_reduce(double kick) {
     for (const Block& b : blocks_) {
       const std::int64_t lo = std::max<std::int64_t>(i0, b.lo), hi = std::min<std::int64_t>(i1, b.hi);
       const std::size_t o = b.offset - static_cast<std::size_t>(b.lo);
-      add_range(a, bfx_.data() + o, bfy_.data() + o, bfz_.data() + o, btx_.data() + o, bty_.data() + o,
+      drain_range(a, bfx_.data() + o, bfy_.data() + o, bfz_.data() + o, btx_.data() + o, bty_.data() + o,
                 btz_.data() + o, lo, hi);
     }
     if (kick != 0) kick_range(a, kick, i0, i1);

@@ -112,11 +112,16 @@ private:
   struct PairBuffer {
     std::vector<std::int32_t> i, j;
     std::size_t count = 0;
+    // The candidates of one cell's grains, gathered: positions, radii and indices, then per
+    // candidate of one grain whether it is within reach.
+    std::vector<double> hx, hy, hz, hr;
+    std::vector<std::int32_t> hj;
+    std::vector<unsigned char> within;
   };
   template <bool Periodic>
   void layer_pairs(int z0, int z1, const double* x, const double* y, const double* z, PairBuffer& out) const;
   template <bool Periodic>
-  std::size_t append_pairs(std::int32_t i, std::int32_t a, std::int32_t b, const double* x, const double* y,
+  std::size_t append_pairs(std::int32_t i, std::size_t k0, std::size_t k1, const double* x, const double* y,
                            const double* z, PairBuffer& out, std::size_t n) const;
   void fill_cells(const double* x, const double* y, const double* z, std::vector<std::int32_t>& cell_id);
   void find_wall_candidates(const double* x, const double* y, const double* z);
