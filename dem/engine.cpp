@@ -14,6 +14,15 @@ namespace {
 // Below this many grains a parallel region costs more than it saves.
 constexpr std::int64_t parallel_threshold = 1024;
 
+// The nearest periodic image of an axial separation. Positions are wrapped into [0, l) at every
+// list build and move less than a skin before the next, so |dz| < 1.5 l: a compare each way
+// does what a division and a rounding did (at |dz| = l/2 both keep dz, as nearbyint's ties do),
+// at a fraction of the cost in the scalar filters.
+inline double axial_image(double dz, double l) {
+  const double half = 0.5 * l;
+  return dz - l * ((dz > half ? 1.0 : 0.0) - (dz < -half ? 1.0 : 0.0));
+}
+
 // The near list's skin as a fraction of the list's. The cost of a step's filter goes as the
 // near list's pairs plus the list's pairs over the steps between refreshes; this fraction
 // about minimises the sum in the run B/C drum (bench/results/README.md).
@@ -30,7 +39,7 @@ std::size_t compact_pairs(const std::int32_t* pi, const std::int32_t* pj, std::s
     const std::int32_t i = pi[k], j = pj[k];
     const double dx = x[j] - x[i], dy = y[j] - y[i];
     double dz = z[j] - z[i];
-    if constexpr (Periodic) dz -= l * std::nearbyint(dz / l);
+    if constexpr (Periodic) dz = axial_image(dz, l);
     const double reach = rad[i] + rad[j] + gap;
     out_i[n] = i;
     out_j[n] = j;
@@ -155,7 +164,7 @@ std::size_t Engine::append_pairs(std::int32_t i, std::size_t k0, std::size_t k1,
   for (std::size_t k = k0; k < k1; ++k) {
     const double dx = hx[k] - xi, dy = hy[k] - yi;
     double dz = hz[k] - zi;
-    if constexpr (Periodic) dz -= l * std::nearbyint(dz / l);
+    if constexpr (Periodic) dz = axial_image(dz, l);
     const double reach = ri + hr[k];
     within[k] = dx * dx + dy * dy + dz * dz < reach * reach;
   }
@@ -272,17 +281,30 @@ void Engine::plan_blocks() {
   const int nblocks = force_blocks - (cfg_.periodic ? 1 : 0);
   blocks_.assign(force_blocks, Block{});
   std::size_t offset = 0;
-  auto finish = [&](Block& b) {
-    std::int32_t lo = static_cast<std::int32_t>(p_.size()), hi = 0;
-    for (std::size_t k = b.pair_begin; k < b.pair_end; ++k) {
-      lo = std::min({lo, pair_i_[k], pair_j_[k]});
-      hi = std::max({hi, pair_i_[k] + 1, pair_j_[k] + 1});
-    }
+  const auto window = [&](std::int32_t lo, std::int32_t hi) {
     if (hi <= lo) lo = hi = 0;
-    b.lo = lo;
-    b.hi = hi;
-    b.offset = offset;
+    const Window w{lo, hi, offset};
     offset += static_cast<std::size_t>(hi - lo);
+    return w;
+  };
+  auto finish = [&](Block& b) {
+    const std::int32_t n = static_cast<std::int32_t>(p_.size());
+    std::int32_t lo_i = n, hi_i = 0, lo_j = n, hi_j = 0;
+    for (std::size_t k = b.pair_begin; k < b.pair_end; ++k) {
+      lo_i = std::min(lo_i, pair_i_[k]);
+      hi_i = std::max(hi_i, pair_i_[k] + 1);
+      lo_j = std::min(lo_j, pair_j_[k]);
+      hi_j = std::max(hi_j, pair_j_[k] + 1);
+    }
+    // Two windows where the i and the j are apart (the wrapping pairs): one buffer over both
+    // would span every grain in between and cost a pass over all of them at every step.
+    b.split = hi_j <= lo_i;
+    if (b.split) {
+      b.own = window(lo_i, hi_i);
+      b.other = window(lo_j, hi_j);
+    } else {
+      b.own = b.other = window(std::min(lo_i, lo_j), std::max(hi_i, hi_j));
+    }
   };
   for (int b = 0; b < nblocks; ++b) {
     blocks_[b].pair_begin = regular * b / nblocks;
@@ -407,7 +429,7 @@ void Engine::block_forces(int b, const PairTable4& t, bool refresh_near) {
     const std::int32_t i = ti[m], j = tj[m];
     const double dx = x[j] - x[i], dy = y[j] - y[i];
     double dz = z[j] - z[i];
-    if constexpr (Periodic) dz -= l * std::nearbyint(dz / l);
+    if constexpr (Periodic) dz = axial_image(dz, l);
     const double ri = rad[i], rj = rad[j];
     const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
     const double delta = ri + rj - r;
@@ -433,27 +455,30 @@ void Engine::block_forces(int b, const PairTable4& t, bool refresh_near) {
     max_overlap = std::max(max_overlap, delta / std::min(ri, rj));
   }
   // Phase 3: scatter into the block's buffer (zero), in list order (the order fixes the sums).
-  double* fx = bfx_.data() + blk.offset - blk.lo;
-  double* fy = bfy_.data() + blk.offset - blk.lo;
-  double* fz = bfz_.data() + blk.offset - blk.lo;
-  double* tx = btx_.data() + blk.offset - blk.lo;
-  double* ty = bty_.data() + blk.offset - blk.lo;
-  double* tz = btz_.data() + blk.offset - blk.lo;
+  const std::ptrdiff_t oi = static_cast<std::ptrdiff_t>(blk.own.offset) - blk.own.lo;
+  const std::ptrdiff_t oj = static_cast<std::ptrdiff_t>(blk.other.offset) - blk.other.lo;
+  double* fx = bfx_.data();
+  double* fy = bfy_.data();
+  double* fz = bfz_.data();
+  double* tx = btx_.data();
+  double* ty = bty_.data();
+  double* tz = btz_.data();
   for (std::size_t m = 0; m < n; ++m) {
     const std::int32_t i = ti[m], j = tj[m];
     const double ri = rad[i], rj = rad[j];
-    fx[i] += tfx[m];
-    fy[i] += tfy[m];
-    fz[i] += tfz[m];
-    fx[j] -= tfx[m];
-    fy[j] -= tfy[m];
-    fz[j] -= tfz[m];
-    tx[i] += ri * ttx[m];
-    ty[i] += ri * tty[m];
-    tz[i] += ri * ttz[m];
-    tx[j] += rj * ttx[m];
-    ty[j] += rj * tty[m];
-    tz[j] += rj * ttz[m];
+    const std::ptrdiff_t bi = i + oi, bj = j + oj;
+    fx[bi] += tfx[m];
+    fy[bi] += tfy[m];
+    fz[bi] += tfz[m];
+    fx[bj] -= tfx[m];
+    fy[bj] -= tfy[m];
+    fz[bj] -= tfz[m];
+    tx[bi] += ri * ttx[m];
+    ty[bi] += ri * tty[m];
+    tz[bi] += ri * ttz[m];
+    tx[bj] += rj * ttx[m];
+    ty[bj] += rj * tty[m];
+    tz[bj] += rj * ttz[m];
   }
   block_contacts_[b] = static_cast<std::int64_t>(n);
   block_overlap_[b] = max_overlap;
@@ -609,20 +634,20 @@ WallTally wall_range(const GrainArrays a, const Walls w, const std::int32_t* __r
   return {contacts, max_overlap};
 }
 
-// Adds a block's buffer into the grains' sums and leaves it zero for the next scatter, in the
-// same pass (a separate clearing pass costs as much as this one).
+// Adds a block's buffer (grain i at buffer index i + o) into the grains' sums and leaves it zero
+// for the next scatter, in the same pass (a separate clearing pass costs as much as this one).
 void drain_range(const GrainArrays a, double* __restrict bx, double* __restrict by, double* __restrict bz,
-                 double* __restrict cx, double* __restrict cy, double* __restrict cz, std::int64_t lo,
-                 std::int64_t hi) {
+                 double* __restrict cx, double* __restrict cy, double* __restrict cz, std::ptrdiff_t o,
+                 std::int64_t lo, std::int64_t hi) {
 #pragma omp simd
   for (std::int64_t i = lo; i < hi; ++i) {
-    a.fx[i] += bx[i];
-    a.fy[i] += by[i];
-    a.fz[i] += bz[i];
-    a.tx[i] += cx[i];
-    a.ty[i] += cy[i];
-    a.tz[i] += cz[i];
-    bx[i] = by[i] = bz[i] = cx[i] = cy[i] = cz[i] = 0;
+    a.fx[i] += bx[i + o];
+    a.fy[i] += by[i + o];
+    a.fz[i] += bz[i + o];
+    a.tx[i] += cx[i + o];
+    a.ty[i] += cy[i + o];
+    a.tz[i] += cz[i + o];
+    bx[i + o] = by[i + o] = bz[i + o] = cx[i + o] = cy[i + o] = cz[i + o] = 0;
   }
 }
 
@@ -666,10 +691,12 @@ void Engine::wall_forces_and_reduce(double kick) {
     contacts += tally.contacts;
     max_overlap = std::max(max_overlap, tally.max_overlap);
     for (const Block& b : blocks_) {
-      const std::int64_t lo = std::max<std::int64_t>(i0, b.lo), hi = std::min<std::int64_t>(i1, b.hi);
-      const std::size_t o = b.offset - static_cast<std::size_t>(b.lo);
-      drain_range(a, bfx_.data() + o, bfy_.data() + o, bfz_.data() + o, btx_.data() + o, bty_.data() + o,
-                btz_.data() + o, lo, hi);
+      for (const Window* win : {&b.own, &b.other}) {
+        if (win == &b.other && !b.split) break;
+        const std::int64_t lo = std::max<std::int64_t>(i0, win->lo), hi = std::min<std::int64_t>(i1, win->hi);
+        const std::ptrdiff_t o = static_cast<std::ptrdiff_t>(win->offset) - win->lo;
+        drain_range(a, bfx_.data(), bfy_.data(), bfz_.data(), btx_.data(), bty_.data(), btz_.data(), o, lo, hi);
+      }
     }
     if (kick != 0) kick_range(a, kick, i0, i1);
   }
@@ -782,7 +809,7 @@ Energy Engine::energy() const {
   for (std::size_t k = 0; k < pair_i_.size(); ++k) {
     const int i = pair_i_[k], j = pair_j_[k];
     double dx = p_.x[j] - p_.x[i], dy = p_.y[j] - p_.y[i], dz = p_.z[j] - p_.z[i];
-    if (cfg_.periodic) dz -= l * std::nearbyint(dz / l);
+    if (cfg_.periodic) dz = axial_image(dz, l);
     const double delta = p_.radius[i] + p_.radius[j] - std::sqrt(dx * dx + dy * dy + dz * dz);
     if (delta > 0) e.elastic += 0.5 * cfg_.table.pair[p_.species[i]][p_.species[j]].k * delta * delta;
   }
@@ -808,7 +835,7 @@ std::string Engine::describe_worst_contact() const {
   for (std::size_t k = 0; k < pair_i_.size(); ++k) {
     const int i = pair_i_[k], j = pair_j_[k];
     double dx = p.x[j] - p.x[i], dy = p.y[j] - p.y[i], dz = p.z[j] - p.z[i];
-    if (cfg_.periodic) dz -= l * std::nearbyint(dz / l);
+    if (cfg_.periodic) dz = axial_image(dz, l);
     const double ov = (p.radius[i] + p.radius[j] - std::sqrt(dx * dx + dy * dy + dz * dz)) /
                       std::min(p.radius[i], p.radius[j]);
     if (ov > worst) {

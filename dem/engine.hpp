@@ -147,10 +147,17 @@ private:
   // touch one before the next build, so the wall forces are evaluated for these alone.
   std::vector<std::int32_t> wall_candidates_;
   std::vector<PairBuffer> layer_buffers_;  // per range of cell layers, while building
+  // A particle index range [lo, hi) of a block's buffer, at `offset` into the buffers.
+  struct Window {
+    std::int32_t lo = 0, hi = 0;
+    std::size_t offset = 0;
+  };
+  // Its pairs' i fall in `own`, their j in `other`: the same window, except for the block of
+  // pairs that wrap around a periodic axis, whose i lie at the end of the order and j at the start.
   struct Block {
     std::size_t pair_begin = 0, pair_end = 0;
-    std::int32_t lo = 0, hi = 0;  // particle index range [lo, hi) its buffer covers
-    std::size_t offset = 0;       // into the buffers
+    Window own, other;
+    bool split = false;
   };
   std::vector<Block> blocks_;
   // The near list: the pairs of each block's range of the list within near_skin of touching,

@@ -1,0 +1,54 @@
+#!/usr/bin/env bash
+# This commit's engine against an earlier commit's, in one run: builds bench/floor at OLD in a
+# temporary worktree and at the working tree, then alternates the two on one checkpoint.
+#   bench/floor_ab.sh OLD [ROUNDS] [STEPS] [CHECKPOINT]     (defaults: 5 2000, a drum spun up here)
+# Without CHECKPOINT it pours and settles examples/run_b.toml and rotates it half a turn first.
+# Appends one row per timed run to bench/results/floor_ab.csv (kernel, threads, build, rates, the
+# process's CPU time) and prints the medians and the new/old ratios.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+old=${1:?usage: bench/floor_ab.sh OLD_COMMIT [ROUNDS] [STEPS] [CHECKPOINT]}
+rounds=${2:-5}
+steps=${3:-2000}
+ckpt=${4:-}
+old=$(git rev-parse --short=12 "$old")
+bash scripts/build.sh >/dev/null
+work=$(mktemp -d)
+trap 'git worktree remove --force "$work/old" >/dev/null 2>&1 || true; rm -rf "$work"' EXIT
+git worktree add --detach "$work/old" "$old" >/dev/null 2>&1
+cmake -S "$work/old" -B "$work/old/build" -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
+cmake --build "$work/old/build" -j "$(nproc)" --target floor >/dev/null
+if [ -z "$ckpt" ]; then
+  build/apps/drumseg run examples/run_b.toml -o "$work/spun.h5" --threads 2 --set time.rotations=0.5 \
+    --set output.snapshot_interval=100 --set output.checkpoint_interval=100 2>"$work/spin.log"
+  ckpt=$work/spun.h5.ckpt
+fi
+new=$(git rev-parse --short=12 HEAD)
+[ -z "$(git status --porcelain -- dem bench 2>/dev/null)" ] || new="$new+dirty"
+out=bench/results/floor_ab.csv
+[ -f "$out" ] || echo "kernel,threads,build,grains,steps,wall_s,psteps_per_s,cpu_s,date" > "$out"
+rows=$work/rows.csv
+for r in $(seq "$rounds"); do
+  for build in old new; do
+    bin=build/bench/floor label=$new
+    [ "$build" = old ] && bin=$work/old/build/bench/floor label=$old
+    "$bin" "$ckpt" "$steps" 1 1,2 2>&1 >/dev/null | grep -v '^kernel' |
+      awk -F, -v b="$label" -v d="$(date -u +%FT%TZ)" '{print $1","$2","b","$3","$4","$5","$6","$7","d}' >> "$rows"
+  done
+done
+cat "$rows" >> "$out"
+python3 - "$rows" "$old" "$new" <<'EOF'
+import collections, statistics, sys
+rates = collections.defaultdict(list)
+for line in open(sys.argv[1]):
+    kernel, threads, build, *_ , rate, cpu, date = line.strip().split(",")
+    rates[(kernel, threads, build)].append(float(rate))
+old, new = sys.argv[2], sys.argv[3]
+print(f"medians of {len(rates[('engine', '1', old)])} alternating rounds, p-steps/s")
+print("kernel  threads  old (%s)  new (%s)  new/old" % (old, new))
+for kernel in ("engine", "floor"):
+    for threads in ("1", "2"):
+        a = statistics.median(rates[(kernel, threads, old)])
+        b = statistics.median(rates[(kernel, threads, new)])
+        print(f"{kernel:7} {threads:>7}  {a:10.3g}  {b:10.3g}  {b / a:7.2f}")
+EOF
