@@ -4,7 +4,8 @@
 # R = 96 mm, 8 small per large at equal volume, 13,050 grains per 0.40 m) with a periodic axis
 # whose length grows with N, so the bed's depth and every grain's surroundings stay the same.
 # Per N: pour, settle for 0.2 s (the fall over one diameter; the bed's contacts are made) and
-# rotate a twentieth of a turn (spin-up, its wall time recorded), then REPS resumed runs of max(2000, 5e7/N)
+# rotate a quarter turn (spin-up, its wall time recorded; every size then rotates steadily, so the
+# timed windows, short for large N and long for small, see the same flow), then REPS resumed runs of max(2000, 5e7/N)
 # steps on 1 and 2 threads from that checkpoint, each under /usr/bin/time -v (peak RSS),
 # interleaved over sizes and thread counts so that the machine's slow periods spread evenly.
 # Writes bench/results/scaling.csv (one row per run, the spin-up's own wall time as kind
@@ -40,7 +41,7 @@ policy=${OMP_WAIT_POLICY:-default}
 # Samples every 0.01 rotation (~500 steps): the frame's cost is timed, as a run pays it.
 common=(--set drum.axis=periodic --set fill.max_settle_time=0.2 --set output.sample_interval=0.01
         --set output.snapshot_interval=1000 --set output.checkpoint_interval=1000)
-spinup=0.05
+spinup=0.25
 declare -A size until length
 for n in "${grains[@]}"; do
   nl=$(( (n + 4) / 9 )); ns=$(( 8 * nl )); total=$(( ns + nl ))
