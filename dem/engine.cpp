@@ -598,9 +598,9 @@ void gravity_range(const GrainArrays a, const Vec3 g, std::int64_t i0, std::int6
   }
 }
 
-// Walls and gravity for the wall candidates grains[k0, k1) (distinct grains, so the indirect
-// stores carry no dependence). The sums are those of a pass over every grain, whose masked
-// wall forces are exact zeros away from the walls. A function of its own, with everything by
+// The walls' forces on the wall candidates grains[k0, k1), added to gravity's (distinct grains,
+// so the indirect stores carry no dependence). The sums are those of a pass over every grain,
+// whose masked wall forces are exact zeros away from the walls. A function of its own, with everything by
 // value, so that the loop vectorises (inside the parallel region the shared captures defeat
 // the vectoriser).
 WallTally wall_range(const GrainArrays a, const Walls w, const std::int32_t* __restrict grains, std::int64_t k0,
@@ -621,13 +621,12 @@ WallTally wall_range(const GrainArrays a, const Walls w, const std::int32_t* __r
     const PairCoefficients cc = pick(w.cap, is_large);
     const WallForce lo = wall_force(cc, d.lo, r, 0.0, 0.0, -1.0, vx, vy, vz, wx, wy, wz, -cap_om * y, cap_om * x);
     const WallForce hi = wall_force(cc, d.hi, r, 0.0, 0.0, 1.0, vx, vy, vz, wx, wy, wz, -cap_om * y, cap_om * x);
-    const double m = 1.0 / a.inv_mass[i];
-    a.fx[i] = ((c.fx + lo.fx) + hi.fx) + m * w.gravity.x;
-    a.fy[i] = ((c.fy + lo.fy) + hi.fy) + m * w.gravity.y;
-    a.fz[i] = ((c.fz + lo.fz) + hi.fz) + m * w.gravity.z;
-    a.tx[i] = (c.tx + lo.tx) + hi.tx;
-    a.ty[i] = (c.ty + lo.ty) + hi.ty;
-    a.tz[i] = (c.tz + lo.tz) + hi.tz;
+    a.fx[i] += (c.fx + lo.fx) + hi.fx;
+    a.fy[i] += (c.fy + lo.fy) + hi.fy;
+    a.fz[i] += (c.fz + lo.fz) + hi.fz;
+    a.tx[i] += (c.tx + lo.tx) + hi.tx;
+    a.ty[i] += (c.ty + lo.ty) + hi.ty;
+    a.tz[i] += (c.tz + lo.tz) + hi.tz;
     contacts += (d.cyl > 0) + (d.lo > 0) + (d.hi > 0);
     max_overlap = std::max(max_overlap, std::max(d.cyl, std::max(d.lo, d.hi)) / r);
   }
@@ -690,13 +689,14 @@ void Engine::wall_forces_and_reduce(double kick) {
                    std::lower_bound(first, wall_candidates_.end(), i1) - first);
     contacts += tally.contacts;
     max_overlap = std::max(max_overlap, tally.max_overlap);
+    const auto drain = [&](const Window& win) {
+      const std::int64_t lo = std::max<std::int64_t>(i0, win.lo), hi = std::min<std::int64_t>(i1, win.hi);
+      const std::ptrdiff_t o = static_cast<std::ptrdiff_t>(win.offset) - win.lo;
+      drain_range(a, bfx_.data(), bfy_.data(), bfz_.data(), btx_.data(), bty_.data(), btz_.data(), o, lo, hi);
+    };
     for (const Block& b : blocks_) {
-      for (const Window* win : {&b.own, &b.other}) {
-        if (win == &b.other && !b.split) break;
-        const std::int64_t lo = std::max<std::int64_t>(i0, win->lo), hi = std::min<std::int64_t>(i1, win->hi);
-        const std::ptrdiff_t o = static_cast<std::ptrdiff_t>(win->offset) - win->lo;
-        drain_range(a, bfx_.data(), bfy_.data(), bfz_.data(), btx_.data(), bty_.data(), btz_.data(), o, lo, hi);
-      }
+      drain(b.own);
+      if (b.split) drain(b.other);
     }
     if (kick != 0) kick_range(a, kick, i0, i1);
   }
