@@ -28,9 +28,9 @@ fi
 bin=build/bench/dt_accuracy
 drumseg=build/apps/drumseg
 out=bench/results/dt_accuracy.csv
-commit=$(git rev-parse --short=12 HEAD 2>/dev/null || echo unknown)
-[ -z "$(git status --porcelain -- dem apps bench/dt_accuracy.cpp 2>/dev/null)" ] || commit="$commit+dirty"
-machine="$(nproc) cores $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //')"
+source bench/stamp.sh
+commit=$(bench_commit dem apps bench/dt_accuracy.cpp)
+machine=$(bench_machine)
 stamp() { while IFS= read -r line; do echo "$line,$commit,$(date -u +%FT%TZ),$machine"; done; }
 
 work=$(mktemp -d)

@@ -18,7 +18,8 @@ if [ -z "$ckpt" ]; then
   ckpt=$work/spun.h5.ckpt
 fi
 out=bench/results/floor.csv
-machine="$(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //')"
+source bench/stamp.sh
+machine=$(bench_machine)
 build/bench/floor "$ckpt" "$steps" "$reps" 1,2 2>"$work/rows.csv"
 [ -f "$out" ] || echo "kernel,threads,grains,steps,wall_s,psteps_per_s,cpu_s,commit,date,machine" > "$out"
 tail -n +2 "$work/rows.csv" | sed "s/\$/,$(date -u +%FT%TZ),$machine/" >> "$out"

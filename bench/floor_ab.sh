@@ -23,12 +23,12 @@ if [ -z "$ckpt" ]; then
     --set output.snapshot_interval=100 --set output.checkpoint_interval=100 2>"$work/spin.log"
   ckpt=$work/spun.h5.ckpt
 fi
-new=$(git rev-parse --short=12 HEAD)
-[ -z "$(git status --porcelain -- dem bench 2>/dev/null)" ] || new="$new+dirty"
+source bench/stamp.sh
+new=$(bench_commit dem bench)
 out=bench/results/floor_ab.csv
 [ -f "$out" ] || echo "kernel,threads,build,grains,steps,wall_s,psteps_per_s,cpu_s,date" > "$out"
 rows=$work/rows.csv
-for r in $(seq "$rounds"); do
+for _ in $(seq "$rounds"); do
   for build in old new; do
     bin=build/bench/floor label=$new
     [ "$build" = old ] && bin=$work/old/build/bench/floor label=$old

@@ -18,9 +18,9 @@ cmake --build build -j2 --target drumseg >/dev/null
 drumseg=build/apps/drumseg
 scene=examples/run_c.toml
 out=bench/results/run_c_estimate.csv
-commit=$(git rev-parse --short=12 HEAD 2>/dev/null || echo unknown)
-[ -z "$(git status --porcelain -- dem apps 2>/dev/null)" ] || commit="$commit+dirty"
-machine="$(nproc) cores $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //')"
+source bench/stamp.sh
+commit=$(bench_commit)
+machine=$(bench_machine)
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 [ -f "$out" ] || echo "kind,threads,rotations,steps,wall_s,psteps_per_s,commit,date,machine" > "$out"

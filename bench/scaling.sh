@@ -28,9 +28,9 @@ drumseg=build/apps/drumseg
 scene=examples/run_b.toml
 out=bench/results/scaling.csv
 summary=bench/results/scaling_summary.csv
-commit=$(git rev-parse --short=12 HEAD 2>/dev/null || echo unknown)
-[ -z "$(git status --porcelain -- dem apps 2>/dev/null)" ] || commit="$commit+dirty"
-machine="$(nproc) cores $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //')"
+source bench/stamp.sh
+commit=$(bench_commit)
+machine=$(bench_machine)
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 echo "kind,grains,threads,rep,steps,wall_s,psteps_per_s,max_rss_kb,drum_length_m,omp_wait_policy,commit,date,machine" > "$out"

@@ -14,8 +14,9 @@ drumseg=build/apps/drumseg
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 out=bench/results/throughput.csv
-commit=$(git rev-parse --short=12 HEAD 2>/dev/null || echo unknown)
-machine="$(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //')"
+source bench/stamp.sh
+commit=$(bench_commit)
+machine=$(bench_machine)
 [ -f "$out" ] || echo "code,scene,threads,grains,steps,wall_s,psteps_per_s,commit,date,machine" > "$out"
 
 # Rotations are whole sample intervals: sample every 0.05 rotation (~2,500 steps), a frame

@@ -18,8 +18,9 @@ need() {
 }
 need liggghts:liggghts lmp:lammps mpirun:openmpi-bin gnuplot:gnuplot-nox python3:python3 h5dump:hdf5-tools
 
-commit=$(git -C "$root" rev-parse --short=12 HEAD 2>/dev/null || echo unknown)
-machine="$(nproc --all) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //')"
+source "$root/bench/stamp.sh"
+commit=$(bench_commit)
+machine=$(bench_machine)
 v_liggghts=$(dpkg-query -W -f '${Version}' liggghts)
 v_lammps=$(dpkg-query -W -f '${Version}' lammps)
 

@@ -1,0 +1,15 @@
+# shellcheck shell=bash
+# Sourced by the bench scripts: what a result row names as its build and its machine.
+#   bench_commit [PATH...]   HEAD's short hash, with "+dirty" where PATHs (default: dem apps) have changes
+#   bench_machine            "N cores MODEL" (no comma: it is one CSV field)
+bench_root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+bench_commit() {
+  local paths=("$@") hash
+  [ ${#paths[@]} -gt 0 ] || paths=(dem apps)
+  hash=$(git -C "$bench_root" rev-parse --short=12 HEAD 2>/dev/null || echo unknown)
+  [ -z "$(git -C "$bench_root" status --porcelain -- "${paths[@]}" 2>/dev/null)" ] || hash="$hash+dirty"
+  echo "$hash"
+}
+bench_machine() {
+  echo "$(nproc --all) cores $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //')"
+}
