@@ -23,6 +23,7 @@
 #include "dem/engine.hpp"
 #include "dem/fill.hpp"
 #include "dem/observe.hpp"
+#include "fields/number.hpp"
 
 #include <omp.h>
 
@@ -32,6 +33,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <numbers>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -45,15 +47,8 @@ constexpr const char* kHeader =
     "err_LW,energy_drift,energy_maxdev,angle_deg,rsi_end,rsi_last_rot,status,steps,wall_s,psteps_per_s,threads,rotations";
 
 double number(const std::string& text, const char* what) {
-  std::size_t used = 0;
-  double v = 0;
-  try {
-    v = std::stod(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used != text.size()) throw std::invalid_argument(std::string(what) + ": not a number: " + text);
-  return v;
+  if (const std::optional<double> v = drumseg::fields::whole_number(text)) return *v;
+  throw std::invalid_argument(std::string(what) + ": not a number: " + text);
 }
 
 // "1/30" or "0.0333".

@@ -3,6 +3,7 @@
 #pragma once
 
 #include "coupling/fit.hpp"
+#include "fields/number.hpp"
 
 #include <CLI/CLI.hpp>
 #include <unistd.h>
@@ -40,15 +41,8 @@ inline void add_fit_options(CLI::App& cmd, FitCommandOptions& o) {
 }
 
 inline double parse_value(const std::string& key, const std::string& text) {
-  std::size_t used = 0;
-  double v = 0;
-  try {
-    v = std::stod(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used == 0 || used != text.size()) throw std::invalid_argument("--start " + key + ": not a number: " + text);
-  return v;
+  if (const std::optional<double> v = fields::whole_number(text)) return *v;
+  throw std::invalid_argument("--start " + key + ": not a number: " + text);
 }
 
 // Progress on stderr when it is a terminal: the iteration, the cost and a bound on the time left
