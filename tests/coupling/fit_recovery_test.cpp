@@ -14,6 +14,7 @@
 namespace drumseg::coupling {
 namespace {
 
+using testing::cahn_hilliard_truth;
 using testing::Truth;
 
 FitOptions options_for(const Truth& t, std::vector<std::pair<std::string, double>> start, double to) {
@@ -23,16 +24,6 @@ FitOptions options_for(const Truth& t, std::vector<std::pair<std::string, double
   o.to = to;
   o.start = std::move(start);
   return o;
-}
-
-Truth cahn_hilliard_truth() {
-  Truth t;
-  t.model = "cahn_hilliard";
-  t.parameters = {{"D0", 1.0}, {"xi", 1.0}, {"eta", 0.3}, {"phi_mid", 0.5}, {"phi_amp", 0.45}};
-  t.cells = 12;
-  t.length = 12;
-  t.until = 20;
-  return t;
 }
 
 // Stationary bands with the angle measured in rad (angle_unit = 1, as for a DEM run) at the demo's

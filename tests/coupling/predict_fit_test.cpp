@@ -18,12 +18,7 @@ namespace {
 constexpr double kUntil = 600;  // rotations of the rest
 
 TEST(Predict, FromAFitToTheFirstPartPredictsTheRestsBandCount) {
-  testing::Truth t;
-  t.model = "cahn_hilliard";
-  t.parameters = {{"D0", 1.0}, {"xi", 1.0}, {"eta", 0.3}, {"phi_mid", 0.5}, {"phi_amp", 0.45}};
-  t.cells = 24;
-  t.length = 24;
-  t.until = 20;
+  testing::Truth t = testing::cahn_hilliard_truth(24);
   // Five bands of unequal widths from a smooth start: the narrowest (about 2.5 xi) is squeezed
   // out by its neighbours long after the data end.
   t.profile.resize(t.cells);

@@ -10,12 +10,7 @@ namespace drumseg::coupling {
 namespace {
 
 TEST(Select, CahnHilliardDataSelectCahnHilliard) {
-  testing::Truth t;
-  t.model = "cahn_hilliard";
-  t.parameters = {{"D0", 1.0}, {"xi", 1.0}, {"eta", 0.3}, {"phi_mid", 0.5}, {"phi_amp", 0.45}};
-  t.cells = 12;
-  t.length = 12;
-  t.until = 20;
+  const testing::Truth t = testing::cahn_hilliard_truth();
   FitOptions o;
   o.from = 0;
   o.to = 14;

@@ -30,6 +30,18 @@ struct Truth {
   bool with_second_field = true;      // the angle or core field as a measured field
 };
 
+// Stationary Cahn-Hilliard bands, one cell per xi, over 20 rotations: the case the fit, the
+// selection and the prediction tests start from.
+inline Truth cahn_hilliard_truth(int cells = 12) {
+  Truth t;
+  t.model = "cahn_hilliard";
+  t.parameters = {{"D0", 1.0}, {"xi", 1.0}, {"eta", 0.3}, {"phi_mid", 0.5}, {"phi_amp", 0.45}};
+  t.cells = cells;
+  t.length = cells;
+  t.until = 20;
+  return t;
+}
+
 inline std::vector<double> default_profile(int cells, double mean) {
   std::vector<double> u(cells);
   for (int i = 0; i < cells; ++i) {
