@@ -9,4 +9,12 @@ target_include_directories(drumseg PRIVATE ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_B
 target_link_libraries(drumseg PRIVATE drumseg_dem drumseg_fields drumseg_continuum drumseg_coupling CLI11::CLI11 PkgConfig::PLPLOT)
 target_compile_definitions(drumseg PRIVATE DRUMSEG_GIT_COMMIT="${DRUMSEG_GIT_COMMIT}"
   DRUMSEG_VERSION="${PROJECT_VERSION}")
+# CLI11 is header-only: every command file parses it (precompiled once here) and compiles the
+# parts it uses. Optimising those under the sanitizers took ~35 s a file, 40 % of the
+# sanitized build; the command layer is argument parsing and file plumbing over the libraries,
+# which keep -O2, so there it is built unoptimised.
+target_precompile_headers(drumseg PRIVATE <CLI/CLI.hpp> <filesystem> <iostream> <memory> <sstream> <string> <vector>)
+if(DRUMSEG_SANITIZE)
+  target_compile_options(drumseg PRIVATE -O0)
+endif()
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/examples/demo.toml)
