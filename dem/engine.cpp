@@ -129,15 +129,23 @@ void Engine::sort_by_cell() {
                                    &p_.tz, &p_.radius, &p_.inv_mass, &p_.inv_inertia};
   constexpr int count = static_cast<int>(std::size(arrays));
   scratch_d_.resize(count);
+  for (auto& tmp : scratch_d_) tmp.resize(n);
   const std::int32_t* order = scratch_index_.data();
-#pragma omp parallel for schedule(static) if (static_cast<std::int64_t>(n) >= parallel_threshold)
-  for (int a = 0; a < count; ++a) {
-    std::vector<double>& v = *arrays[a];
-    std::vector<double>& tmp = scratch_d_[a];
-    tmp.resize(n);
-    for (std::size_t k = 0; k < n; ++k) tmp[k] = v[order[k]];
-    v.swap(tmp);
+  // Each thread writes the range of grains that its per-grain loops own (as they split them),
+  // so the new arrays are in its own cache; split by array, half of every thread's grains
+  // would sit in the other core's cache after every rebuild.
+#pragma omp parallel if (static_cast<std::int64_t>(n) >= parallel_threshold)
+  {
+    const std::size_t nt = static_cast<std::size_t>(omp_get_num_threads());
+    const std::size_t t = static_cast<std::size_t>(omp_get_thread_num());
+    const std::size_t k0 = n * t / nt, k1 = n * (t + 1) / nt;
+    for (int a = 0; a < count; ++a) {
+      const double* v = arrays[a]->data();
+      double* tmp = scratch_d_[a].data();
+      for (std::size_t k = k0; k < k1; ++k) tmp[k] = v[order[k]];
+    }
   }
+  for (int a = 0; a < count; ++a) arrays[a]->swap(scratch_d_[a]);
   const auto permute = [&](auto& v) {
     auto tmp = v;
     for (std::size_t k = 0; k < n; ++k) tmp[k] = v[order[k]];
@@ -249,15 +257,16 @@ void Engine::build_pairs(const double* px, const double* py, const double* pz) {
     else
       layer_pairs<false>(z0, z1, px, py, pz, layer_buffers_[part]);
   }
-  std::size_t total = 0;
-  for (const PairBuffer& b : layer_buffers_) total += b.count;
-  pair_i_.resize(total);
-  pair_j_.resize(total);
-  std::size_t at = 0;
-  for (const PairBuffer& b : layer_buffers_) {
-    std::copy_n(b.i.begin(), b.count, pair_i_.begin() + static_cast<std::ptrdiff_t>(at));
-    std::copy_n(b.j.begin(), b.count, pair_j_.begin() + static_cast<std::ptrdiff_t>(at));
-    at += b.count;
+  std::vector<std::size_t> at(parts + 1, 0);
+  for (int part = 0; part < parts; ++part) at[part + 1] = at[part] + layer_buffers_[part].count;
+  pair_i_.resize(at[parts]);
+  pair_j_.resize(at[parts]);
+  // Joined by the thread that found them, which is about the one whose blocks use them.
+#pragma omp parallel for schedule(static) if (static_cast<std::int64_t>(p_.size()) >= parallel_threshold)
+  for (int part = 0; part < parts; ++part) {
+    const PairBuffer& b = layer_buffers_[part];
+    std::copy_n(b.i.begin(), b.count, pair_i_.begin() + static_cast<std::ptrdiff_t>(at[part]));
+    std::copy_n(b.j.begin(), b.count, pair_j_.begin() + static_cast<std::ptrdiff_t>(at[part]));
   }
 }
 
@@ -332,11 +341,8 @@ void Engine::plan_blocks() {
 void Engine::rebuild() {
   sort_by_cell();
   build_pairs(p_.x.data(), p_.y.data(), p_.z.data());
-  find_wall_candidates(p_.x.data(), p_.y.data(), p_.z.data());
   plan_blocks();
-  ref_x_ = p_.x;
-  ref_y_ = p_.y;
-  ref_z_ = p_.z;
+  mark_reference(p_.x.data(), p_.y.data(), p_.z.data());
   force_rebuild_ = false;
   ++rebuilds_;
 }
@@ -355,8 +361,8 @@ void Engine::restore(Particles p, std::vector<double> ref_x, std::vector<double>
   if (!std::is_sorted(cell_id.begin(), cell_id.end()))
     throw std::invalid_argument("checkpoint: particles are not in the order of their last list build");
   build_pairs(ref_x_.data(), ref_y_.data(), ref_z_.data());
-  find_wall_candidates(ref_x_.data(), ref_y_.data(), ref_z_.data());
   plan_blocks();
+  mark_reference(ref_x_.data(), ref_y_.data(), ref_z_.data());
   step_ = step;
   force_rebuild_ = false;
 }
@@ -657,16 +663,37 @@ void kick_range(const GrainArrays a, double h, std::int64_t i0, std::int64_t i1)
 
 }  // namespace
 
-void Engine::find_wall_candidates(const double* px, const double* py, const double* pz) {
+void Engine::mark_reference(const double* px, const double* py, const double* pz) {
+  const std::int64_t n = static_cast<std::int64_t>(p_.size());
+  const bool copy = px != ref_x_.data();
+  if (copy)
+    for (auto* v : {&ref_x_, &ref_y_, &ref_z_}) v->resize(p_.size());
   // Forces are evaluated no further than half a skin from these positions (see kick_drift), and
   // a grain's gap to a wall closes by at most its displacement.
   const Walls w = walls_of(cfg_, omega_);
   const double reach = -0.5 * cfg_.skin;
-  wall_candidates_.clear();
-  for (std::size_t i = 0; i < p_.size(); ++i) {
-    const WallGaps d = wall_gaps(w, px[i], py[i], pz[i], p_.radius[i]);
-    if (std::max({d.cyl, d.lo, d.hi}) > reach) wall_candidates_.push_back(static_cast<std::int32_t>(i));
+  const double* rad = p_.radius.data();
+  std::vector<std::vector<std::int32_t>> found;
+  // By thread, over the grain ranges of the per-grain loops (the serial pass was a few per cent
+  // of a 2-thread run), then joined in range order.
+#pragma omp parallel if (n >= parallel_threshold)
+  {
+    const std::int64_t nt = omp_get_num_threads(), t = omp_get_thread_num();
+#pragma omp single
+    found.resize(static_cast<std::size_t>(nt));
+    std::vector<std::int32_t>& mine = found[static_cast<std::size_t>(t)];
+    for (std::int64_t i = n * t / nt; i < n * (t + 1) / nt; ++i) {
+      if (copy) {
+        ref_x_[i] = px[i];
+        ref_y_[i] = py[i];
+        ref_z_[i] = pz[i];
+      }
+      const WallGaps d = wall_gaps(w, px[i], py[i], pz[i], rad[i]);
+      if (std::max({d.cyl, d.lo, d.hi}) > reach) mine.push_back(static_cast<std::int32_t>(i));
+    }
   }
+  wall_candidates_.clear();
+  for (const auto& part : found) wall_candidates_.insert(wall_candidates_.end(), part.begin(), part.end());
 }
 
 void Engine::wall_forces_and_reduce(double kick) {

@@ -124,7 +124,9 @@ private:
   std::size_t append_pairs(std::int32_t i, std::size_t k0, std::size_t k1, const double* x, const double* y,
                            const double* z, PairBuffer& out, std::size_t n) const;
   void fill_cells(const double* x, const double* y, const double* z, std::vector<std::int32_t>& cell_id);
-  void find_wall_candidates(const double* x, const double* y, const double* z);
+  // The positions of a build: copied as the reference positions (unless they are those) and
+  // searched for the wall candidates.
+  void mark_reference(const double* x, const double* y, const double* z);
   void plan_blocks();
   int cell_of(double x, double y, double z) const;
 
