@@ -14,6 +14,17 @@ namespace {
 // Below this many grains a parallel region costs more than it saves.
 constexpr std::int64_t parallel_threshold = 1024;
 
+// The grains [first, second) of the calling thread inside a parallel region. Every per-grain
+// pass, the rebuild's included, splits the grains this way, so each thread keeps working the
+// grains it last wrote, in its own core's cache.
+struct GrainRange {
+  std::int64_t first, second;
+};
+inline GrainRange thread_grains(std::int64_t n) {
+  const std::int64_t nt = omp_get_num_threads(), t = omp_get_thread_num();
+  return {n * t / nt, n * (t + 1) / nt};
+}
+
 // The nearest periodic image of an axial separation. Positions are wrapped into [0, l) at every
 // list build and move less than a skin before the next, so |dz| < 1.5 l: a compare each way
 // does what a division and a rounding did (at |dz| = l/2 both keep dz, as nearbyint's ties do),
@@ -131,18 +142,15 @@ void Engine::sort_by_cell() {
   scratch_d_.resize(count);
   for (auto& tmp : scratch_d_) tmp.resize(n);
   const std::int32_t* order = scratch_index_.data();
-  // Each thread writes the range of grains that its per-grain loops own (as they split them),
-  // so the new arrays are in its own cache; split by array, half of every thread's grains
-  // would sit in the other core's cache after every rebuild.
+  // By grain range (thread_grains), not by array: split by array, half of every thread's
+  // grains would sit in the other core's cache after every rebuild.
 #pragma omp parallel if (static_cast<std::int64_t>(n) >= parallel_threshold)
   {
-    const std::size_t nt = static_cast<std::size_t>(omp_get_num_threads());
-    const std::size_t t = static_cast<std::size_t>(omp_get_thread_num());
-    const std::size_t k0 = n * t / nt, k1 = n * (t + 1) / nt;
+    const GrainRange r = thread_grains(static_cast<std::int64_t>(n));
     for (int a = 0; a < count; ++a) {
       const double* v = arrays[a]->data();
       double* tmp = scratch_d_[a].data();
-      for (std::size_t k = k0; k < k1; ++k) tmp[k] = v[order[k]];
+      for (std::int64_t k = r.first; k < r.second; ++k) tmp[k] = v[order[k]];
     }
   }
   for (int a = 0; a < count; ++a) arrays[a]->swap(scratch_d_[a]);
@@ -674,15 +682,15 @@ void Engine::mark_reference(const double* px, const double* py, const double* pz
   const double reach = -0.5 * cfg_.skin;
   const double* rad = p_.radius.data();
   std::vector<std::vector<std::int32_t>> found;
-  // By thread, over the grain ranges of the per-grain loops (the serial pass was a few per cent
-  // of a 2-thread run), then joined in range order.
+  // By thread_grains, then joined in range order (the serial pass was a few per cent of a
+  // 2-thread run).
 #pragma omp parallel if (n >= parallel_threshold)
   {
-    const std::int64_t nt = omp_get_num_threads(), t = omp_get_thread_num();
 #pragma omp single
-    found.resize(static_cast<std::size_t>(nt));
-    std::vector<std::int32_t>& mine = found[static_cast<std::size_t>(t)];
-    for (std::int64_t i = n * t / nt; i < n * (t + 1) / nt; ++i) {
+    found.resize(static_cast<std::size_t>(omp_get_num_threads()));
+    std::vector<std::int32_t>& mine = found[static_cast<std::size_t>(omp_get_thread_num())];
+    const GrainRange r = thread_grains(n);
+    for (std::int64_t i = r.first; i < r.second; ++i) {
       if (copy) {
         ref_x_[i] = px[i];
         ref_y_[i] = py[i];
@@ -707,8 +715,8 @@ void Engine::wall_forces_and_reduce(double kick) {
   // blocks in block order: the same order for any number of threads.
 #pragma omp parallel reduction(+ : contacts) reduction(max : max_overlap) if (n >= parallel_threshold)
   {
-    const std::int64_t nt = omp_get_num_threads(), t = omp_get_thread_num();
-    const std::int64_t i0 = n * t / nt, i1 = n * (t + 1) / nt;
+    const GrainRange r = thread_grains(n);
+    const std::int64_t i0 = r.first, i1 = r.second;
     gravity_range(a, w.gravity, i0, i1);
     const auto first = wall_candidates_.begin();
     const WallTally tally =
@@ -782,9 +790,9 @@ double Engine::kick_and_drift() {
   double max_d2 = 0, max_v2 = 0;
 #pragma omp parallel reduction(max : max_d2, max_v2) if (n >= parallel_threshold)
   {
-    const std::int64_t nt = omp_get_num_threads(), t = omp_get_thread_num();
+    const GrainRange r = thread_grains(n);
     const Travel tr = kick_drift_range(a, p_.x.data(), p_.y.data(), p_.z.data(), ref_x_.data(), ref_y_.data(),
-                                       ref_z_.data(), 0.5 * dt(), dt(), n * t / nt, n * (t + 1) / nt);
+                                       ref_z_.data(), 0.5 * dt(), dt(), r.first, r.second);
     max_d2 = tr.max_d2;
     max_v2 = tr.max_v2;
   }
