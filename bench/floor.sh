@@ -12,13 +12,9 @@ ckpt=${3:-}
 bash scripts/build.sh >/dev/null
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-if [ -z "$ckpt" ]; then
-  build/apps/drumseg run examples/run_b.toml -o "$work/spun.h5" --threads 2 --set time.rotations=0.5 \
-    --set output.snapshot_interval=100 --set output.checkpoint_interval=100 2>"$work/spin.log"
-  ckpt=$work/spun.h5.ckpt
-fi
-out=bench/results/floor.csv
 source bench/stamp.sh
+[ -n "$ckpt" ] || ckpt=$(bench_spun_run_b "$work")
+out=bench/results/floor.csv
 machine=$(bench_machine)
 build/bench/floor "$ckpt" "$steps" "$reps" 1,2 2>"$work/rows.csv"
 [ -f "$out" ] || echo "kernel,threads,grains,steps,wall_s,psteps_per_s,cpu_s,commit,date,machine" > "$out"

@@ -18,12 +18,8 @@ trap 'git worktree remove --force "$work/old" >/dev/null 2>&1 || true; rm -rf "$
 git worktree add --detach "$work/old" "$old" >/dev/null 2>&1
 cmake -S "$work/old" -B "$work/old/build" -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
 cmake --build "$work/old/build" -j "$(nproc)" --target floor >/dev/null
-if [ -z "$ckpt" ]; then
-  build/apps/drumseg run examples/run_b.toml -o "$work/spun.h5" --threads 2 --set time.rotations=0.5 \
-    --set output.snapshot_interval=100 --set output.checkpoint_interval=100 2>"$work/spin.log"
-  ckpt=$work/spun.h5.ckpt
-fi
 source bench/stamp.sh
+[ -n "$ckpt" ] || ckpt=$(bench_spun_run_b "$work")
 new=$(bench_commit dem bench)
 out=bench/results/floor_ab.csv
 [ -f "$out" ] || echo "kernel,threads,build,grains,steps,wall_s,psteps_per_s,cpu_s,date" > "$out"

@@ -1,7 +1,10 @@
 # shellcheck shell=bash
-# Sourced by the bench scripts: what a result row names as its build and its machine.
+# Sourced by the bench scripts: what a result row names as its build and its machine, and the
+# spun-up drum the engine timings start from.
 #   bench_commit [PATH...]   HEAD's short hash, with "+dirty" where PATHs (default: dem apps) have changes
 #   bench_machine            "N cores MODEL" (no comma: it is one CSV field)
+#   bench_spun_run_b DIR     pours, settles and rotates examples/run_b.toml half a turn in DIR (built
+#                            drumseg needed); prints the checkpoint's path
 bench_root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 bench_commit() {
   local paths=("$@") hash
@@ -12,4 +15,10 @@ bench_commit() {
 }
 bench_machine() {
   echo "$(nproc --all) cores $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //')"
+}
+bench_spun_run_b() {
+  "$bench_root/build/apps/drumseg" run "$bench_root/examples/run_b.toml" -o "$1/spun.h5" --threads 2 \
+    --set time.rotations=0.5 --set output.snapshot_interval=100 --set output.checkpoint_interval=100 \
+    2>"$1/spin.log" >/dev/null
+  echo "$1/spun.h5.ckpt"
 }
