@@ -4,6 +4,7 @@
 
 #include <unistd.h>
 
+#include <cmath>
 #include <iostream>
 #include <memory>
 
@@ -28,7 +29,8 @@ void add_run(CLI::App& app) {
     guarded("run", [&] {
       const dem::RunSummary s = dem::run(*opt, std::cerr);
       std::cerr << "drumseg run: neighbour list " << s.pairs_per_grain << " pairs per grain, rebuilt every "
-                << s.steps_per_rebuild << " steps; " << s.contacts_per_grain << " contacts per grain\n";
+                << s.steps_per_rebuild << " steps (" << std::lround(100 * s.rebuild_share) << " % of the time); "
+                << s.contacts_per_grain << " contacts per grain\n";
       std::cerr << "drumseg run: " << s.grains << " grains, " << s.steps << " steps in " << s.wall_seconds
                 << " s: " << s.particle_steps_per_second << " p-steps/s; wrote " << opt->output << "\n";
     });

@@ -2,7 +2,7 @@
 //   floor   the engine's own force, wall and integration code over exactly the touching pairs of
 //           each step: a list without skin, rebuilt (sorted, searched) before every force pass,
 //           the rebuild untimed. No list can hold fewer pairs, so no step of this design is cheaper.
-//   engine  Engine::step() as a run calls it: a skin, a rebuild when a grain has moved half of it.
+//   engine  Engine::advance() as a run calls it: a skin, a rebuild when a grain has moved half of it.
 // Both start from the same checkpointed state for every repetition and thread count, alternately,
 // so a slow period of a shared machine hits both.
 //
@@ -48,7 +48,7 @@ Timing time_engine(Engine e, int steps) {
   e.compute_forces();
   const auto t0 = clock_type::now();
   const double c0 = cpu_seconds();
-  for (int s = 0; s < steps; ++s) e.step();
+  e.advance(steps);
   return {seconds_since(t0), cpu_seconds() - c0, 0};
 }
 
@@ -59,23 +59,22 @@ Timing time_floor(const Engine& from, int steps) {
   e.set_omega(from.omega());
   e.particles() = from.particles();
   e.compute_forces();
-  Timing out;
-  double pairs = 0;
-  for (int s = 0; s < steps; ++s) {
-    const auto t0 = clock_type::now();
-    double c0 = cpu_seconds();
-    e.kick_drift();
-    out.seconds += seconds_since(t0);
-    out.cpu += cpu_seconds() - c0;
-    e.rebuild();
-    pairs += static_cast<double>(e.pair_count());
-    const auto t1 = clock_type::now();
-    c0 = cpu_seconds();
-    e.finish_step();
-    out.seconds += seconds_since(t1);
-    out.cpu += cpu_seconds() - c0;
+  // Without a skin every step that moves a grain rebuilds the list; the rebuilds' time is taken off.
+  const std::int64_t rebuilds = e.rebuild_count();
+  const Engine::Elapsed upkeep = e.rebuild_time();
+  const auto t0 = clock_type::now();
+  const double c0 = cpu_seconds();
+  e.advance(steps);
+  Timing out{seconds_since(t0), cpu_seconds() - c0, 0};
+  if (e.rebuild_count() - rebuilds != steps) {
+    std::fprintf(stderr, "floor: the list without skin was rebuilt %lld times in %d steps\n",
+                 static_cast<long long>(e.rebuild_count() - rebuilds), steps);
+    std::exit(1);
   }
-  out.touching_per_grain = pairs / steps / static_cast<double>(e.particles().size());
+  out.seconds -= e.rebuild_time().wall - upkeep.wall;
+  out.cpu -= e.rebuild_time().cpu - upkeep.cpu;
+  // The touching pairs of the last step: their number is steady in steady rotation.
+  out.touching_per_grain = static_cast<double>(e.pair_count()) / static_cast<double>(e.particles().size());
   return out;
 }
 

@@ -2,7 +2,10 @@
 
 #include <omp.h>
 
+#include <time.h>
+
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <numbers>
 #include <sstream>
@@ -11,6 +14,13 @@
 namespace drumseg::dem {
 
 namespace {
+// CPU time of the process, all threads (for rebuild_time()).
+double process_cpu_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
 // Below this many grains a parallel region costs more than it saves.
 constexpr std::int64_t parallel_threshold = 1024;
 
@@ -347,12 +357,16 @@ void Engine::plan_blocks() {
 }
 
 void Engine::rebuild() {
+  const auto t0 = std::chrono::steady_clock::now();
+  const double c0 = process_cpu_seconds();
   sort_by_cell();
   build_pairs(p_.x.data(), p_.y.data(), p_.z.data());
   plan_blocks();
   mark_reference(p_.x.data(), p_.y.data(), p_.z.data());
   force_rebuild_ = false;
   ++rebuilds_;
+  rebuild_time_.wall += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  rebuild_time_.cpu += process_cpu_seconds() - c0;
 }
 
 void Engine::restore(Particles p, std::vector<double> ref_x, std::vector<double> ref_y,
@@ -373,129 +387,6 @@ void Engine::restore(Particles p, std::vector<double> ref_x, std::vector<double>
   mark_reference(ref_x_.data(), ref_y_.data(), ref_z_.data());
   step_ = step;
   force_rebuild_ = false;
-}
-
-template <bool Periodic>
-void Engine::pair_forces() {
-  PairTable4 t;
-  for (int a = 0; a < species_count; ++a)
-    for (int b = 0; b < species_count; ++b) {
-      const PairCoefficients& c = cfg_.table.pair[a][b];
-      t.k[2 * a + b] = c.k;
-      t.gamma[2 * a + b] = c.gamma;
-      t.mu[2 * a + b] = c.mu;
-      t.gamma_t[2 * a + b] = c.gamma_t;
-    }
-  const bool refresh = near_stale_;
-  // Contiguous blocks per thread, as the grain ranges of the per-grain loops are: a thread then
-  // reads mostly grains it moved itself, and its buffers are mostly drained by itself (blocks
-  // dealt round-robin cost 1.7x the CPU time on 2 threads, in cache-line transfers).
-#pragma omp parallel for schedule(static) if (static_cast<std::int64_t>(p_.size()) >= parallel_threshold)
-  for (int b = 0; b < force_blocks; ++b) block_forces<Periodic>(b, t, refresh);
-  if (refresh) {
-    near_stale_ = false;
-    near_travel_ = 0;
-  }
-}
-
-// One block of the pair list: its own pointers and locals, so that the vector loop sees no
-// aliasing through the parallel region's shared data.
-template <bool Periodic>
-void Engine::block_forces(int b, const PairTable4& t, bool refresh_near) {
-  const double l = cfg_.drum_length;
-  const double kSS = t.k[0], kSL = t.k[1], kLL = t.k[3], gSS = t.gamma[0], gSL = t.gamma[1], gLL = t.gamma[3];
-  const double mSS = t.mu[0], mSL = t.mu[1], mLL = t.mu[3], tSS = t.gamma_t[0], tSL = t.gamma_t[1],
-               tLL = t.gamma_t[3];
-  const double r_split = 0.5 * (cfg_.species.radius[small] + cfg_.species.radius[large]);
-  const double* x = p_.x.data();
-  const double* y = p_.y.data();
-  const double* z = p_.z.data();
-  const double* vx = p_.vx.data();
-  const double* vy = p_.vy.data();
-  const double* vz = p_.vz.data();
-  const double* wx = p_.wx.data();
-  const double* wy = p_.wy.data();
-  const double* wz = p_.wz.data();
-  const double* rad = p_.radius.data();
-  const Block& blk = blocks_[b];
-  // Phase 1: the near pairs of the block's list, when they are due; then the touching pairs of
-  // those. Both keep list order, so the touching pairs do not depend on when the near list was
-  // refreshed.
-  std::int32_t* near_i = near_i_.data() + blk.pair_begin;
-  std::int32_t* near_j = near_j_.data() + blk.pair_begin;
-  if (refresh_near)
-    near_count_[b] = compact_pairs<Periodic>(pair_i_.data() + blk.pair_begin, pair_j_.data() + blk.pair_begin,
-                                             blk.pair_end - blk.pair_begin, near_skin_, x, y, z, rad, l, near_i,
-                                             near_j);
-  std::int32_t* ti = touch_i_.data() + blk.pair_begin;
-  std::int32_t* tj = touch_j_.data() + blk.pair_begin;
-  const std::size_t n = compact_pairs<Periodic>(near_i, near_j, near_count_[b], 0.0, x, y, z, rad, l, ti, tj);
-  // Phase 2: their forces, vectorised, into per-contact arrays.
-  double* tfx = cfx_.data() + blk.pair_begin;
-  double* tfy = cfy_.data() + blk.pair_begin;
-  double* tfz = cfz_.data() + blk.pair_begin;
-  double* ttx = ctx_.data() + blk.pair_begin;
-  double* tty = cty_.data() + blk.pair_begin;
-  double* ttz = ctz_.data() + blk.pair_begin;
-  double max_overlap = 0;
-#pragma omp simd reduction(max : max_overlap)
-  for (std::size_t m = 0; m < n; ++m) {
-    const std::int32_t i = ti[m], j = tj[m];
-    const double dx = x[j] - x[i], dy = y[j] - y[i];
-    double dz = z[j] - z[i];
-    if constexpr (Periodic) dz = axial_image(dz, l);
-    const double ri = rad[i], rj = rad[j];
-    const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
-    const double delta = ri + rj - r;
-    const double inv_r = 1.0 / r;
-    const double nx = dx * inv_r, ny = dy * inv_r, nz = dz * inv_r;
-    // Velocity of i's contact point relative to j's: v_i - v_j + (R_i w_i + R_j w_j) x n.
-    const double ax = ri * wx[i] + rj * wx[j], ay = ri * wy[i] + rj * wy[j], az = ri * wz[i] + rj * wz[j];
-    const double rvx = vx[i] - vx[j] + (ay * nz - az * ny);
-    const double rvy = vy[i] - vy[j] + (az * nx - ax * nz);
-    const double rvz = vz[i] - vz[j] + (ax * ny - ay * nx);
-    // The table is symmetric: the number of large grains (0 S-S, 1 S-L, 2 L-L) picks the pair,
-    // told by the radii already loaded (a byte gather of the species does not vectorise).
-    const int kind = (ri > r_split) + (rj > r_split);
-    const PairCoefficients c{kind == 0 ? kSS : (kind == 1 ? kSL : kLL), kind == 0 ? gSS : (kind == 1 ? gSL : gLL),
-                             kind == 0 ? mSS : (kind == 1 ? mSL : mLL), kind == 0 ? tSS : (kind == 1 ? tSL : tLL)};
-    const ContactForce f = contact_force(c, delta, nx, ny, nz, rvx, rvy, rvz);
-    tfx[m] = f.fx;
-    tfy[m] = f.fy;
-    tfz[m] = f.fz;
-    ttx[m] = f.tx;
-    tty[m] = f.ty;
-    ttz[m] = f.tz;
-    max_overlap = std::max(max_overlap, delta / std::min(ri, rj));
-  }
-  // Phase 3: scatter into the block's buffer (zero), in list order (the order fixes the sums).
-  const std::ptrdiff_t oi = static_cast<std::ptrdiff_t>(blk.own.offset) - blk.own.lo;
-  const std::ptrdiff_t oj = static_cast<std::ptrdiff_t>(blk.other.offset) - blk.other.lo;
-  double* fx = bfx_.data();
-  double* fy = bfy_.data();
-  double* fz = bfz_.data();
-  double* tx = btx_.data();
-  double* ty = bty_.data();
-  double* tz = btz_.data();
-  for (std::size_t m = 0; m < n; ++m) {
-    const std::int32_t i = ti[m], j = tj[m];
-    const double ri = rad[i], rj = rad[j];
-    const std::ptrdiff_t bi = i + oi, bj = j + oj;
-    fx[bi] += tfx[m];
-    fy[bi] += tfy[m];
-    fz[bi] += tfz[m];
-    fx[bj] -= tfx[m];
-    fy[bj] -= tfy[m];
-    fz[bj] -= tfz[m];
-    tx[bi] += ri * ttx[m];
-    ty[bi] += ri * tty[m];
-    tz[bi] += ri * ttz[m];
-    tx[bj] += rj * ttx[m];
-    ty[bj] += rj * tty[m];
-    tz[bj] += rj * ttz[m];
-  }
-  block_contacts_[b] = static_cast<std::int64_t>(n);
-  block_overlap_[b] = max_overlap;
 }
 
 namespace {
@@ -647,6 +538,52 @@ WallTally wall_range(const GrainArrays a, const Walls w, const std::int32_t* __r
   return {contacts, max_overlap};
 }
 
+// The cylinder's force alone on grains[0, count), none of which is near a cap: the sums of
+// wall_range, whose cap terms are exact zeros for them.
+WallTally cylinder_range(const GrainArrays a, const Walls w, const std::int32_t* __restrict grains,
+                         std::int64_t count) {
+  std::int64_t contacts = 0;
+  double max_overlap = 0;
+  const double rd = w.radius, om = w.omega;
+#pragma omp simd reduction(+ : contacts) reduction(max : max_overlap)
+  for (std::int64_t k = 0; k < count; ++k) {
+    const std::int64_t i = grains[k];
+    const double x = a.x[i], y = a.y[i], r = a.radius[i];
+    const double rho = std::max(std::sqrt(x * x + y * y), 1e-300);
+    const double gap = rho - (rd - r);
+    const double nx = x / rho, ny = y / rho;
+    const WallForce c = wall_force(pick(w.cylinder, r > w.r_split), gap, r, nx, ny, 0.0, a.vx[i], a.vy[i], a.vz[i],
+                                   a.wx[i], a.wy[i], a.wz[i], -om * rd * ny, om * rd * nx);
+    a.fx[i] += c.fx;
+    a.fy[i] += c.fy;
+    a.fz[i] += c.fz;
+    a.tx[i] += c.tx;
+    a.ty[i] += c.ty;
+    a.tz[i] += c.tz;
+    contacts += gap > 0;
+    max_overlap = std::max(max_overlap, gap / r);
+  }
+  return {contacts, max_overlap};
+}
+
+// The wall candidates grains[k0, k1) within `gap` of touching a wall, in order: those near a
+// cap into `caps`, the others near the cylinder into `cylinder`. The rest have no wall force
+// until the near list is next due.
+void near_walls_of(const GrainArrays a, const Walls& w, const std::int32_t* grains, std::int64_t k0,
+                   std::int64_t k1, double gap, std::vector<std::int32_t>& cylinder,
+                   std::vector<std::int32_t>& caps) {
+  cylinder.clear();
+  caps.clear();
+  for (std::int64_t k = k0; k < k1; ++k) {
+    const std::int32_t i = grains[k];
+    const WallGaps d = wall_gaps(w, a.x[i], a.y[i], a.z[i], a.radius[i]);
+    if (std::max(d.lo, d.hi) > -gap)
+      caps.push_back(i);
+    else if (d.cyl > -gap)
+      cylinder.push_back(i);
+  }
+}
+
 // Adds a block's buffer (grain i at buffer index i + o) into the grains' sums and leaves it zero
 // for the next scatter, in the same pass (a separate clearing pass costs as much as this one).
 void drain_range(const GrainArrays a, double* __restrict bx, double* __restrict by, double* __restrict bz,
@@ -669,7 +606,206 @@ void kick_range(const GrainArrays a, double h, std::int64_t i0, std::int64_t i1)
   for (std::int64_t i = i0; i < i1; ++i) half_kick(a, i, h);
 }
 
+struct Travel {
+  double max_d2;  // largest squared displacement since the last list build
+  double max_v2;  // largest squared speed of the drift
+};
+
+// The opening half kick and drift of grains [i0, i1), after the last step's closing half kick
+// where Closing, and the forces reset to gravity for the step's force pass (the arrays are at
+// hand here; a pass of its own costs as much again). A function of its own so that the loop
+// vectorises (see wall_range).
+template <bool Closing>
+Travel drift_range(const GrainArrays a, double* __restrict x, double* __restrict y, double* __restrict z,
+                   const double* __restrict rx, const double* __restrict ry, const double* __restrict rz,
+                   const Vec3 g, double h, double step, std::int64_t i0, std::int64_t i1) {
+  double max_d2 = 0, max_v2 = 0;
+#pragma omp simd reduction(max : max_d2, max_v2)
+  for (std::int64_t i = i0; i < i1; ++i) {
+    if constexpr (Closing) half_kick(a, i, h);
+    half_kick(a, i, h);
+    x[i] += step * a.vx[i];
+    y[i] += step * a.vy[i];
+    z[i] += step * a.vz[i];
+    const double dx = x[i] - rx[i], dy = y[i] - ry[i], dz = z[i] - rz[i];
+    max_d2 = std::max(max_d2, dx * dx + dy * dy + dz * dz);
+    max_v2 = std::max(max_v2, a.vx[i] * a.vx[i] + a.vy[i] * a.vy[i] + a.vz[i] * a.vz[i]);
+    const double m = 1.0 / a.inv_mass[i];
+    a.fx[i] = m * g.x;
+    a.fy[i] = m * g.y;
+    a.fz[i] = m * g.z;
+    a.tx[i] = 0;
+    a.ty[i] = 0;
+    a.tz[i] = 0;
+  }
+  return {max_d2, max_v2};
+}
+
 }  // namespace
+
+template <bool Periodic>
+void Engine::pair_and_wall_forces(bool set_gravity) {
+  PairTable4 t;
+  for (int a = 0; a < species_count; ++a)
+    for (int b = 0; b < species_count; ++b) {
+      const PairCoefficients& c = cfg_.table.pair[a][b];
+      t.k[2 * a + b] = c.k;
+      t.gamma[2 * a + b] = c.gamma;
+      t.mu[2 * a + b] = c.mu;
+      t.gamma_t[2 * a + b] = c.gamma_t;
+    }
+  const bool refresh = near_stale_;
+  const std::int64_t n = static_cast<std::int64_t>(p_.size());
+  const Walls w = walls_of(cfg_, omega_);
+  const GrainArrays a = arrays_of(p_);
+  near_walls_.resize(std::max(near_walls_.size(), static_cast<std::size_t>(omp_get_max_threads())));
+  int team = 1;
+  std::int64_t contacts = 0;
+  double max_overlap = 0;
+#pragma omp parallel reduction(+ : contacts) reduction(max : max_overlap) if (n >= parallel_threshold)
+  {
+    const GrainRange r = thread_grains(n);
+    // The near walls are kept by thread: another number of threads refreshes them too.
+    const bool refresh_walls = refresh || omp_get_num_threads() != near_walls_team_;
+#pragma omp master
+    team = omp_get_num_threads();
+    if (set_gravity) gravity_range(a, w.gravity, r.first, r.second);
+    NearWalls& near = near_walls_[static_cast<std::size_t>(omp_get_thread_num())];
+    if (refresh_walls) {
+      const auto first = wall_candidates_.begin();
+      near_walls_of(a, w, wall_candidates_.data(), std::lower_bound(first, wall_candidates_.end(), r.first) - first,
+                    std::lower_bound(first, wall_candidates_.end(), r.second) - first, near_skin_, near.cylinder,
+                    near.caps);
+    }
+    const WallTally cyl = cylinder_range(a, w, near.cylinder.data(), static_cast<std::int64_t>(near.cylinder.size()));
+    const WallTally all = wall_range(a, w, near.caps.data(), 0, static_cast<std::int64_t>(near.caps.size()));
+    contacts += cyl.contacts + all.contacts;
+    max_overlap = std::max({max_overlap, cyl.max_overlap, all.max_overlap});
+    // Contiguous blocks per thread, as the grain ranges of the per-grain loops are: a thread then
+    // reads mostly grains it moved itself, and its buffers are mostly drained by itself (blocks
+    // dealt round-robin cost 1.7x the CPU time on 2 threads, in cache-line transfers).
+#pragma omp for schedule(static) nowait
+    for (int b = 0; b < force_blocks; ++b) block_forces<Periodic>(b, t, refresh);
+  }
+  for (int b = 0; b < force_blocks; ++b) {
+    contacts += block_contacts_[b];
+    max_overlap = std::max(max_overlap, block_overlap_[b]);
+  }
+  stats_ = {contacts, max_overlap};
+  near_walls_team_ = team;
+  if (refresh) {
+    near_stale_ = false;
+    near_travel_ = 0;
+  }
+}
+
+void Engine::pair_and_wall_forces(bool set_gravity) {
+  if (cfg_.periodic)
+    pair_and_wall_forces<true>(set_gravity);
+  else
+    pair_and_wall_forces<false>(set_gravity);
+}
+
+// One block of the pair list: its own pointers and locals, so that the vector loop sees no
+// aliasing through the parallel region's shared data.
+template <bool Periodic>
+void Engine::block_forces(int b, const PairTable4& t, bool refresh_near) {
+  const double l = cfg_.drum_length;
+  const double kSS = t.k[0], kSL = t.k[1], kLL = t.k[3], gSS = t.gamma[0], gSL = t.gamma[1], gLL = t.gamma[3];
+  const double mSS = t.mu[0], mSL = t.mu[1], mLL = t.mu[3], tSS = t.gamma_t[0], tSL = t.gamma_t[1],
+               tLL = t.gamma_t[3];
+  const double r_split = 0.5 * (cfg_.species.radius[small] + cfg_.species.radius[large]);
+  const double* x = p_.x.data();
+  const double* y = p_.y.data();
+  const double* z = p_.z.data();
+  const double* vx = p_.vx.data();
+  const double* vy = p_.vy.data();
+  const double* vz = p_.vz.data();
+  const double* wx = p_.wx.data();
+  const double* wy = p_.wy.data();
+  const double* wz = p_.wz.data();
+  const double* rad = p_.radius.data();
+  const Block& blk = blocks_[b];
+  // Phase 1: the near pairs of the block's list, when they are due; then the touching pairs of
+  // those. Both keep list order, so the touching pairs do not depend on when the near list was
+  // refreshed.
+  std::int32_t* near_i = near_i_.data() + blk.pair_begin;
+  std::int32_t* near_j = near_j_.data() + blk.pair_begin;
+  if (refresh_near)
+    near_count_[b] = compact_pairs<Periodic>(pair_i_.data() + blk.pair_begin, pair_j_.data() + blk.pair_begin,
+                                             blk.pair_end - blk.pair_begin, near_skin_, x, y, z, rad, l, near_i,
+                                             near_j);
+  std::int32_t* ti = touch_i_.data() + blk.pair_begin;
+  std::int32_t* tj = touch_j_.data() + blk.pair_begin;
+  const std::size_t n = compact_pairs<Periodic>(near_i, near_j, near_count_[b], 0.0, x, y, z, rad, l, ti, tj);
+  // Phase 2: their forces, vectorised, into per-contact arrays.
+  double* tfx = cfx_.data() + blk.pair_begin;
+  double* tfy = cfy_.data() + blk.pair_begin;
+  double* tfz = cfz_.data() + blk.pair_begin;
+  double* ttx = ctx_.data() + blk.pair_begin;
+  double* tty = cty_.data() + blk.pair_begin;
+  double* ttz = ctz_.data() + blk.pair_begin;
+  double max_overlap = 0;
+#pragma omp simd reduction(max : max_overlap)
+  for (std::size_t m = 0; m < n; ++m) {
+    const std::int32_t i = ti[m], j = tj[m];
+    const double dx = x[j] - x[i], dy = y[j] - y[i];
+    double dz = z[j] - z[i];
+    if constexpr (Periodic) dz = axial_image(dz, l);
+    const double ri = rad[i], rj = rad[j];
+    const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
+    const double delta = ri + rj - r;
+    const double inv_r = 1.0 / r;
+    const double nx = dx * inv_r, ny = dy * inv_r, nz = dz * inv_r;
+    // Velocity of i's contact point relative to j's: v_i - v_j + (R_i w_i + R_j w_j) x n.
+    const double ax = ri * wx[i] + rj * wx[j], ay = ri * wy[i] + rj * wy[j], az = ri * wz[i] + rj * wz[j];
+    const double rvx = vx[i] - vx[j] + (ay * nz - az * ny);
+    const double rvy = vy[i] - vy[j] + (az * nx - ax * nz);
+    const double rvz = vz[i] - vz[j] + (ax * ny - ay * nx);
+    // The table is symmetric: the number of large grains (0 S-S, 1 S-L, 2 L-L) picks the pair,
+    // told by the radii already loaded (a byte gather of the species does not vectorise).
+    const int kind = (ri > r_split) + (rj > r_split);
+    const PairCoefficients c{kind == 0 ? kSS : (kind == 1 ? kSL : kLL), kind == 0 ? gSS : (kind == 1 ? gSL : gLL),
+                             kind == 0 ? mSS : (kind == 1 ? mSL : mLL), kind == 0 ? tSS : (kind == 1 ? tSL : tLL)};
+    const ContactForce f = contact_force(c, delta, nx, ny, nz, rvx, rvy, rvz);
+    tfx[m] = f.fx;
+    tfy[m] = f.fy;
+    tfz[m] = f.fz;
+    ttx[m] = f.tx;
+    tty[m] = f.ty;
+    ttz[m] = f.tz;
+    max_overlap = std::max(max_overlap, delta / std::min(ri, rj));
+  }
+  // Phase 3: scatter into the block's buffer (zero), in list order (the order fixes the sums).
+  const std::ptrdiff_t oi = static_cast<std::ptrdiff_t>(blk.own.offset) - blk.own.lo;
+  const std::ptrdiff_t oj = static_cast<std::ptrdiff_t>(blk.other.offset) - blk.other.lo;
+  double* fx = bfx_.data();
+  double* fy = bfy_.data();
+  double* fz = bfz_.data();
+  double* tx = btx_.data();
+  double* ty = bty_.data();
+  double* tz = btz_.data();
+  for (std::size_t m = 0; m < n; ++m) {
+    const std::int32_t i = ti[m], j = tj[m];
+    const double ri = rad[i], rj = rad[j];
+    const std::ptrdiff_t bi = i + oi, bj = j + oj;
+    fx[bi] += tfx[m];
+    fy[bi] += tfy[m];
+    fz[bi] += tfz[m];
+    fx[bj] -= tfx[m];
+    fy[bj] -= tfy[m];
+    fz[bj] -= tfz[m];
+    tx[bi] += ri * ttx[m];
+    ty[bi] += ri * tty[m];
+    tz[bi] += ri * ttz[m];
+    tx[bj] += rj * ttx[m];
+    ty[bj] += rj * tty[m];
+    tz[bj] += rj * ttz[m];
+  }
+  block_contacts_[b] = static_cast<std::int64_t>(n);
+  block_overlap_[b] = max_overlap;
+}
+
 
 void Engine::mark_reference(const double* px, const double* py, const double* pz) {
   const std::int64_t n = static_cast<std::int64_t>(p_.size());
@@ -704,26 +840,18 @@ void Engine::mark_reference(const double* px, const double* py, const double* pz
   for (const auto& part : found) wall_candidates_.insert(wall_candidates_.end(), part.begin(), part.end());
 }
 
-void Engine::wall_forces_and_reduce(double kick) {
+double Engine::reduce_and_close(Close close) {
   const std::int64_t n = static_cast<std::int64_t>(p_.size());
-  const Walls w = walls_of(cfg_, omega_);
   const GrainArrays a = arrays_of(p_);
-  std::int64_t contacts = 0;
-  double max_overlap = 0;
-
-  // Each thread owns a range of grains and sums, per grain, gravity and walls first, then the
-  // blocks in block order: the same order for any number of threads.
-#pragma omp parallel reduction(+ : contacts) reduction(max : max_overlap) if (n >= parallel_threshold)
+  const Vec3 g = cfg_.gravity;
+  const double h = 0.5 * dt();
+  double max_d2 = 0, max_v2 = 0;
+  // Each thread owns a range of grains and sums, per grain, gravity and walls (already there),
+  // then the blocks in block order: the same order for any number of threads.
+#pragma omp parallel reduction(max : max_d2, max_v2) if (n >= parallel_threshold)
   {
     const GrainRange r = thread_grains(n);
     const std::int64_t i0 = r.first, i1 = r.second;
-    gravity_range(a, w.gravity, i0, i1);
-    const auto first = wall_candidates_.begin();
-    const WallTally tally =
-        wall_range(a, w, wall_candidates_.data(), std::lower_bound(first, wall_candidates_.end(), i0) - first,
-                   std::lower_bound(first, wall_candidates_.end(), i1) - first);
-    contacts += tally.contacts;
-    max_overlap = std::max(max_overlap, tally.max_overlap);
     const auto drain = [&](const Window& win) {
       const std::int64_t lo = std::max<std::int64_t>(i0, win.lo), hi = std::min<std::int64_t>(i1, win.hi);
       const std::ptrdiff_t o = static_cast<std::ptrdiff_t>(win.offset) - win.lo;
@@ -733,91 +861,61 @@ void Engine::wall_forces_and_reduce(double kick) {
       drain(b.own);
       if (b.split) drain(b.other);
     }
-    if (kick != 0) kick_range(a, kick, i0, i1);
+    if (close == Close::kick) kick_range(a, h, i0, i1);
+    if (close == Close::kick_and_drift) {
+      const Travel tr = drift_range<true>(a, p_.x.data(), p_.y.data(), p_.z.data(), ref_x_.data(), ref_y_.data(),
+                                          ref_z_.data(), g, h, dt(), i0, i1);
+      max_d2 = tr.max_d2;
+      max_v2 = tr.max_v2;
+    }
   }
-  for (int b = 0; b < force_blocks; ++b) {
-    contacts += block_contacts_[b];
-    max_overlap = std::max(max_overlap, block_overlap_[b]);
-  }
-  stats_ = {contacts, max_overlap};
+  // No grain moves further in a step than the fastest one's dt |v|.
+  if (close == Close::kick_and_drift) near_travel_ += dt() * std::sqrt(max_v2);
+  return max_d2;
 }
-
-void Engine::compute_forces() {
-  if (force_rebuild_) rebuild();
-  forces(0.0);
-}
-
-void Engine::forces(double kick) {
-  if (cfg_.periodic)
-    pair_forces<true>();
-  else
-    pair_forces<false>();
-  wall_forces_and_reduce(kick);
-}
-
-
-namespace {
-
-struct Travel {
-  double max_d2;  // largest squared displacement since the last list build
-  double max_v2;  // largest squared speed of the drift
-};
-
-// Half kick and drift of grains [i0, i1). A function of its own so that the loop vectorises
-// (see wall_range).
-Travel kick_drift_range(const GrainArrays a, double* __restrict x, double* __restrict y, double* __restrict z,
-                        const double* __restrict rx, const double* __restrict ry, const double* __restrict rz,
-                        double h, double step, std::int64_t i0, std::int64_t i1) {
-  double max_d2 = 0, max_v2 = 0;
-#pragma omp simd reduction(max : max_d2, max_v2)
-  for (std::int64_t i = i0; i < i1; ++i) {
-    half_kick(a, i, h);
-    x[i] += step * a.vx[i];
-    y[i] += step * a.vy[i];
-    z[i] += step * a.vz[i];
-    const double dx = x[i] - rx[i], dy = y[i] - ry[i], dz = z[i] - rz[i];
-    max_d2 = std::max(max_d2, dx * dx + dy * dy + dz * dz);
-    max_v2 = std::max(max_v2, a.vx[i] * a.vx[i] + a.vy[i] * a.vy[i] + a.vz[i] * a.vz[i]);
-  }
-  return {max_d2, max_v2};
-}
-
-}  // namespace
 
 double Engine::kick_and_drift() {
   const std::int64_t n = static_cast<std::int64_t>(p_.size());
   const GrainArrays a = arrays_of(p_);
+  const Vec3 g = cfg_.gravity;
   double max_d2 = 0, max_v2 = 0;
 #pragma omp parallel reduction(max : max_d2, max_v2) if (n >= parallel_threshold)
   {
     const GrainRange r = thread_grains(n);
-    const Travel tr = kick_drift_range(a, p_.x.data(), p_.y.data(), p_.z.data(), ref_x_.data(), ref_y_.data(),
-                                       ref_z_.data(), 0.5 * dt(), dt(), r.first, r.second);
+    const Travel tr = drift_range<false>(a, p_.x.data(), p_.y.data(), p_.z.data(), ref_x_.data(), ref_y_.data(),
+                                         ref_z_.data(), g, 0.5 * dt(), dt(), r.first, r.second);
     max_d2 = tr.max_d2;
     max_v2 = tr.max_v2;
   }
-  // No grain moves further in a step than the fastest one's dt |v|.
   near_travel_ += dt() * std::sqrt(max_v2);
   return max_d2;
 }
 
-bool Engine::kick_drift() {
-  const double max_d2 = kick_and_drift();
+bool Engine::list_due(double max_d2) {
   // A pair can close by the sum of both grains' displacements: rebuild at half the skin.
   const double half_skin = 0.5 * cfg_.skin;
   if (near_travel_ > 0.5 * near_skin_) near_stale_ = true;
   return force_rebuild_ || max_d2 > half_skin * half_skin;
 }
 
-void Engine::finish_step() {
-  forces(0.5 * dt());
-  ++step_;
+void Engine::compute_forces() {
+  if (force_rebuild_) rebuild();
+  pair_and_wall_forces(true);
+  reduce_and_close(Close::none);
 }
 
-void Engine::step() {
+std::int64_t Engine::advance(std::int64_t steps, double max_overlap) {
+  if (steps <= 0) return 0;
   if (ref_x_.size() != p_.size()) rebuild();
-  if (kick_drift()) rebuild();
-  finish_step();
+  double max_d2 = kick_and_drift();
+  for (std::int64_t done = 1;; ++done) {
+    if (list_due(max_d2)) rebuild();
+    pair_and_wall_forces(false);
+    ++step_;
+    const bool last = done == steps || !(stats_.max_overlap <= max_overlap);
+    max_d2 = reduce_and_close(last ? Close::kick : Close::kick_and_drift);
+    if (last) return done;
+  }
 }
 
 Energy Engine::energy() const {

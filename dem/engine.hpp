@@ -10,6 +10,7 @@
 #include "dem/contact.hpp"
 
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -64,12 +65,12 @@ public:
   void set_step_count(std::int64_t s) { step_ = s; }
 
   // One velocity-Verlet step: half kick, drift, list upkeep, forces, half kick.
-  void step();
-  // step() in parts, for a caller that times the list's upkeep apart (bench/floor.cpp): the
-  // half kick and drift, which say whether the list must be rebuilt; then forces and the
-  // closing half kick.
-  bool kick_drift();
-  void finish_step();
+  void step() { advance(1); }
+  // `steps` steps, or fewer: it stops after the first step whose largest overlap (contact_stats)
+  // is above `max_overlap`. Returns the steps taken. The state is bitwise that of as many step()
+  // calls; between two steps the closing half kick of the one, the opening half kick and drift
+  // of the next and the reset of the forces to gravity are one pass over the grains, not three.
+  std::int64_t advance(std::int64_t steps, double max_overlap = std::numeric_limits<double>::infinity());
   // Forces at the current state, e.g. after adding grains or loading a checkpoint.
   void compute_forces();
   // The next step rebuilds the list even if no grain moved far (checkpoints rely on it).
@@ -90,6 +91,11 @@ public:
   std::string describe_worst_contact() const;
   ContactStats contact_stats() const { return stats_; }
   std::int64_t rebuild_count() const { return rebuilds_; }
+  // Time spent in rebuild(), summed: wall-clock and CPU time of the process (all threads).
+  struct Elapsed {
+    double wall = 0, cpu = 0;  // s
+  };
+  Elapsed rebuild_time() const { return rebuild_time_; }
   std::size_t pair_count() const { return pair_i_.size(); }
   int threads() const;
 
@@ -98,15 +104,21 @@ private:
   struct PairTable4 {
     double k[4], gamma[4], mu[4], gamma_t[4];
   };
-  template <bool Periodic> void pair_forces();
+  // A step's forces come in two parallel passes. The first adds the walls' forces to the
+  // grains' (gravity, set by the pass before or here) and puts the pairs' into the block
+  // buffers; the second adds the buffers to the grains' and then, by `Close`, applies nothing
+  // more, the closing half kick, or that and the next step's opening half kick and drift.
+  enum class Close { none, kick, kick_and_drift };
+  template <bool Periodic> void pair_and_wall_forces(bool set_gravity);
   template <bool Periodic> void block_forces(int block, const PairTable4& table, bool refresh_near);
-  // Pair forces, then walls, gravity and the block buffers; a non-zero `kick` (dt/2) applies
-  // the closing half kick in the same pass.
-  void forces(double kick);
-  void wall_forces_and_reduce(double kick);
-  // Returns the largest squared displacement since the last build; adds the step's largest
-  // distance moved to near_travel_.
+  void pair_and_wall_forces(bool set_gravity);
+  // Returns, after a drift, the largest squared displacement since the last build (else 0).
+  double reduce_and_close(Close close);
+  // The opening half kick and drift of a step not preceded by one (and forces reset to gravity);
+  // returns as reduce_and_close.
   double kick_and_drift();
+  // After a drift: whether the list must be rebuilt (and whether the near list is due).
+  bool list_due(double max_d2);
   void sort_by_cell();
   void build_pairs(const double* x, const double* y, const double* z);
   struct PairBuffer {
@@ -136,6 +148,7 @@ private:
   std::int64_t step_ = 0;
   bool force_rebuild_ = true;
   std::int64_t rebuilds_ = 0;
+  Elapsed rebuild_time_;
   ContactStats stats_;
 
   // Cell grid (z slowest, so sorted particles form axial slabs).
@@ -148,6 +161,14 @@ private:
   // Grains within half a skin of a wall at the last build, in index order: no other grain can
   // touch one before the next build, so the wall forces are evaluated for these alone.
   std::vector<std::int32_t> wall_candidates_;
+  // Per thread, of its grain range (thread_grains): the wall candidates within near_skin of a
+  // wall, refreshed with the near list. Most touch the cylinder alone; only those near a cap
+  // pay for all three walls.
+  struct NearWalls {
+    std::vector<std::int32_t> cylinder, caps;
+  };
+  std::vector<NearWalls> near_walls_;
+  int near_walls_team_ = 0;  // the number of threads they were made for
   std::vector<PairBuffer> layer_buffers_;  // per range of cell layers, while building
   // A particle index range [lo, hi) of a block's buffer, at `offset` into the buffers.
   struct Window {
@@ -175,8 +196,6 @@ private:
   std::vector<double> cfx_, cfy_, cfz_, ctx_, cty_, ctz_;
   std::vector<std::int64_t> block_contacts_;
   std::vector<double> block_overlap_;
-  std::vector<std::int64_t> wall_contacts_;
-  std::vector<double> wall_overlap_;
   std::vector<std::int32_t> scratch_index_;
   std::vector<std::vector<double>> scratch_d_;  // one per permuted array
 };

@@ -1,5 +1,6 @@
 #include "dem/fill.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
@@ -136,8 +137,8 @@ SettleReport settle(Engine& engine, const Scene& scene, const std::function<void
   const double n = static_cast<double>(engine.particles().size());
   engine.set_omega(0);
   SettleReport rep;
-  for (std::int64_t s = 1; s <= max_steps; ++s) {
-    engine.step();
+  for (std::int64_t s = 0; s < max_steps;) {
+    s += engine.advance(std::min(check_every - s % check_every, max_steps - s), scene.time.max_overlap);
     if (!(engine.contact_stats().max_overlap <= scene.time.max_overlap)) {
       rep.steps = s;
       rep.time = s * dt;
@@ -145,7 +146,6 @@ SettleReport settle(Engine& engine, const Scene& scene, const std::function<void
                     " of a radius: " + engine.describe_worst_contact();
       break;
     }
-    if (s % check_every != 0 && s != max_steps) continue;
     const Energy e = engine.energy();
     rep.steps = s;
     rep.time = s * dt;

@@ -10,6 +10,7 @@
 #include <omp.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -31,6 +32,10 @@ namespace {
 std::atomic<bool> stop_requested{false};
 
 constexpr std::int64_t checkpoint_format = 1;
+
+// The most steps the run loop hands the engine at once (Engine::advance). Each stretch costs one
+// pass over the grains more than the steps would alone, under 1 % of them at this length.
+constexpr std::int64_t stretch_steps = 128;
 
 // Intervals in rotations become whole numbers of sample intervals, and those whole numbers of
 // steps, so that every run (and every resumed run) records its frames on the same grid and
@@ -521,12 +526,17 @@ RunSummary run(const RunOptions& opt, std::ostream& log) {
   sum.grains = static_cast<std::int64_t>(engine->particles().size());
   const std::int64_t first = engine->step_count();
   const std::int64_t rebuilds_before = engine->rebuild_count();
+  const double rebuild_wall_before = engine->rebuild_time().wall;
   const auto t_start = clock::now();
   auto t_report = t_start;
   stop_requested = false;
   std::string failure;
   while (engine->step_count() < sched.total) {
-    engine->step();
+    // Up to the next sample (every output falls on one), in stretches short enough that a stop
+    // request or a progress line waits for no more than a fraction of a second.
+    const std::int64_t at = engine->step_count();
+    engine->advance(std::min({sched.sample - at % sched.sample, sched.total - at, stretch_steps}),
+                    scene.time.max_overlap);
     const std::int64_t s = engine->step_count();
     const bool sample = s % sched.sample == 0;
     if (std::string why = instability(*engine, scene, sample); !why.empty()) {
@@ -565,6 +575,7 @@ RunSummary run(const RunOptions& opt, std::ostream& log) {
   sum.pairs_per_grain = static_cast<double>(engine->pair_count()) / std::max<std::int64_t>(1, sum.grains);
   sum.contacts_per_grain =
       static_cast<double>(engine->contact_stats().contacts) / std::max<std::int64_t>(1, sum.grains);
+  sum.rebuild_share = (engine->rebuild_time().wall - rebuild_wall_before) / std::max(sum.wall_seconds, 1e-9);
   sum.steps_per_rebuild =
       static_cast<double>(sum.steps) / std::max<std::int64_t>(1, engine->rebuild_count() - rebuilds_before);
   file->flush();

@@ -53,6 +53,7 @@ struct RunSummary {
   double pairs_per_grain = 0;      // neighbour list at the end
   double contacts_per_grain = 0;   // touching pairs and wall contacts at the end
   double steps_per_rebuild = 0;    // over this invocation's rotation phase
+  double rebuild_share = 0;        // of wall_seconds spent rebuilding the list
 };
 
 // Runs and writes the run file; log lines go to `log`. Throws RunError (bad input, instability,

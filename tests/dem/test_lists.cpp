@@ -7,6 +7,9 @@
 
 #include <gtest/gtest.h>
 
+#include <omp.h>
+
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <string>
@@ -141,5 +144,77 @@ TEST_P(Lists, ForcesAndContactsEqualTheAllPairsSumAtEveryStep) {
 
 INSTANTIATE_TEST_SUITE_P(Axes, Lists, ::testing::Values(Axis::caps, Axis::periodic),
                          [](const auto& info) { return std::string(info.param == Axis::caps ? "caps" : "periodic"); });
+
+// Every array of two engines' grains, bit for bit.
+void expect_same_state(const Engine& a, const Engine& b) {
+  const Particles &p = a.particles(), &q = b.particles();
+  ASSERT_EQ(p.size(), q.size());
+  ASSERT_EQ(a.step_count(), b.step_count());
+  const std::vector<double> Particles::*arrays[] = {&Particles::x,  &Particles::y,  &Particles::z,  &Particles::vx,
+                                                    &Particles::vy, &Particles::vz, &Particles::wx, &Particles::wy,
+                                                    &Particles::wz, &Particles::fx, &Particles::fy, &Particles::fz,
+                                                    &Particles::tx, &Particles::ty, &Particles::tz};
+  for (const auto array : arrays)
+    for (std::size_t i = 0; i < p.size(); ++i) ASSERT_EQ((p.*array)[i], (q.*array)[i]) << "grain " << i;
+  EXPECT_EQ(p.id, q.id);
+}
+
+// 2,520 grains (above the engine's threshold for threads) in a drum spun at 3 rev/s: rebuilds,
+// near-list refreshes and wall contacts every few steps.
+Engine poured_fast_drum() {
+  Scene s = load_scene(DRUMSEG_SOURCE_DIR "/tests/scenes/threads.toml", {});
+  s.drum.rotation_rate = 3.0;
+  Engine e(engine_config(s));
+  insert_grains(e, s);
+  // Thrown at up to 1 m/s, so that they collide and the lists turn over from the first steps.
+  Random rng(3);
+  Particles& p = e.particles();
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    p.vx[i] = rng.uniform(-1, 1);
+    p.vy[i] = rng.uniform(-1, 1);
+    p.vz[i] = rng.uniform(-1, 1);
+  }
+  e.set_omega(2 * std::numbers::pi * s.drum.rotation_rate);
+  e.compute_forces();
+  return e;
+}
+
+TEST(Advance, IsBitwiseAsManySingleStepsOnAnyThreads) {
+  // advance() fuses each step's closing half kick with the next one's opening half kick and
+  // drift, and keeps the near walls per thread: neither may change a bit, also when the number
+  // of threads changes between two calls.
+  omp_set_num_threads(1);
+  Engine one = poured_fast_drum();
+  Engine fused = one;
+  for (int k = 0; k < 400; ++k) one.step();
+  omp_set_num_threads(2);
+  EXPECT_EQ(fused.advance(150), 150);
+  omp_set_num_threads(1);
+  EXPECT_EQ(fused.advance(250), 250);
+  expect_same_state(one, fused);
+  EXPECT_GT(one.rebuild_count(), 10);
+}
+
+TEST(Advance, StopsAfterTheFirstStepAboveTheOverlapLimit) {
+  omp_set_num_threads(1);
+  Engine stepped = poured_fast_drum();
+  Engine fused = stepped;
+  // The limit: just below the largest overlap of the first 100 of 200 single steps, so that
+  // the stop falls inside them.
+  std::vector<double> overlaps;
+  Engine probe = stepped;
+  for (int k = 0; k < 200; ++k) {
+    probe.step();
+    overlaps.push_back(probe.contact_stats().max_overlap);
+  }
+  const double limit = *std::max_element(overlaps.begin(), overlaps.begin() + 100) * (1 - 1e-12);
+  ASSERT_GT(limit, 0);
+  const std::int64_t expected =
+      std::find_if(overlaps.begin(), overlaps.end(), [&](double o) { return o > limit; }) - overlaps.begin() + 1;
+  EXPECT_EQ(fused.advance(200, limit), expected);
+  for (std::int64_t k = 0; k < expected; ++k) stepped.step();
+  expect_same_state(stepped, fused);
+  EXPECT_GT(fused.contact_stats().max_overlap, limit);
+}
 
 }  // namespace
