@@ -10,6 +10,7 @@
 #include <numbers>
 #include <sstream>
 #include <stdexcept>
+#include <type_traits>
 
 namespace drumseg::dem {
 
@@ -362,7 +363,7 @@ void Engine::rebuild() {
   sort_by_cell();
   build_pairs(p_.x.data(), p_.y.data(), p_.z.data());
   plan_blocks();
-  mark_reference(p_.x.data(), p_.y.data(), p_.z.data());
+  set_reference(p_.x.data(), p_.y.data(), p_.z.data());
   force_rebuild_ = false;
   ++rebuilds_;
   rebuild_time_.wall += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -384,7 +385,7 @@ void Engine::restore(Particles p, std::vector<double> ref_x, std::vector<double>
     throw std::invalid_argument("checkpoint: particles are not in the order of their last list build");
   build_pairs(ref_x_.data(), ref_y_.data(), ref_z_.data());
   plan_blocks();
-  mark_reference(ref_x_.data(), ref_y_.data(), ref_z_.data());
+  set_reference(ref_x_.data(), ref_y_.data(), ref_z_.data());
   step_ = step;
   force_rebuild_ = false;
 }
@@ -437,7 +438,8 @@ struct WallForce {
   double fx, fy, fz, tx, ty, tz;
 };
 
-inline WallForce wall_force(const PairCoefficients& c, double delta, double r, double nx, double ny, double nz,
+// Always inlined: a call inside the per-grain loops stops them vectorising.
+[[gnu::always_inline]] inline WallForce wall_force(const PairCoefficients& c, double delta, double r, double nx, double ny, double nz,
                             double vx, double vy, double vz, double wx, double wy, double wz, double ux, double uy) {
   const double rvx = vx + r * (wy * nz - wz * ny) - ux;
   const double rvy = vy + r * (wz * nx - wx * nz) - uy;
@@ -447,7 +449,7 @@ inline WallForce wall_force(const PairCoefficients& c, double delta, double r, d
   return {on * f.fx, on * f.fy, on * f.fz, on * r * f.tx, on * r * f.ty, on * r * f.tz};
 }
 
-inline PairCoefficients pick(const PairCoefficients (&c)[species_count], bool is_large) {
+[[gnu::always_inline]] inline PairCoefficients pick(const PairCoefficients (&c)[species_count], bool is_large) {
   return {is_large ? c[large].k : c[small].k, is_large ? c[large].gamma : c[small].gamma,
           is_large ? c[large].mu : c[small].mu, is_large ? c[large].gamma_t : c[small].gamma_t};
 }
@@ -479,7 +481,7 @@ struct WallGaps {
   double cyl, lo, hi, rho;
 };
 
-inline WallGaps wall_gaps(const Walls& w, double x, double y, double z, double r) {
+[[gnu::always_inline]] inline WallGaps wall_gaps(const Walls& w, double x, double y, double z, double r) {
   const double rho = std::max(std::sqrt(x * x + y * y), 1e-300);
   return {rho - (w.radius - r), w.cap_lo + r - z, z + r - w.cap_hi, rho};
 }
@@ -503,87 +505,6 @@ void gravity_range(const GrainArrays a, const Vec3 g, std::int64_t i0, std::int6
   }
 }
 
-// The walls' forces on the wall candidates grains[k0, k1), added to gravity's (distinct grains,
-// so the indirect stores carry no dependence). The sums are those of a pass over every grain,
-// whose masked wall forces are exact zeros away from the walls. A function of its own, with everything by
-// value, so that the loop vectorises (inside the parallel region the shared captures defeat
-// the vectoriser).
-WallTally wall_range(const GrainArrays a, const Walls w, const std::int32_t* __restrict grains, std::int64_t k0,
-                     std::int64_t k1) {
-  std::int64_t contacts = 0;
-  double max_overlap = 0;
-  const double rd = w.radius, om = w.omega, cap_om = w.cap_omega;
-#pragma omp simd reduction(+ : contacts) reduction(max : max_overlap)
-  for (std::int64_t k = k0; k < k1; ++k) {
-    const std::int64_t i = grains[k];
-    const double x = a.x[i], y = a.y[i], z = a.z[i], r = a.radius[i];
-    const double vx = a.vx[i], vy = a.vy[i], vz = a.vz[i], wx = a.wx[i], wy = a.wy[i], wz = a.wz[i];
-    const bool is_large = r > w.r_split;
-    const WallGaps d = wall_gaps(w, x, y, z, r);
-    const double nx = x / d.rho, ny = y / d.rho;
-    const WallForce c = wall_force(pick(w.cylinder, is_large), d.cyl, r, nx, ny, 0.0, vx, vy, vz, wx, wy, wz,
-                                   -om * rd * ny, om * rd * nx);
-    const PairCoefficients cc = pick(w.cap, is_large);
-    const WallForce lo = wall_force(cc, d.lo, r, 0.0, 0.0, -1.0, vx, vy, vz, wx, wy, wz, -cap_om * y, cap_om * x);
-    const WallForce hi = wall_force(cc, d.hi, r, 0.0, 0.0, 1.0, vx, vy, vz, wx, wy, wz, -cap_om * y, cap_om * x);
-    a.fx[i] += (c.fx + lo.fx) + hi.fx;
-    a.fy[i] += (c.fy + lo.fy) + hi.fy;
-    a.fz[i] += (c.fz + lo.fz) + hi.fz;
-    a.tx[i] += (c.tx + lo.tx) + hi.tx;
-    a.ty[i] += (c.ty + lo.ty) + hi.ty;
-    a.tz[i] += (c.tz + lo.tz) + hi.tz;
-    contacts += (d.cyl > 0) + (d.lo > 0) + (d.hi > 0);
-    max_overlap = std::max(max_overlap, std::max(d.cyl, std::max(d.lo, d.hi)) / r);
-  }
-  return {contacts, max_overlap};
-}
-
-// The cylinder's force alone on grains[0, count), none of which is near a cap: the sums of
-// wall_range, whose cap terms are exact zeros for them.
-WallTally cylinder_range(const GrainArrays a, const Walls w, const std::int32_t* __restrict grains,
-                         std::int64_t count) {
-  std::int64_t contacts = 0;
-  double max_overlap = 0;
-  const double rd = w.radius, om = w.omega;
-#pragma omp simd reduction(+ : contacts) reduction(max : max_overlap)
-  for (std::int64_t k = 0; k < count; ++k) {
-    const std::int64_t i = grains[k];
-    const double x = a.x[i], y = a.y[i], r = a.radius[i];
-    const double rho = std::max(std::sqrt(x * x + y * y), 1e-300);
-    const double gap = rho - (rd - r);
-    const double nx = x / rho, ny = y / rho;
-    const WallForce c = wall_force(pick(w.cylinder, r > w.r_split), gap, r, nx, ny, 0.0, a.vx[i], a.vy[i], a.vz[i],
-                                   a.wx[i], a.wy[i], a.wz[i], -om * rd * ny, om * rd * nx);
-    a.fx[i] += c.fx;
-    a.fy[i] += c.fy;
-    a.fz[i] += c.fz;
-    a.tx[i] += c.tx;
-    a.ty[i] += c.ty;
-    a.tz[i] += c.tz;
-    contacts += gap > 0;
-    max_overlap = std::max(max_overlap, gap / r);
-  }
-  return {contacts, max_overlap};
-}
-
-// The wall candidates grains[k0, k1) within `gap` of touching a wall, in order: those near a
-// cap into `caps`, the others near the cylinder into `cylinder`. The rest have no wall force
-// until the near list is next due.
-void near_walls_of(const GrainArrays a, const Walls& w, const std::int32_t* grains, std::int64_t k0,
-                   std::int64_t k1, double gap, std::vector<std::int32_t>& cylinder,
-                   std::vector<std::int32_t>& caps) {
-  cylinder.clear();
-  caps.clear();
-  for (std::int64_t k = k0; k < k1; ++k) {
-    const std::int32_t i = grains[k];
-    const WallGaps d = wall_gaps(w, a.x[i], a.y[i], a.z[i], a.radius[i]);
-    if (std::max(d.lo, d.hi) > -gap)
-      caps.push_back(i);
-    else if (d.cyl > -gap)
-      cylinder.push_back(i);
-  }
-}
-
 // Adds a block's buffer (grain i at buffer index i + o) into the grains' sums and leaves it zero
 // for the next scatter, in the same pass (a separate clearing pass costs as much as this one).
 void drain_range(const GrainArrays a, double* __restrict bx, double* __restrict by, double* __restrict bz,
@@ -601,28 +522,113 @@ void drain_range(const GrainArrays a, double* __restrict bx, double* __restrict 
   }
 }
 
-void kick_range(const GrainArrays a, double h, std::int64_t i0, std::int64_t i1) {
-#pragma omp simd
-  for (std::int64_t i = i0; i < i1; ++i) half_kick(a, i, h);
-}
-
 struct Travel {
   double max_d2;  // largest squared displacement since the last list build
   double max_v2;  // largest squared speed of the drift
 };
 
-// The opening half kick and drift of grains [i0, i1), after the last step's closing half kick
-// where Closing, and the forces reset to gravity for the step's force pass (the arrays are at
-// hand here; a pass of its own costs as much again). A function of its own so that the loop
-// vectorises (see wall_range).
-template <bool Closing>
-Travel drift_range(const GrainArrays a, double* __restrict x, double* __restrict y, double* __restrict z,
+struct Closed {
+  WallTally walls;
+  Travel travel;
+};
+
+// Grains [i0, i1) once the pairs' forces are summed into f: the walls' forces are added, in a pass
+// over every grain (branch-free: away from a wall they are exact zeros) that costs less than one
+// over the few near the walls, whose scattered loads and stores it has to gather. Then Kick
+// applies the closing half kick, and Drift (with Kick) the next step's opening half kick, the
+// drift and the reset of f to gravity for the next force pass; without Drift f keeps the sums.
+// Caps: whether a cap can reach these grains (end layers of the last build); elsewhere the cap
+// terms are left out. A function of its own, everything by value, so that the loop vectorises
+// (inside the parallel region the shared captures defeat the vectoriser).
+template <bool Kick, bool Drift, bool Caps>
+Closed close_range(const GrainArrays a, double* __restrict x, double* __restrict y, double* __restrict z,
                    const double* __restrict rx, const double* __restrict ry, const double* __restrict rz,
-                   const Vec3 g, double h, double step, std::int64_t i0, std::int64_t i1) {
+                   const Walls w, double h, double step, std::int64_t i0, std::int64_t i1) {
+  std::int64_t contacts = 0;
+  double max_overlap = 0, max_d2 = 0, max_v2 = 0;
+  const double rd = w.radius, om = w.omega, cap_om = w.cap_omega;
+  const Vec3 g = w.gravity;
+#pragma omp simd reduction(+ : contacts) reduction(max : max_overlap, max_d2, max_v2)
+  for (std::int64_t i = i0; i < i1; ++i) {
+    const double xi = x[i], yi = y[i], zi = z[i], r = a.radius[i];
+    const double vx = a.vx[i], vy = a.vy[i], vz = a.vz[i], wx = a.wx[i], wy = a.wy[i], wz = a.wz[i];
+    const bool is_large = r > w.r_split;
+    const WallGaps d = wall_gaps(w, xi, yi, zi, r);
+    const double nx = xi / d.rho, ny = yi / d.rho;
+    WallForce c = wall_force(pick(w.cylinder, is_large), d.cyl, r, nx, ny, 0.0, vx, vy, vz, wx, wy, wz,
+                             -om * rd * ny, om * rd * nx);
+    contacts += d.cyl > 0;
+    double overlap = d.cyl;
+    if constexpr (Caps) {
+      const PairCoefficients cc = pick(w.cap, is_large);
+      const WallForce lo = wall_force(cc, d.lo, r, 0.0, 0.0, -1.0, vx, vy, vz, wx, wy, wz, -cap_om * yi, cap_om * xi);
+      const WallForce hi = wall_force(cc, d.hi, r, 0.0, 0.0, 1.0, vx, vy, vz, wx, wy, wz, -cap_om * yi, cap_om * xi);
+      c = {(c.fx + lo.fx) + hi.fx, (c.fy + lo.fy) + hi.fy, (c.fz + lo.fz) + hi.fz,
+           (c.tx + lo.tx) + hi.tx, (c.ty + lo.ty) + hi.ty, (c.tz + lo.tz) + hi.tz};
+      contacts += (d.lo > 0) + (d.hi > 0);
+      overlap = std::max(overlap, std::max(d.lo, d.hi));
+    }
+    max_overlap = std::max(max_overlap, overlap / r);
+    const double fx = a.fx[i] + c.fx, fy = a.fy[i] + c.fy, fz = a.fz[i] + c.fz;
+    const double tx = a.tx[i] + c.tx, ty = a.ty[i] + c.ty, tz = a.tz[i] + c.tz;
+    double ux = vx, uy = vy, uz = vz, sx = wx, sy = wy, sz = wz;
+    if constexpr (Kick) {
+      const double im = a.inv_mass[i], ii = a.inv_inertia[i];
+      ux += h * im * fx;
+      uy += h * im * fy;
+      uz += h * im * fz;
+      sx += h * ii * tx;
+      sy += h * ii * ty;
+      sz += h * ii * tz;
+      if constexpr (Drift) {
+        ux += h * im * fx;
+        uy += h * im * fy;
+        uz += h * im * fz;
+        sx += h * ii * tx;
+        sy += h * ii * ty;
+        sz += h * ii * tz;
+      }
+      a.vx[i] = ux;
+      a.vy[i] = uy;
+      a.vz[i] = uz;
+      a.wx[i] = sx;
+      a.wy[i] = sy;
+      a.wz[i] = sz;
+    }
+    if constexpr (Drift) {
+      x[i] = xi + step * ux;
+      y[i] = yi + step * uy;
+      z[i] = zi + step * uz;
+      const double dx = x[i] - rx[i], dy = y[i] - ry[i], dz = z[i] - rz[i];
+      max_d2 = std::max(max_d2, dx * dx + dy * dy + dz * dz);
+      max_v2 = std::max(max_v2, ux * ux + uy * uy + uz * uz);
+      const double m = 1.0 / a.inv_mass[i];
+      a.fx[i] = m * g.x;
+      a.fy[i] = m * g.y;
+      a.fz[i] = m * g.z;
+      a.tx[i] = 0;
+      a.ty[i] = 0;
+      a.tz[i] = 0;
+    } else {
+      a.fx[i] = fx;
+      a.fy[i] = fy;
+      a.fz[i] = fz;
+      a.tx[i] = tx;
+      a.ty[i] = ty;
+      a.tz[i] = tz;
+    }
+  }
+  return {{contacts, max_overlap}, {max_d2, max_v2}};
+}
+
+// The opening half kick and drift of grains [i0, i1) at the start of a run of steps, and the
+// reset of f to gravity (see close_range).
+Travel kick_drift_range(const GrainArrays a, double* __restrict x, double* __restrict y, double* __restrict z,
+                        const double* __restrict rx, const double* __restrict ry, const double* __restrict rz,
+                        const Vec3 g, double h, double step, std::int64_t i0, std::int64_t i1) {
   double max_d2 = 0, max_v2 = 0;
 #pragma omp simd reduction(max : max_d2, max_v2)
   for (std::int64_t i = i0; i < i1; ++i) {
-    if constexpr (Closing) half_kick(a, i, h);
     half_kick(a, i, h);
     x[i] += step * a.vx[i];
     y[i] += step * a.vy[i];
@@ -644,7 +650,7 @@ Travel drift_range(const GrainArrays a, double* __restrict x, double* __restrict
 }  // namespace
 
 template <bool Periodic>
-void Engine::pair_and_wall_forces(bool set_gravity) {
+void Engine::pair_forces(bool set_gravity) {
   PairTable4 t;
   for (int a = 0; a < species_count; ++a)
     for (int b = 0; b < species_count; ++b) {
@@ -656,54 +662,31 @@ void Engine::pair_and_wall_forces(bool set_gravity) {
     }
   const bool refresh = near_stale_;
   const std::int64_t n = static_cast<std::int64_t>(p_.size());
-  const Walls w = walls_of(cfg_, omega_);
   const GrainArrays a = arrays_of(p_);
-  near_walls_.resize(std::max(near_walls_.size(), static_cast<std::size_t>(omp_get_max_threads())));
-  int team = 1;
-  std::int64_t contacts = 0;
-  double max_overlap = 0;
-#pragma omp parallel reduction(+ : contacts) reduction(max : max_overlap) if (n >= parallel_threshold)
+  const Vec3 g = cfg_.gravity;
+#pragma omp parallel if (n >= parallel_threshold)
   {
-    const GrainRange r = thread_grains(n);
-    // The near walls are kept by thread: another number of threads refreshes them too.
-    const bool refresh_walls = refresh || omp_get_num_threads() != near_walls_team_;
-#pragma omp master
-    team = omp_get_num_threads();
-    if (set_gravity) gravity_range(a, w.gravity, r.first, r.second);
-    NearWalls& near = near_walls_[static_cast<std::size_t>(omp_get_thread_num())];
-    if (refresh_walls) {
-      const auto first = wall_candidates_.begin();
-      near_walls_of(a, w, wall_candidates_.data(), std::lower_bound(first, wall_candidates_.end(), r.first) - first,
-                    std::lower_bound(first, wall_candidates_.end(), r.second) - first, near_skin_, near.cylinder,
-                    near.caps);
+    if (set_gravity) {
+      const GrainRange r = thread_grains(n);
+      gravity_range(a, g, r.first, r.second);
     }
-    const WallTally cyl = cylinder_range(a, w, near.cylinder.data(), static_cast<std::int64_t>(near.cylinder.size()));
-    const WallTally all = wall_range(a, w, near.caps.data(), 0, static_cast<std::int64_t>(near.caps.size()));
-    contacts += cyl.contacts + all.contacts;
-    max_overlap = std::max({max_overlap, cyl.max_overlap, all.max_overlap});
     // Contiguous blocks per thread, as the grain ranges of the per-grain loops are: a thread then
     // reads mostly grains it moved itself, and its buffers are mostly drained by itself (blocks
     // dealt round-robin cost 1.7x the CPU time on 2 threads, in cache-line transfers).
 #pragma omp for schedule(static) nowait
     for (int b = 0; b < force_blocks; ++b) block_forces<Periodic>(b, t, refresh);
   }
-  for (int b = 0; b < force_blocks; ++b) {
-    contacts += block_contacts_[b];
-    max_overlap = std::max(max_overlap, block_overlap_[b]);
-  }
-  stats_ = {contacts, max_overlap};
-  near_walls_team_ = team;
   if (refresh) {
     near_stale_ = false;
     near_travel_ = 0;
   }
 }
 
-void Engine::pair_and_wall_forces(bool set_gravity) {
+void Engine::pair_forces(bool set_gravity) {
   if (cfg_.periodic)
-    pair_and_wall_forces<true>(set_gravity);
+    pair_forces<true>(set_gravity);
   else
-    pair_and_wall_forces<false>(set_gravity);
+    pair_forces<false>(set_gravity);
 }
 
 // One block of the pair list: its own pointers and locals, so that the vector loop sees no
@@ -807,51 +790,37 @@ void Engine::block_forces(int b, const PairTable4& t, bool refresh_near) {
 }
 
 
-void Engine::mark_reference(const double* px, const double* py, const double* pz) {
+void Engine::set_reference(const double* px, const double* py, const double* pz) {
   const std::int64_t n = static_cast<std::int64_t>(p_.size());
-  const bool copy = px != ref_x_.data();
-  if (copy)
-    for (auto* v : {&ref_x_, &ref_y_, &ref_z_}) v->resize(p_.size());
-  // Forces are evaluated no further than half a skin from these positions (see kick_drift), and
-  // a grain's gap to a wall closes by at most its displacement.
-  const Walls w = walls_of(cfg_, omega_);
-  const double reach = -0.5 * cfg_.skin;
-  const double* rad = p_.radius.data();
-  std::vector<std::vector<std::int32_t>> found;
-  // By thread_grains, then joined in range order (the serial pass was a few per cent of a
-  // 2-thread run).
+  if (px == ref_x_.data()) return;
+  for (auto* v : {&ref_x_, &ref_y_, &ref_z_}) v->resize(p_.size());
 #pragma omp parallel if (n >= parallel_threshold)
   {
-#pragma omp single
-    found.resize(static_cast<std::size_t>(omp_get_num_threads()));
-    std::vector<std::int32_t>& mine = found[static_cast<std::size_t>(omp_get_thread_num())];
     const GrainRange r = thread_grains(n);
-    for (std::int64_t i = r.first; i < r.second; ++i) {
-      if (copy) {
-        ref_x_[i] = px[i];
-        ref_y_[i] = py[i];
-        ref_z_[i] = pz[i];
-      }
-      const WallGaps d = wall_gaps(w, px[i], py[i], pz[i], rad[i]);
-      if (std::max({d.cyl, d.lo, d.hi}) > reach) mine.push_back(static_cast<std::int32_t>(i));
-    }
+    std::copy(px + r.first, px + r.second, ref_x_.data() + r.first);
+    std::copy(py + r.first, py + r.second, ref_y_.data() + r.first);
+    std::copy(pz + r.first, pz + r.second, ref_z_.data() + r.first);
   }
-  wall_candidates_.clear();
-  for (const auto& part : found) wall_candidates_.insert(wall_candidates_.end(), part.begin(), part.end());
 }
 
 double Engine::reduce_and_close(Close close) {
   const std::int64_t n = static_cast<std::int64_t>(p_.size());
   const GrainArrays a = arrays_of(p_);
-  const Vec3 g = cfg_.gravity;
+  const Walls w = walls_of(cfg_, omega_);
   const double h = 0.5 * dt();
-  double max_d2 = 0, max_v2 = 0;
-  // Each thread owns a range of grains and sums, per grain, gravity and walls (already there),
-  // then the blocks in block order: the same order for any number of threads.
-#pragma omp parallel reduction(max : max_d2, max_v2) if (n >= parallel_threshold)
+  // Only grains in the end layers at the last build can reach a cap before the next one (a
+  // layer is deeper than a large grain's radius and half a skin).
+  const int layer = nx_ * ny_;
+  const std::int64_t cap_lo = cfg_.periodic ? 0 : cell_start_[layer];
+  const std::int64_t cap_hi = cfg_.periodic ? n : cell_start_[static_cast<std::size_t>((nz_ - 1) * layer)];
+  std::int64_t contacts = 0;
+  double max_overlap = 0, max_d2 = 0, max_v2 = 0;
+#pragma omp parallel reduction(+ : contacts) reduction(max : max_overlap, max_d2, max_v2) if (n >= parallel_threshold)
   {
     const GrainRange r = thread_grains(n);
     const std::int64_t i0 = r.first, i1 = r.second;
+    // Each thread owns a range of grains and sums, per grain, gravity, then the blocks in block
+    // order, then the walls: the same order for any number of threads.
     const auto drain = [&](const Window& win) {
       const std::int64_t lo = std::max<std::int64_t>(i0, win.lo), hi = std::min<std::int64_t>(i1, win.hi);
       const std::ptrdiff_t o = static_cast<std::ptrdiff_t>(win.offset) - win.lo;
@@ -861,14 +830,29 @@ double Engine::reduce_and_close(Close close) {
       drain(b.own);
       if (b.split) drain(b.other);
     }
-    if (close == Close::kick) kick_range(a, h, i0, i1);
-    if (close == Close::kick_and_drift) {
-      const Travel tr = drift_range<true>(a, p_.x.data(), p_.y.data(), p_.z.data(), ref_x_.data(), ref_y_.data(),
-                                          ref_z_.data(), g, h, dt(), i0, i1);
-      max_d2 = tr.max_d2;
-      max_v2 = tr.max_v2;
-    }
+    const auto closing = [&](auto kick, auto drift, auto caps, std::int64_t lo, std::int64_t hi) {
+      if (lo >= hi) return;
+      const Closed c = close_range<decltype(kick)::value, decltype(drift)::value, decltype(caps)::value>(
+          a, p_.x.data(), p_.y.data(), p_.z.data(), ref_x_.data(), ref_y_.data(), ref_z_.data(), w, h, dt(), lo, hi);
+      contacts += c.walls.contacts;
+      max_overlap = std::max(max_overlap, c.walls.max_overlap);
+      max_d2 = std::max(max_d2, c.travel.max_d2);
+      max_v2 = std::max(max_v2, c.travel.max_v2);
+    };
+    const auto by_layers = [&](auto kick, auto drift) {
+      closing(kick, drift, std::true_type{}, i0, std::min(i1, cap_lo));
+      closing(kick, drift, std::false_type{}, std::max(i0, cap_lo), std::min(i1, cap_hi));
+      closing(kick, drift, std::true_type{}, std::max(i0, cap_hi), i1);
+    };
+    if (close == Close::none) by_layers(std::false_type{}, std::false_type{});
+    if (close == Close::kick) by_layers(std::true_type{}, std::false_type{});
+    if (close == Close::kick_and_drift) by_layers(std::true_type{}, std::true_type{});
   }
+  for (int b = 0; b < force_blocks; ++b) {
+    contacts += block_contacts_[b];
+    max_overlap = std::max(max_overlap, block_overlap_[b]);
+  }
+  stats_ = {contacts, max_overlap};
   // No grain moves further in a step than the fastest one's dt |v|.
   if (close == Close::kick_and_drift) near_travel_ += dt() * std::sqrt(max_v2);
   return max_d2;
@@ -882,8 +866,8 @@ double Engine::kick_and_drift() {
 #pragma omp parallel reduction(max : max_d2, max_v2) if (n >= parallel_threshold)
   {
     const GrainRange r = thread_grains(n);
-    const Travel tr = drift_range<false>(a, p_.x.data(), p_.y.data(), p_.z.data(), ref_x_.data(), ref_y_.data(),
-                                         ref_z_.data(), g, 0.5 * dt(), dt(), r.first, r.second);
+    const Travel tr = kick_drift_range(a, p_.x.data(), p_.y.data(), p_.z.data(), ref_x_.data(), ref_y_.data(),
+                                       ref_z_.data(), g, 0.5 * dt(), dt(), r.first, r.second);
     max_d2 = tr.max_d2;
     max_v2 = tr.max_v2;
   }
@@ -900,7 +884,7 @@ bool Engine::list_due(double max_d2) {
 
 void Engine::compute_forces() {
   if (force_rebuild_) rebuild();
-  pair_and_wall_forces(true);
+  pair_forces(true);
   reduce_and_close(Close::none);
 }
 
@@ -910,11 +894,13 @@ std::int64_t Engine::advance(std::int64_t steps, double max_overlap) {
   double max_d2 = kick_and_drift();
   for (std::int64_t done = 1;; ++done) {
     if (list_due(max_d2)) rebuild();
-    pair_and_wall_forces(false);
-    ++step_;
-    const bool last = done == steps || !(stats_.max_overlap <= max_overlap);
+    pair_forces(false);
+    const bool last = done >= steps;
     max_d2 = reduce_and_close(last ? Close::kick : Close::kick_and_drift);
+    ++step_;
     if (last) return done;
+    // The next step has begun in that pass: it is finished, then the call returns.
+    if (!(stats_.max_overlap <= max_overlap)) steps = done + 1;
   }
 }
 

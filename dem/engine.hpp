@@ -66,8 +66,8 @@ public:
 
   // One velocity-Verlet step: half kick, drift, list upkeep, forces, half kick.
   void step() { advance(1); }
-  // `steps` steps, or fewer: it stops after the first step whose largest overlap (contact_stats)
-  // is above `max_overlap`. Returns the steps taken. The state is bitwise that of as many step()
+  // `steps` steps, or fewer: it stops after the step that follows the first one whose largest
+  // overlap (contact_stats) is above `max_overlap` (it has begun by then). Returns the steps taken. The state is bitwise that of as many step()
   // calls; between two steps the closing half kick of the one, the opening half kick and drift
   // of the next and the reset of the forces to gravity are one pass over the grains, not three.
   std::int64_t advance(std::int64_t steps, double max_overlap = std::numeric_limits<double>::infinity());
@@ -104,14 +104,14 @@ private:
   struct PairTable4 {
     double k[4], gamma[4], mu[4], gamma_t[4];
   };
-  // A step's forces come in two parallel passes. The first adds the walls' forces to the
-  // grains' (gravity, set by the pass before or here) and puts the pairs' into the block
-  // buffers; the second adds the buffers to the grains' and then, by `Close`, applies nothing
-  // more, the closing half kick, or that and the next step's opening half kick and drift.
+  // A step's forces come in two parallel passes. The first puts the pairs' forces into the
+  // block buffers (and sets the grains' to gravity if asked); the second adds the buffers and
+  // the walls' forces to the grains' and then, by `Close`, applies nothing more, the closing
+  // half kick, or that and the next step's opening half kick and drift.
   enum class Close { none, kick, kick_and_drift };
-  template <bool Periodic> void pair_and_wall_forces(bool set_gravity);
+  template <bool Periodic> void pair_forces(bool set_gravity);
   template <bool Periodic> void block_forces(int block, const PairTable4& table, bool refresh_near);
-  void pair_and_wall_forces(bool set_gravity);
+  void pair_forces(bool set_gravity);
   // Returns, after a drift, the largest squared displacement since the last build (else 0).
   double reduce_and_close(Close close);
   // The opening half kick and drift of a step not preceded by one (and forces reset to gravity);
@@ -136,9 +136,8 @@ private:
   std::size_t append_pairs(std::int32_t i, std::size_t k0, std::size_t k1, const double* x, const double* y,
                            const double* z, PairBuffer& out, std::size_t n) const;
   void fill_cells(const double* x, const double* y, const double* z, std::vector<std::int32_t>& cell_id);
-  // The positions of a build: copied as the reference positions (unless they are those) and
-  // searched for the wall candidates.
-  void mark_reference(const double* x, const double* y, const double* z);
+  // The positions of a build, copied as the reference positions (unless they are those).
+  void set_reference(const double* x, const double* y, const double* z);
   void plan_blocks();
   int cell_of(double x, double y, double z) const;
 
@@ -158,17 +157,6 @@ private:
   std::vector<double> ref_x_, ref_y_, ref_z_;
 
   std::vector<std::int32_t> pair_i_, pair_j_;
-  // Grains within half a skin of a wall at the last build, in index order: no other grain can
-  // touch one before the next build, so the wall forces are evaluated for these alone.
-  std::vector<std::int32_t> wall_candidates_;
-  // Per thread, of its grain range (thread_grains): the wall candidates within near_skin of a
-  // wall, refreshed with the near list. Most touch the cylinder alone; only those near a cap
-  // pay for all three walls.
-  struct NearWalls {
-    std::vector<std::int32_t> cylinder, caps;
-  };
-  std::vector<NearWalls> near_walls_;
-  int near_walls_team_ = 0;  // the number of threads they were made for
   std::vector<PairBuffer> layer_buffers_;  // per range of cell layers, while building
   // A particle index range [lo, hi) of a block's buffer, at `offset` into the buffers.
   struct Window {
