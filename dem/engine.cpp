@@ -888,8 +888,9 @@ void Engine::compute_forces() {
   reduce_and_close(Close::none);
 }
 
-std::int64_t Engine::advance(std::int64_t steps, double max_overlap) {
-  if (steps <= 0) return 0;
+Engine::Advanced Engine::advance(std::int64_t steps, double max_overlap) {
+  Advanced out;
+  if (steps <= 0) return out;
   if (ref_x_.size() != p_.size()) rebuild();
   double max_d2 = kick_and_drift();
   for (std::int64_t done = 1;; ++done) {
@@ -898,7 +899,12 @@ std::int64_t Engine::advance(std::int64_t steps, double max_overlap) {
     const bool last = done >= steps;
     max_d2 = reduce_and_close(last ? Close::kick : Close::kick_and_drift);
     ++step_;
-    if (last) return done;
+    // A NaN (compares false) is kept: it is above any limit.
+    if (!std::isnan(out.max_overlap) && !(stats_.max_overlap <= out.max_overlap)) out.max_overlap = stats_.max_overlap;
+    if (last) {
+      out.steps = done;
+      return out;
+    }
     // The next step has begun in that pass: it is finished, then the call returns.
     if (!(stats_.max_overlap <= max_overlap)) steps = done + 1;
   }

@@ -67,10 +67,15 @@ public:
   // One velocity-Verlet step: half kick, drift, list upkeep, forces, half kick.
   void step() { advance(1); }
   // `steps` steps, or fewer: it stops after the step that follows the first one whose largest
-  // overlap (contact_stats) is above `max_overlap` (it has begun by then). Returns the steps taken. The state is bitwise that of as many step()
-  // calls; between two steps the closing half kick of the one, the opening half kick and drift
-  // of the next and the reset of the forces to gravity are one pass over the grains, not three.
-  std::int64_t advance(std::int64_t steps, double max_overlap = std::numeric_limits<double>::infinity());
+  // overlap (contact_stats) is above `max_overlap` (that step has begun by then). The state is
+  // bitwise that of as many step() calls; between two steps the closing half kick of the one, the
+  // opening half kick and drift of the next and the reset of the forces to gravity are one pass
+  // over the grains, not three.
+  struct Advanced {
+    std::int64_t steps = 0;   // taken
+    double max_overlap = 0;   // the largest of those steps' largest overlaps (of a radius)
+  };
+  Advanced advance(std::int64_t steps, double max_overlap = std::numeric_limits<double>::infinity());
   // Forces at the current state, e.g. after adding grains or loading a checkpoint.
   void compute_forces();
   // The next step rebuilds the list even if no grain moved far (checkpoints rely on it).

@@ -138,8 +138,10 @@ SettleReport settle(Engine& engine, const Scene& scene, const std::function<void
   engine.set_omega(0);
   SettleReport rep;
   for (std::int64_t s = 0; s < max_steps;) {
-    s += engine.advance(std::min(check_every - s % check_every, max_steps - s), scene.time.max_overlap);
-    if (!(engine.contact_stats().max_overlap <= scene.time.max_overlap)) {
+    const Engine::Advanced a =
+        engine.advance(std::min(check_every - s % check_every, max_steps - s), scene.time.max_overlap);
+    s += a.steps;
+    if (!(a.max_overlap <= scene.time.max_overlap)) {
       rep.steps = s;
       rep.time = s * dt;
       rep.failure = "overlap above time.max_overlap = " + std::to_string(scene.time.max_overlap) +

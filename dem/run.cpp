@@ -281,9 +281,8 @@ Particles load_particles(const h5::File& f, const Engine& engine) {
 }
 
 // NaN, an overlap beyond the law's range, or grains far faster than the drum can make them.
-std::string instability(const Engine& e, const Scene& scene, bool full_scan) {
-  const ContactStats cs = e.contact_stats();
-  if (!(cs.max_overlap <= scene.time.max_overlap)) {
+std::string instability(const Engine& e, const Scene& scene, double max_overlap, bool full_scan) {
+  if (!(max_overlap <= scene.time.max_overlap)) {
     std::ostringstream os;
     os << "overlap above time.max_overlap = " << scene.time.max_overlap << " of a radius: " << e.describe_worst_contact();
     return os.str();
@@ -385,7 +384,7 @@ void settle_phase(Engine& engine, const Scene& scene, h5::File& file, const RunO
   log << "drumseg run: " << (rep.settled ? "settled" : "settle time limit reached") << " after " << rep.time << " s ("
       << rep.steps << " steps, KE " << rep.kinetic_per_grain << " J per grain, "
       << duration_text(std::chrono::duration<double>(clock::now() - t0).count()) << ")\n";
-  if (const std::string why = instability(engine, scene, true); !why.empty())
+  if (const std::string why = instability(engine, scene, engine.contact_stats().max_overlap, true); !why.empty())
     throw RunError(opt.output + ": unstable while settling: " + why, exit_unstable);
 }
 
@@ -535,11 +534,11 @@ RunSummary run(const RunOptions& opt, std::ostream& log) {
     // Up to the next sample (every output falls on one), in stretches short enough that a stop
     // request or a progress line waits for no more than a fraction of a second.
     const std::int64_t at = engine->step_count();
-    engine->advance(std::min({sched.sample - at % sched.sample, sched.total - at, stretch_steps}),
-                    scene.time.max_overlap);
+    const Engine::Advanced done = engine->advance(
+        std::min({sched.sample - at % sched.sample, sched.total - at, stretch_steps}), scene.time.max_overlap);
     const std::int64_t s = engine->step_count();
     const bool sample = s % sched.sample == 0;
-    if (std::string why = instability(*engine, scene, sample); !why.empty()) {
+    if (std::string why = instability(*engine, scene, done.max_overlap, sample); !why.empty()) {
       failure = std::move(why);
       break;
     }

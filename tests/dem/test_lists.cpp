@@ -188,9 +188,9 @@ TEST(Advance, IsBitwiseAsManySingleStepsOnAnyThreads) {
   Engine fused = one;
   for (int k = 0; k < 400; ++k) one.step();
   omp_set_num_threads(2);
-  EXPECT_EQ(fused.advance(150), 150);
+  EXPECT_EQ(fused.advance(150).steps, 150);
   omp_set_num_threads(1);
-  EXPECT_EQ(fused.advance(250), 250);
+  EXPECT_EQ(fused.advance(250).steps, 250);
   expect_same_state(one, fused);
   EXPECT_GT(one.rebuild_count(), 10);
 }
@@ -212,7 +212,9 @@ TEST(Advance, StopsOneStepAfterTheFirstStepAboveTheOverlapLimit) {
   // Steps are counted from 1: the first above the limit, then the one that has begun with it.
   const std::int64_t above =
       std::find_if(overlaps.begin(), overlaps.end(), [&](double o) { return o > limit; }) - overlaps.begin() + 1;
-  EXPECT_EQ(fused.advance(200, limit), above + 1);
+  const Engine::Advanced a = fused.advance(200, limit);
+  EXPECT_EQ(a.steps, above + 1);
+  EXPECT_EQ(a.max_overlap, *std::max_element(overlaps.begin(), overlaps.begin() + a.steps));
   for (std::int64_t k = 0; k <= above; ++k) stepped.step();
   expect_same_state(stepped, fused);
 }
