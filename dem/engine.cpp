@@ -431,6 +431,17 @@ inline void half_kick(const GrainArrays& a, std::int64_t i, double h) {
   a.wz[i] += h * ii * a.tz[i];
 }
 
+// A grain's force reset to gravity alone: every force pass starts here.
+[[gnu::always_inline]] inline void reset_to_gravity(const GrainArrays& a, std::int64_t i, const Vec3 g) {
+  const double m = 1.0 / a.inv_mass[i];
+  a.fx[i] = m * g.x;
+  a.fy[i] = m * g.y;
+  a.fz[i] = m * g.z;
+  a.tx[i] = 0;
+  a.ty[i] = 0;
+  a.tz[i] = 0;
+}
+
 // The force of one wall on a grain, zero where it does not touch (delta <= 0): branch-free,
 // so that the loop over grains vectorises. The wall is a body of infinite mass and radius
 // whose surface moves at (ux, uy, 0) at the contact; n points from the grain into the wall.
@@ -491,18 +502,10 @@ struct WallTally {
   double max_overlap = 0;
 };
 
-// Gravity alone for grains [i0, i1): every grain's force starts here.
+// reset_to_gravity for grains [i0, i1).
 void gravity_range(const GrainArrays a, const Vec3 g, std::int64_t i0, std::int64_t i1) {
 #pragma omp simd
-  for (std::int64_t i = i0; i < i1; ++i) {
-    const double m = 1.0 / a.inv_mass[i];
-    a.fx[i] = m * g.x;
-    a.fy[i] = m * g.y;
-    a.fz[i] = m * g.z;
-    a.tx[i] = 0;
-    a.ty[i] = 0;
-    a.tz[i] = 0;
-  }
+  for (std::int64_t i = i0; i < i1; ++i) reset_to_gravity(a, i, g);
 }
 
 // Adds a block's buffer (grain i at buffer index i + o) into the grains' sums and leaves it zero
@@ -602,13 +605,7 @@ Closed close_range(const GrainArrays a, double* __restrict x, double* __restrict
       const double dx = x[i] - rx[i], dy = y[i] - ry[i], dz = z[i] - rz[i];
       max_d2 = std::max(max_d2, dx * dx + dy * dy + dz * dz);
       max_v2 = std::max(max_v2, ux * ux + uy * uy + uz * uz);
-      const double m = 1.0 / a.inv_mass[i];
-      a.fx[i] = m * g.x;
-      a.fy[i] = m * g.y;
-      a.fz[i] = m * g.z;
-      a.tx[i] = 0;
-      a.ty[i] = 0;
-      a.tz[i] = 0;
+      reset_to_gravity(a, i, g);
     } else {
       a.fx[i] = fx;
       a.fy[i] = fy;
@@ -636,13 +633,7 @@ Travel kick_drift_range(const GrainArrays a, double* __restrict x, double* __res
     const double dx = x[i] - rx[i], dy = y[i] - ry[i], dz = z[i] - rz[i];
     max_d2 = std::max(max_d2, dx * dx + dy * dy + dz * dz);
     max_v2 = std::max(max_v2, a.vx[i] * a.vx[i] + a.vy[i] * a.vy[i] + a.vz[i] * a.vz[i]);
-    const double m = 1.0 / a.inv_mass[i];
-    a.fx[i] = m * g.x;
-    a.fy[i] = m * g.y;
-    a.fz[i] = m * g.z;
-    a.tx[i] = 0;
-    a.ty[i] = 0;
-    a.tz[i] = 0;
+    reset_to_gravity(a, i, g);
   }
   return {max_d2, max_v2};
 }
