@@ -21,6 +21,18 @@ if(DRUMSEG_WERROR)
 endif()
 if(DRUMSEG_NATIVE)
   add_compile_options(-march=native)
+  # GCC 12 tunes AMD Zen 4 and Zen 5 as Zen 3 and vectorises the pair loop's indexed loads with
+  # AVX-512 gathers, which those cores run slower than scalar loads: without them run B's steps
+  # are 1.07x faster on 1 thread and 1.11x on 2 (bench/results/README.md). Other CPUs keep them.
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    execute_process(COMMAND ${CMAKE_CXX_COMPILER} -march=native -Q --help=target
+                    OUTPUT_VARIABLE drumseg_native_target ERROR_QUIET)
+    include(CheckCXXCompilerFlag)
+    check_cxx_compiler_flag("-mtune-ctrl=^use_gather" DRUMSEG_HAS_NO_GATHER)
+    if(drumseg_native_target MATCHES "-mtune=[ \t]+znver" AND DRUMSEG_HAS_NO_GATHER)
+      add_compile_options(-mtune-ctrl=^use_gather)
+    endif()
+  endif()
 endif()
 if(DRUMSEG_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)

@@ -352,7 +352,6 @@ void Engine::plan_blocks() {
   near_j_.resize(np);
   near_count_.assign(force_blocks, 0);
   near_stale_ = true;
-  for (auto* v : {&cfx_, &cfy_, &cfz_, &ctx_, &cty_, &ctz_}) v->resize(np);
   block_contacts_.assign(force_blocks, 0);
   block_overlap_.assign(force_blocks, 0.0);
 }
@@ -712,45 +711,8 @@ void Engine::block_forces(int b, const PairTable4& t, bool refresh_near) {
   std::int32_t* ti = touch_i_.data() + blk.pair_begin;
   std::int32_t* tj = touch_j_.data() + blk.pair_begin;
   const std::size_t n = compact_pairs<Periodic>(near_i, near_j, near_count_[b], 0.0, x, y, z, rad, l, ti, tj);
-  // Phase 2: their forces, vectorised, into per-contact arrays.
-  double* tfx = cfx_.data() + blk.pair_begin;
-  double* tfy = cfy_.data() + blk.pair_begin;
-  double* tfz = cfz_.data() + blk.pair_begin;
-  double* ttx = ctx_.data() + blk.pair_begin;
-  double* tty = cty_.data() + blk.pair_begin;
-  double* ttz = ctz_.data() + blk.pair_begin;
-  double max_overlap = 0;
-#pragma omp simd reduction(max : max_overlap)
-  for (std::size_t m = 0; m < n; ++m) {
-    const std::int32_t i = ti[m], j = tj[m];
-    const double dx = x[j] - x[i], dy = y[j] - y[i];
-    double dz = z[j] - z[i];
-    if constexpr (Periodic) dz = axial_image(dz, l);
-    const double ri = rad[i], rj = rad[j];
-    const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
-    const double delta = ri + rj - r;
-    const double inv_r = 1.0 / r;
-    const double nx = dx * inv_r, ny = dy * inv_r, nz = dz * inv_r;
-    // Velocity of i's contact point relative to j's: v_i - v_j + (R_i w_i + R_j w_j) x n.
-    const double ax = ri * wx[i] + rj * wx[j], ay = ri * wy[i] + rj * wy[j], az = ri * wz[i] + rj * wz[j];
-    const double rvx = vx[i] - vx[j] + (ay * nz - az * ny);
-    const double rvy = vy[i] - vy[j] + (az * nx - ax * nz);
-    const double rvz = vz[i] - vz[j] + (ax * ny - ay * nx);
-    // The table is symmetric: the number of large grains (0 S-S, 1 S-L, 2 L-L) picks the pair,
-    // told by the radii already loaded (a byte gather of the species does not vectorise).
-    const int kind = (ri > r_split) + (rj > r_split);
-    const PairCoefficients c{kind == 0 ? kSS : (kind == 1 ? kSL : kLL), kind == 0 ? gSS : (kind == 1 ? gSL : gLL),
-                             kind == 0 ? mSS : (kind == 1 ? mSL : mLL), kind == 0 ? tSS : (kind == 1 ? tSL : tLL)};
-    const ContactForce f = contact_force(c, delta, nx, ny, nz, rvx, rvy, rvz);
-    tfx[m] = f.fx;
-    tfy[m] = f.fy;
-    tfz[m] = f.fz;
-    ttx[m] = f.tx;
-    tty[m] = f.ty;
-    ttz[m] = f.tz;
-    max_overlap = std::max(max_overlap, delta / std::min(ri, rj));
-  }
-  // Phase 3: scatter into the block's buffer (zero), in list order (the order fixes the sums).
+  // Phases 2 and 3 a chunk of touching pairs at a time, so that the forces phase 2 leaves for
+  // phase 3 stay in the L1 cache.
   const std::ptrdiff_t oi = static_cast<std::ptrdiff_t>(blk.own.offset) - blk.own.lo;
   const std::ptrdiff_t oj = static_cast<std::ptrdiff_t>(blk.other.offset) - blk.other.lo;
   double* fx = bfx_.data();
@@ -759,22 +721,62 @@ void Engine::block_forces(int b, const PairTable4& t, bool refresh_near) {
   double* tx = btx_.data();
   double* ty = bty_.data();
   double* tz = btz_.data();
-  for (std::size_t m = 0; m < n; ++m) {
-    const std::int32_t i = ti[m], j = tj[m];
-    const double ri = rad[i], rj = rad[j];
-    const std::ptrdiff_t bi = i + oi, bj = j + oj;
-    fx[bi] += tfx[m];
-    fy[bi] += tfy[m];
-    fz[bi] += tfz[m];
-    fx[bj] -= tfx[m];
-    fy[bj] -= tfy[m];
-    fz[bj] -= tfz[m];
-    tx[bi] += ri * ttx[m];
-    ty[bi] += ri * tty[m];
-    tz[bi] += ri * ttz[m];
-    tx[bj] += rj * ttx[m];
-    ty[bj] += rj * tty[m];
-    tz[bj] += rj * ttz[m];
+  constexpr std::size_t chunk = 256;
+  alignas(64) double tfx[chunk], tfy[chunk], tfz[chunk], ttx[chunk], tty[chunk], ttz[chunk];
+  double max_overlap = 0;
+  for (std::size_t c0 = 0; c0 < n; c0 += chunk) {
+    const std::size_t cn = std::min(chunk, n - c0);
+    const std::int32_t* ci = ti + c0;
+    const std::int32_t* cj = tj + c0;
+    // Phase 2: their forces, vectorised, into per-contact arrays.
+#pragma omp simd reduction(max : max_overlap)
+    for (std::size_t m = 0; m < cn; ++m) {
+      const std::int32_t i = ci[m], j = cj[m];
+      const double dx = x[j] - x[i], dy = y[j] - y[i];
+      double dz = z[j] - z[i];
+      if constexpr (Periodic) dz = axial_image(dz, l);
+      const double ri = rad[i], rj = rad[j];
+      const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
+      const double delta = ri + rj - r;
+      const double inv_r = 1.0 / r;
+      const double nx = dx * inv_r, ny = dy * inv_r, nz = dz * inv_r;
+      // Velocity of i's contact point relative to j's: v_i - v_j + (R_i w_i + R_j w_j) x n.
+      const double ax = ri * wx[i] + rj * wx[j], ay = ri * wy[i] + rj * wy[j], az = ri * wz[i] + rj * wz[j];
+      const double rvx = vx[i] - vx[j] + (ay * nz - az * ny);
+      const double rvy = vy[i] - vy[j] + (az * nx - ax * nz);
+      const double rvz = vz[i] - vz[j] + (ax * ny - ay * nx);
+      // The table is symmetric: the number of large grains (0 S-S, 1 S-L, 2 L-L) picks the pair,
+      // told by the radii already loaded (a byte gather of the species does not vectorise).
+      const int kind = (ri > r_split) + (rj > r_split);
+      const PairCoefficients c{kind == 0 ? kSS : (kind == 1 ? kSL : kLL), kind == 0 ? gSS : (kind == 1 ? gSL : gLL),
+                               kind == 0 ? mSS : (kind == 1 ? mSL : mLL), kind == 0 ? tSS : (kind == 1 ? tSL : tLL)};
+      const ContactForce f = contact_force(c, delta, nx, ny, nz, rvx, rvy, rvz);
+      tfx[m] = f.fx;
+      tfy[m] = f.fy;
+      tfz[m] = f.fz;
+      ttx[m] = f.tx;
+      tty[m] = f.ty;
+      ttz[m] = f.tz;
+      max_overlap = std::max(max_overlap, delta / std::min(ri, rj));
+    }
+    // Phase 3: scatter into the block's buffer (zero), in list order (the order fixes the sums).
+    for (std::size_t m = 0; m < cn; ++m) {
+      const std::int32_t i = ci[m], j = cj[m];
+      const double ri = rad[i], rj = rad[j];
+      const std::ptrdiff_t bi = i + oi, bj = j + oj;
+      fx[bi] += tfx[m];
+      fy[bi] += tfy[m];
+      fz[bi] += tfz[m];
+      fx[bj] -= tfx[m];
+      fy[bj] -= tfy[m];
+      fz[bj] -= tfz[m];
+      tx[bi] += ri * ttx[m];
+      ty[bi] += ri * tty[m];
+      tz[bi] += ri * ttz[m];
+      tx[bj] += rj * ttx[m];
+      ty[bj] += rj * tty[m];
+      tz[bj] += rj * ttz[m];
+    }
   }
   block_contacts_[b] = static_cast<std::int64_t>(n);
   block_overlap_[b] = max_overlap;

@@ -184,9 +184,8 @@ private:
   std::vector<std::int32_t> near_i_, near_j_;
   std::vector<std::size_t> near_count_;
   std::vector<double> bfx_, bfy_, bfz_, btx_, bty_, btz_;
-  // Per list pair scratch of the force loop: touching pairs, their force and n x F_t.
+  // Per list pair scratch of the force loop: the touching pairs.
   std::vector<std::int32_t> touch_i_, touch_j_;
-  std::vector<double> cfx_, cfy_, cfz_, ctx_, cty_, ctz_;
   std::vector<std::int64_t> block_contacts_;
   std::vector<double> block_overlap_;
   std::vector<std::int32_t> scratch_index_;
