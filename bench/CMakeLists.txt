@@ -10,3 +10,8 @@ target_compile_definitions(floor PRIVATE DRUMSEG_GIT_COMMIT="${DRUMSEG_GIT_COMMI
 # Speed vs accuracy of the DEM time step (bench/dt_accuracy.sh runs it).
 add_executable(dt_accuracy dt_accuracy.cpp)
 target_link_libraries(dt_accuracy PRIVATE drumseg_dem)
+
+# Line transfers and per-core rates between the machine's first two cores (bench/cores.sh runs it).
+find_package(Threads REQUIRED)
+add_executable(cores cores.cpp)
+target_link_libraries(cores PRIVATE Threads::Threads)

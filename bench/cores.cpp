@@ -1,0 +1,105 @@
+// What two cores of this machine cost each other: the round trip of one cache line between them,
+// and each core's rate over an array of its own, alone and with the other core busy beside it.
+// The engine's 2-thread efficiency is bounded by both (bench/results/README.md).
+//   cores [SECONDS] [KIB...]      defaults: 1 s per measurement; 256, 1024, 4096 and 65536 KiB
+// Prints CSV: probe,cpu,kib,value,unit (pinned to CPUs 0 and 1).
+#include <pthread.h>
+#include <sched.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+bool pin(int cpu) {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  CPU_SET(cpu, &set);
+  return pthread_setaffinity_np(pthread_self(), sizeof set, &set) == 0;
+}
+
+// Two threads hand one flag back and forth; the time per hand-over and back is two line transfers.
+double round_trip_ns(double seconds) {
+  alignas(128) std::atomic<long> flag{0};
+  std::thread echo([&] {
+    pin(1);
+    for (long k = 1;; k += 2) {
+      long seen;
+      while ((seen = flag.load(std::memory_order_acquire)) != k)
+        if (seen < 0) return;
+      flag.store(k + 1, std::memory_order_release);
+    }
+  });
+  pin(0);
+  long trips = 0;
+  const auto t0 = Clock::now();
+  double elapsed = 0;
+  while (elapsed < seconds) {
+    for (int r = 0; r < 10000; ++r, ++trips) {
+      flag.store(2 * trips + 1, std::memory_order_release);
+      while (flag.load(std::memory_order_acquire) != 2 * trips + 2) {
+      }
+    }
+    elapsed = std::chrono::duration<double>(Clock::now() - t0).count();
+  }
+  flag.store(-1, std::memory_order_release);
+  echo.join();
+  return 1e9 * elapsed / static_cast<double>(trips);
+}
+
+// A read-modify-write sweep over `kib` of the calling core's own memory: GB/s moved (read + write).
+double sweep_rate(int cpu, std::size_t kib, double seconds) {
+  pin(cpu);
+  std::vector<double> v(kib * 1024 / sizeof(double), 1.0);
+  const auto sweep = [&] {
+    for (double& x : v) x = x * 0.999999 + 1e-9;
+  };
+  sweep();
+  long sweeps = 0;
+  const auto t0 = Clock::now();
+  double elapsed = 0;
+  while (elapsed < seconds) {
+    sweep();
+    ++sweeps;
+    elapsed = std::chrono::duration<double>(Clock::now() - t0).count();
+  }
+  volatile double sink = v[v.size() / 2];
+  (void)sink;
+  return 2.0 * static_cast<double>(sweeps) * static_cast<double>(v.size() * sizeof(double)) / elapsed / 1e9;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const double seconds = argc > 1 ? std::atof(argv[1]) : 1.0;
+  std::vector<std::size_t> sizes;
+  for (int a = 2; a < argc; ++a) sizes.push_back(std::strtoul(argv[a], nullptr, 10));
+  if (sizes.empty()) sizes = {256, 1024, 4096, 65536};
+  if (!(seconds > 0)) {
+    std::fprintf(stderr, "cores: SECONDS must be positive, got '%s'\n", argv[1]);
+    return 2;
+  }
+  if (std::thread::hardware_concurrency() < 2 || !pin(1) || !pin(0)) {
+    std::fprintf(stderr, "cores: needs CPUs 0 and 1\n");
+    return 2;
+  }
+  std::printf("probe,cpu,kib,value,unit\n");
+  std::printf("round_trip,0-1,0,%.1f,ns\n", round_trip_ns(seconds));
+  for (const std::size_t kib : sizes) {
+    for (int cpu = 0; cpu < 2; ++cpu)
+      std::printf("alone,%d,%zu,%.2f,GB/s\n", cpu, kib, sweep_rate(cpu, kib, seconds));
+    double both[2];
+    std::thread other([&] { both[1] = sweep_rate(1, kib, seconds); });
+    both[0] = sweep_rate(0, kib, seconds);
+    other.join();
+    for (int cpu = 0; cpu < 2; ++cpu) std::printf("beside,%d,%zu,%.2f,GB/s\n", cpu, kib, both[cpu]);
+  }
+  return 0;
+}
