@@ -22,8 +22,8 @@ endif()
 if(DRUMSEG_NATIVE)
   add_compile_options(-march=native)
   # GCC 12 tunes AMD Zen 4 and Zen 5 as Zen 3 and vectorises the pair loop's indexed loads with
-  # AVX-512 gathers, which those cores run slower than scalar loads: without them run B's steps
-  # are 1.07x faster on 1 thread and 1.11x on 2 (bench/results/README.md). Other CPUs keep them.
+  # AVX-512 gathers, which those cores run slower than scalar loads: the force phase takes ~25 %
+  # fewer cycles without them (bench/results/README.md, floor_ab). Other CPUs keep them.
   if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
     execute_process(COMMAND ${CMAKE_CXX_COMPILER} -march=native -Q --help=target
                     OUTPUT_VARIABLE drumseg_native_target ERROR_QUIET)

@@ -10,7 +10,6 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
-#include <string>
 #include <thread>
 #include <vector>
 
@@ -80,12 +79,20 @@ double sweep_rate(int cpu, std::size_t kib, double seconds) {
 int main(int argc, char** argv) {
   const double seconds = argc > 1 ? std::atof(argv[1]) : 1.0;
   std::vector<std::size_t> sizes;
-  for (int a = 2; a < argc; ++a) sizes.push_back(std::strtoul(argv[a], nullptr, 10));
-  if (sizes.empty()) sizes = {256, 1024, 4096, 65536};
   if (!(seconds > 0)) {
     std::fprintf(stderr, "cores: SECONDS must be positive, got '%s'\n", argv[1]);
     return 2;
   }
+  for (int a = 2; a < argc; ++a) {
+    char* end = nullptr;
+    const unsigned long kib = std::strtoul(argv[a], &end, 10);
+    if (kib == 0 || *end != '\0') {
+      std::fprintf(stderr, "cores: KIB must be a positive whole number, got '%s'\n", argv[a]);
+      return 2;
+    }
+    sizes.push_back(kib);
+  }
+  if (sizes.empty()) sizes = {256, 1024, 4096, 65536};
   if (std::thread::hardware_concurrency() < 2 || !pin(1) || !pin(0)) {
     std::fprintf(stderr, "cores: needs CPUs 0 and 1\n");
     return 2;

@@ -728,7 +728,7 @@ void Engine::block_forces(int b, const PairTable4& t, bool refresh_near) {
     const std::size_t cn = std::min(chunk, n - c0);
     const std::int32_t* ci = ti + c0;
     const std::int32_t* cj = tj + c0;
-    // Phase 2: their forces, vectorised, into per-contact arrays.
+    // Phase 2: their forces, vectorised, into the chunk's per-contact arrays.
 #pragma omp simd reduction(max : max_overlap)
     for (std::size_t m = 0; m < cn; ++m) {
       const std::int32_t i = ci[m], j = cj[m];
