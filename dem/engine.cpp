@@ -27,7 +27,8 @@ constexpr std::int64_t parallel_threshold = 1024;
 
 // The grains [first, second) of the calling thread inside a parallel region. Every per-grain
 // pass, the rebuild's included, splits the grains this way, so each thread keeps working the
-// grains it last wrote, in its own core's cache.
+// grains it last wrote, in its own core's cache. (The pair blocks are shared out by the same
+// split of the pair list.)
 struct GrainRange {
   std::int64_t first, second;
 };
@@ -289,6 +290,14 @@ void Engine::build_pairs(const double* px, const double* py, const double* pz) {
   }
 }
 
+int block_count_for(int layers) {
+  // A block's buffer spans its pairs' grains and about one cell layer beyond (their forward
+  // neighbours): below two layers a block, the buffers overlap so much that adding them up costs
+  // more than the blocks save (2,000 grains in 5 layers: 16 blocks' buffers held 4.1 slots per
+  // grain, 4 blocks' 1.8). At least 4, so that two threads still get even shares.
+  return std::max(4, std::min(force_blocks, layers / 2));
+}
+
 void Engine::plan_blocks() {
   // Pairs that wrap around a periodic axis touch both ends of the particle order; they go to
   // a last block of their own so the other blocks keep compact buffer ranges.
@@ -306,8 +315,9 @@ void Engine::plan_blocks() {
     pair_j_.swap(keep_j);
   }
   const std::size_t regular = np - wrap_i.size();
-  const int nblocks = force_blocks - (cfg_.periodic ? 1 : 0);
-  blocks_.assign(force_blocks, Block{});
+  const int block_count = block_count_for(nz_);
+  const int nblocks = block_count - (cfg_.periodic ? 1 : 0);
+  blocks_.assign(block_count, Block{});
   std::size_t offset = 0;
   const auto window = [&](std::int32_t lo, std::int32_t hi) {
     if (hi <= lo) lo = hi = 0;
@@ -350,10 +360,10 @@ void Engine::plan_blocks() {
   touch_j_.resize(np);
   near_i_.resize(np);
   near_j_.resize(np);
-  near_count_.assign(force_blocks, 0);
+  near_count_.assign(block_count, 0);
   near_stale_ = true;
-  block_contacts_.assign(force_blocks, 0);
-  block_overlap_.assign(force_blocks, 0.0);
+  block_contacts_.assign(block_count, 0);
+  block_overlap_.assign(block_count, 0.0);
 }
 
 void Engine::rebuild() {
@@ -662,9 +672,14 @@ void Engine::pair_forces(bool set_gravity) {
     }
     // Contiguous blocks per thread, as the grain ranges of the per-grain loops are: a thread then
     // reads mostly grains it moved itself, and its buffers are mostly drained by itself (blocks
-    // dealt round-robin cost 1.7x the CPU time on 2 threads, in cache-line transfers).
-#pragma omp for schedule(static) nowait
-    for (int b = 0; b < force_blocks; ++b) block_forces<Periodic>(b, t, refresh);
+    // dealt round-robin cost 1.7x the CPU time on 2 threads, in cache-line transfers). A block
+    // goes to the thread whose even share of the list holds its middle pair, so that few blocks
+    // (a small drum's, the small block of wrapping pairs among them) still share out evenly.
+    const GrainRange share = thread_grains(static_cast<std::int64_t>(pair_i_.size()));
+    for (int b = 0; b < static_cast<int>(blocks_.size()); ++b) {
+      const std::int64_t middle = static_cast<std::int64_t>(blocks_[b].pair_begin + blocks_[b].pair_end) / 2;
+      if (middle >= share.first && middle < share.second) block_forces<Periodic>(b, t, refresh);
+    }
   }
   if (refresh) {
     near_stale_ = false;
@@ -841,7 +856,7 @@ double Engine::reduce_and_close(Close close) {
     if (close == Close::kick) by_layers(std::true_type{}, std::false_type{});
     if (close == Close::kick_and_drift) by_layers(std::true_type{}, std::true_type{});
   }
-  for (int b = 0; b < force_blocks; ++b) {
+  for (std::size_t b = 0; b < blocks_.size(); ++b) {
     contacts += block_contacts_[b];
     max_overlap = std::max(max_overlap, block_overlap_[b]);
   }

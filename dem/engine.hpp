@@ -3,8 +3,8 @@
 //
 // Layout: structure of arrays, re-sorted by neighbour cell at every list rebuild so that the
 // pair loop walks memory in order. Forces are summed deterministically for any thread count:
-// the pair list is cut into a fixed number of blocks, each with its own force buffer over the
-// particle range it touches, and the buffers are added in block order.
+// the pair list is cut into a number of blocks fixed by the drum, each with its own force buffer
+// over the particle range it touches, and the buffers are added in block order.
 #pragma once
 
 #include "dem/contact.hpp"
@@ -192,7 +192,9 @@ private:
   std::vector<std::vector<double>> scratch_d_;  // one per permuted array
 };
 
-// Number of pair blocks: fixed, so the summation order never depends on the thread count.
+// Number of pair blocks at most. A drum's count depends on its cell layers alone, so the summation
+// order never depends on the thread count.
 inline constexpr int force_blocks = 16;
+int block_count_for(int layers);
 
 }  // namespace drumseg::dem
