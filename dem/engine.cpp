@@ -70,6 +70,21 @@ std::size_t compact_pairs(const std::int32_t* pi, const std::int32_t* pj, std::s
   }
   return n;
 }
+// From this many grains on, the pair loop prefetches. Its arrays then outgrow the last-level cache
+// (~0.7 kB a grain) and the hardware prefetchers lose track of the ~30 streams it reads (i and j
+// in ten grain arrays and six buffers). 200,000 grains: 1.10x-1.17x on 1 thread, 1.12x on 2;
+// 63,000: even; 13,050 (in cache): 0.94x (bench/results/README.md).
+constexpr std::size_t prefetch_grains = 100000;
+
+// The cache lines of grains [from, to) in the pair loop's arrays, and in its buffers (grain g at
+// g + o), fetched ahead of the loop: every 8th grain is in the next line.
+void prefetch_lines(const double* const (&grain_arrays)[10], const double* const (&buffers)[6], std::ptrdiff_t o,
+                    std::int32_t from, std::int32_t to) {
+  for (std::int32_t g = from; g < to; g += 8) {
+    for (const double* a : grain_arrays) __builtin_prefetch(a + g);
+    for (const double* b : buffers) __builtin_prefetch(b + g + o);
+  }
+}
 }  // namespace
 
 void Particles::resize(std::size_t n) {
@@ -739,10 +754,22 @@ void Engine::block_forces(int b, const PairTable4& t, bool refresh_near) {
   constexpr std::size_t chunk = 256;
   alignas(64) double tfx[chunk], tfy[chunk], tfz[chunk], ttx[chunk], tty[chunk], ttz[chunk];
   double max_overlap = 0;
+  // Grains [blk.own.lo, fetched) are prefetched. The pairs' j lie past their i (a forward half
+  // list), so the grains a chunk reaches are those from its first i to its largest j.
+  const bool prefetch = p_.size() >= prefetch_grains && !blk.split;
+  std::int32_t fetched = blk.own.lo;
+  const double* const grain_arrays[] = {x, y, z, vx, vy, vz, wx, wy, wz, rad};
+  const double* const buffers[] = {fx, fy, fz, tx, ty, tz};
   for (std::size_t c0 = 0; c0 < n; c0 += chunk) {
     const std::size_t cn = std::min(chunk, n - c0);
     const std::int32_t* ci = ti + c0;
     const std::int32_t* cj = tj + c0;
+    if (prefetch) {
+      std::int32_t reach = 0;
+      for (std::size_t m = c0; m < std::min(n, c0 + 2 * chunk); ++m) reach = std::max(reach, tj[m] + 1);
+      prefetch_lines(grain_arrays, buffers, oi, fetched, reach);
+      fetched = std::max(fetched, reach);
+    }
     // Phase 2: their forces, vectorised, into the chunk's per-contact arrays.
 #pragma omp simd reduction(max : max_overlap)
     for (std::size_t m = 0; m < cn; ++m) {
