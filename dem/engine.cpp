@@ -72,9 +72,9 @@ std::size_t compact_pairs(const std::int32_t* pi, const std::int32_t* pj, std::s
 }
 // From this many grains on, the pair loop prefetches. Its arrays then outgrow the last-level cache
 // (~0.7 kB a grain) and the hardware prefetchers lose track of the ~30 streams it reads (i and j
-// in ten grain arrays and six buffers). 200,000 grains: 0.94x-1.17x on 1 thread (median 1.10x of
-// seven sets of runs), 1.12x on 2;
-// 63,000: even; 13,050 (in cache): 0.94x (bench/results/README.md).
+// in ten grain arrays and six buffers). 200,000 grains: 1.08x on 1 thread (the median of eight
+// sets of runs on this noisy host, 0.92x-1.17x), 1.11x-1.12x on 2; 63,000: even; 13,050 (in
+// cache): 0.94x (bench/results/README.md).
 constexpr std::size_t prefetch_grains = 100000;
 
 // The cache lines of grains [from, to) in the pair loop's arrays, and in its buffers (grain g at
