@@ -77,6 +77,14 @@ std::size_t compact_pairs(const std::int32_t* pi, const std::int32_t* pj, std::s
 // cache): 0.94x (bench/results/README.md).
 constexpr std::size_t prefetch_grains = 100000;
 
+int block_count_for(int layers) {
+  // A block's buffer spans its pairs' grains and about one cell layer beyond (their forward
+  // neighbours): below two layers a block, the buffers overlap so much that adding them up costs
+  // more than the blocks save (2,000 grains in 5 layers: 16 blocks' buffers held 4.1 slots per
+  // grain, 4 blocks' 1.8). At least 4, so that two threads still get even shares.
+  return std::max(4, std::min(force_blocks, layers / 2));
+}
+
 // The cache lines of grains [from, to) in the pair loop's arrays, and in its buffers (grain g at
 // g + o), fetched ahead of the loop: every 8th grain is in the next line.
 void prefetch_lines(const double* const (&grain_arrays)[10], const double* const (&buffers)[6], std::ptrdiff_t o,
@@ -304,14 +312,6 @@ void Engine::build_pairs(const double* px, const double* py, const double* pz) {
     std::copy_n(b.i.begin(), b.count, pair_i_.begin() + static_cast<std::ptrdiff_t>(at[part]));
     std::copy_n(b.j.begin(), b.count, pair_j_.begin() + static_cast<std::ptrdiff_t>(at[part]));
   }
-}
-
-int block_count_for(int layers) {
-  // A block's buffer spans its pairs' grains and about one cell layer beyond (their forward
-  // neighbours): below two layers a block, the buffers overlap so much that adding them up costs
-  // more than the blocks save (2,000 grains in 5 layers: 16 blocks' buffers held 4.1 slots per
-  // grain, 4 blocks' 1.8). At least 4, so that two threads still get even shares.
-  return std::max(4, std::min(force_blocks, layers / 2));
 }
 
 void Engine::plan_blocks() {

@@ -195,6 +195,5 @@ private:
 // Number of pair blocks at most. A drum's count depends on its cell layers alone, so the summation
 // order never depends on the thread count.
 inline constexpr int force_blocks = 16;
-int block_count_for(int layers);
 
 }  // namespace drumseg::dem
