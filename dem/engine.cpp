@@ -70,13 +70,6 @@ std::size_t compact_pairs(const std::int32_t* pi, const std::int32_t* pj, std::s
   }
   return n;
 }
-// From this many grains on, the pair loop prefetches. Its arrays then outgrow the last-level cache
-// (~0.7 kB a grain) and the hardware prefetchers lose track of the ~30 streams it reads (i and j
-// in ten grain arrays and six buffers). 200,000 grains: 1.08x on 1 thread (the median of eight
-// sets of runs on this noisy host, 0.92x-1.17x), 1.11x-1.12x on 2; 63,000: even; 13,050 (in
-// cache): 0.94x (bench/results/README.md).
-constexpr std::size_t prefetch_grains = 100000;
-
 int block_count_for(int layers) {
   // A block's buffer spans its pairs' grains and about one cell layer beyond (their forward
   // neighbours): below two layers a block, the buffers overlap so much that adding them up costs
@@ -84,6 +77,13 @@ int block_count_for(int layers) {
   // grain, 4 blocks' 1.8). At least 4, so that two threads still get even shares.
   return std::max(4, std::min(force_blocks, layers / 2));
 }
+
+// From this many grains on, the pair loop prefetches. Its arrays then outgrow the last-level cache
+// (~0.7 kB a grain) and the hardware prefetchers lose track of the ~30 streams it reads (i and j
+// in ten grain arrays and six buffers). 200,000 grains: 1.08x on 1 thread (the median of eight
+// sets of runs on this noisy host, 0.92x-1.17x), 1.11x-1.12x on 2; 63,000: even; 13,050 (in
+// cache): 0.94x (bench/results/README.md).
+constexpr std::size_t prefetch_grains = 100000;
 
 // The cache lines of grains [from, to) in the pair loop's arrays, and in its buffers (grain g at
 // g + o), fetched ahead of the loop: every 8th grain is in the next line.
@@ -756,9 +756,11 @@ void Engine::block_forces(int b, const PairTable4& t, bool refresh_near) {
   alignas(64) double tfx[chunk], tfy[chunk], tfz[chunk], ttx[chunk], tty[chunk], ttz[chunk];
   double max_overlap = 0;
   // Grains [blk.own.lo, fetched) are prefetched. The pairs' j lie past their i (a forward half
-  // list), so the grains a chunk reaches are those from its first i to its largest j.
+  // list), so the grains a chunk reaches are those from its first i to its largest j; `reach`
+  // is one past the largest j of the pairs [0, scanned).
   const bool prefetch = p_.size() >= prefetch_grains && !blk.split;
-  std::int32_t fetched = blk.own.lo;
+  std::int32_t fetched = blk.own.lo, reach = blk.own.lo;
+  std::size_t scanned = 0;
   const double* const grain_arrays[] = {x, y, z, vx, vy, vz, wx, wy, wz, rad};
   const double* const buffers[] = {fx, fy, fz, tx, ty, tz};
   for (std::size_t c0 = 0; c0 < n; c0 += chunk) {
@@ -766,10 +768,10 @@ void Engine::block_forces(int b, const PairTable4& t, bool refresh_near) {
     const std::int32_t* ci = ti + c0;
     const std::int32_t* cj = tj + c0;
     if (prefetch) {
-      std::int32_t reach = 0;
-      for (std::size_t m = c0; m < std::min(n, c0 + 2 * chunk); ++m) reach = std::max(reach, tj[m] + 1);
+      for (const std::size_t end = std::min(n, c0 + 2 * chunk); scanned < end; ++scanned)
+        reach = std::max(reach, tj[scanned] + 1);
       prefetch_lines(grain_arrays, buffers, oi, fetched, reach);
-      fetched = std::max(fetched, reach);
+      fetched = reach;
     }
     // Phase 2: their forces, vectorised, into the chunk's per-contact arrays.
 #pragma omp simd reduction(max : max_overlap)
