@@ -8,8 +8,12 @@
 # timed windows, short for large N and long for small, see the same flow), then REPS resumed runs of max(2000, 5e7/N)
 # steps on 1 and 2 threads from that checkpoint, each under /usr/bin/time -v (peak RSS),
 # interleaved over sizes and thread counts so that the machine's slow periods spread evenly.
-# Writes bench/results/scaling.csv (one row per run, the spin-up's own wall time as kind
-# "spinup"), bench/results/scaling_summary.csv (medians, memory per grain) and scaling.png.
+# In the same repetitions, bench/floor runs on each checkpoint: the floor of the design at that
+# size (the force, wall and integration code over exactly the touching pairs) and the engine beside
+# it in one process, so that what grows with N in the floor itself is told from what grows in the
+# list upkeep. Writes bench/results/scaling.csv (one row per run: kind "timed" for drumseg run,
+# "floor" and "floor_engine" for bench/floor, the spin-up's own wall time as "spinup"),
+# bench/results/scaling_summary.csv (medians, memory per grain, the floor) and scaling.png.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 reps=${1:-3}
@@ -17,7 +21,7 @@ shift || true
 grains=("$@")
 [ ${#grains[@]} -gt 0 ] || grains=(2000 6300 20000 63000 200000)
 [ -d build ] || cmake -S . -B build -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
-cmake --build build -j2 --target drumseg >/dev/null
+cmake --build build -j2 --target drumseg floor >/dev/null
 for tool in /usr/bin/time gnuplot; do
   command -v "$tool" >/dev/null && continue
   pkg=$([ "$tool" = gnuplot ] && echo gnuplot-nox || echo time)
@@ -42,7 +46,7 @@ policy=${OMP_WAIT_POLICY:-default}
 common=(--set drum.axis=periodic --set fill.max_settle_time=0.2 --set output.sample_interval=0.01
         --set output.snapshot_interval=1000 --set output.checkpoint_interval=1000)
 spinup=0.25
-declare -A size until length
+declare -A size until length fsteps
 for n in "${grains[@]}"; do
   nl=$(( (n + 4) / 9 )); ns=$(( 8 * nl )); total=$(( ns + nl ))
   length[$total]=$(awk -v t="$total" 'BEGIN{printf "%.6g", 0.40 * t / 13050}')
@@ -55,6 +59,8 @@ for n in "${grains[@]}"; do
   echo "spinup,$total,2,1,,$wall,,$rss,${length[$total]},$policy,$commit,$(date -u +%FT%TZ),$machine" | tee -a "$out"
   spr=$(awk '/dt = /{for(i=1;i<=NF;i++) if($i=="dt") {print 1/(0.5*$(i+2)); exit}}' "$work/spin.log")
   steps=$(( 50000000 / total )); [ "$steps" -ge 2000 ] || steps=2000
+  # The floor rebuilds its list before every step (untimed, but not free): fewer steps.
+  fsteps[$total]=$(( 10000000 / total )); [ "${fsteps[$total]}" -ge 500 ] || fsteps[$total]=500
   until[$total]=$(awk -v s="$steps" -v spr="$spr" -v u="$spinup" 'BEGIN{r=int(s/spr/0.01+0.5); if(r<1) r=1; printf "%.2f", u+0.01*r}')
 done
 # Interleaved: every size and thread count once per repetition.
@@ -72,27 +78,53 @@ for rep in $(seq "$reps"); do
       rss=$(awk '/Maximum resident set size/{print $NF}' "$work/r.time")
       echo "timed,$g,$t,$rep,$nsteps,$w,$rate,$rss,${length[$total]},$policy,$commit,$(date -u +%FT%TZ),$machine" | tee -a "$out"
     done
+    # bench/floor's rows: kernel,threads,grains,steps,wall_s,psteps_per_s,cpu_s,commit
+    build/bench/floor "$work/s$total.h5.ckpt" "${fsteps[$total]}" 1 1,2 2>"$work/f.csv" >/dev/null
+    tail -n +2 "$work/f.csv" | while IFS=, read -r kernel t g nsteps w rate _; do
+      kind=floor; [ "$kernel" = engine ] && kind=floor_engine
+      echo "$kind,$g,$t,$rep,$nsteps,$w,$rate,,${length[$total]},$policy,$commit,$(date -u +%FT%TZ),$machine"
+    done | tee -a "$out"
   done
 done
 
-# Medians per (grains, threads); memory per grain between successive sizes from the median RSS.
-echo "grains,threads,runs,median_psteps_per_s,median_ns_per_pstep,median_max_rss_kb,bytes_per_grain_from_previous" > "$summary"
-awk -F, 'NR > 1 && $1 == "timed" { print $2, $3, $7, $8 }' "$out" | sort -k2,2n -k1,1n |
-  awk '
-    function med(s,  a, n, i, j, t) { n = split(s, a, " "); for (i = 1; i <= n; i++) for (j = i + 1; j <= n; j++) if (a[j] + 0 < a[i] + 0) { t = a[i]; a[i] = a[j]; a[j] = t }
-      return n % 2 ? a[(n + 1) / 2] : (a[n / 2] + a[n / 2 + 1]) / 2 }
-    { k = $2 " " $1; if (!(k in r)) { order[++m] = k }; r[k] = r[k] " " $3; s[k] = s[k] " " $4; c[k]++ }
-    END { for (i = 1; i <= m; i++) { split(order[i], q, " "); rate = med(r[order[i]]); rss = med(s[order[i]])
-        per = (q[1] == pt) ? sprintf("%.0f", (rss - prss) * 1024 / (q[2] - pn)) : ""
-        printf "%d,%d,%d,%.4g,%.4g,%d,%s\n", q[2], q[1], c[order[i]], rate, 1e9 / rate, rss, per
-        pt = q[1]; pn = q[2]; prss = rss } }' >> "$summary"
+# Medians per (grains, threads); memory per grain between successive sizes from the median RSS;
+# the floor's cost and the engine's rate over the floor's, both from bench/floor's process.
+python3 - "$out" "$summary" <<'EOF'
+import collections, csv, statistics, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+rates = collections.defaultdict(list)
+rss = collections.defaultdict(list)
+for r in rows:
+    if r["kind"] in ("timed", "floor", "floor_engine"):
+        key = (r["kind"], int(r["threads"]), int(r["grains"]))
+        rates[key].append(float(r["psteps_per_s"]))
+        if r["kind"] == "timed":
+            rss[key[1:]].append(float(r["max_rss_kb"]))
+with open(sys.argv[2], "w") as f:
+    f.write("grains,threads,runs,median_psteps_per_s,median_ns_per_pstep,median_max_rss_kb,"
+            "bytes_per_grain_from_previous,floor_ns_per_pstep,engine_over_floor\n")
+    for t in (1, 2):
+        previous = None
+        for g in sorted(k[2] for k in rates if k[0] == "timed" and k[1] == t):
+            rate = statistics.median(rates[("timed", t, g)])
+            mem = statistics.median(rss[(t, g)])
+            per = "" if previous is None else "%.0f" % ((mem - previous[1]) * 1024 / (g - previous[0]))
+            floor = rates.get(("floor", t, g))
+            engine = rates.get(("floor_engine", t, g))
+            floor_ns = "%.4g" % (1e9 / statistics.median(floor)) if floor else ""
+            ratio = "%.3f" % (statistics.median(engine) / statistics.median(floor)) if floor and engine else ""
+            f.write("%d,%d,%d,%.4g,%.4g,%d,%s,%s,%s\n" % (g, t, len(rates[("timed", t, g)]), rate, 1e9 / rate, mem,
+                                                       per, floor_ns, ratio))
+            previous = (g, mem)
+EOF
 cat "$summary"
 
-awk -F, 'NR > 1 && $2 == 1' "$summary" | tr , ' ' > "$work/t1.dat"
-awk -F, 'NR > 1 && $2 == 2' "$summary" | tr , ' ' > "$work/t2.dat"
+awk -F, 'NR > 1 && $2 == 1' "$summary" > "$work/t1.dat"
+awk -F, 'NR > 1 && $2 == 2' "$summary" > "$work/t2.dat"
 gnuplot <<EOF
 set terminal pngcairo size 1300,500 font ",11"
 set output "bench/results/scaling.png"
+set datafile separator ","
 set multiplot layout 1,2 title "DEM cost vs system size (run B/C cross-section, periodic axis; medians of $reps; $commit)"
 set logscale x
 set xlabel "grains"
@@ -100,7 +132,8 @@ set key bottom left
 set title "cost per particle-step"
 set ylabel "ns per particle-step"
 set yrange [0:*]
-plot "$work/t1.dat" u 1:5 w lp pt 7 t "1 thread", "$work/t2.dat" u 1:5 w lp pt 7 t "2 threads"
+plot "$work/t1.dat" u 1:5 w lp pt 7 lc 1 t "1 thread", "$work/t2.dat" u 1:5 w lp pt 7 lc 2 t "2 threads", \
+     "$work/t1.dat" u 1:8 w lp pt 6 dt 2 lc 1 t "floor, 1 thread", "$work/t2.dat" u 1:8 w lp pt 6 dt 2 lc 2 t "floor, 2 threads"
 set title "peak resident memory (max RSS)"
 set logscale y
 set ylabel "MiB"
