@@ -8,6 +8,7 @@
   peers.py stats KIND DIR SLICES L OMEGA RHO               bed statistics of a series of states
   peers.py scene STATE.json KEY                           a value of export-state --json (scene or top level)
   peers.py median                                          medians of "key value" lines on stdin
+  peers.py perturb DATA OUT ATOM DX                        DATA with atom ATOM moved by DX (m) in x
 
 The coefficients are drumseg's own, from `drumseg contacts SCENE --json`: per pair k, gamma (the
 dashpot in kg/s), mu and the tangential coefficient as applied (contact.tangential = "explicit":
@@ -173,6 +174,29 @@ def scene(state, key):
     print(repr(v) if isinstance(v, float) else v)
 
 
+def perturb(data, out, atom, dx):
+    """A copy of a data file with one grain moved: the seed of a chaos test. The line is rewritten
+    with the new x in full precision; every other byte is kept."""
+    lines = open(data).read().split("\n")
+    section, moved = None, False
+    for k, l in enumerate(lines):
+        s = l.split("#")[0].strip()
+        if not s:
+            continue
+        if s[0].isalpha():
+            section = s
+            continue
+        w = s.split()
+        if section == "Atoms" and int(w[0]) == atom:
+            w[4] = repr(float(w[4]) + dx)
+            lines[k] = " ".join(w)
+            moved = True
+            break
+    if not moved:
+        sys.exit("peers.py perturb: no atom %d in %s" % (atom, data))
+    open(out, "w").write("\n".join(lines))
+
+
 def median():
     groups = {}
     for line in sys.stdin:
@@ -198,5 +222,7 @@ if __name__ == "__main__":
         scene(a[0], a[1])
     elif cmd == "median":
         median()
+    elif cmd == "perturb":
+        perturb(a[0], a[1], int(a[2]), float(a[3]))
     else:
         sys.exit(__doc__)

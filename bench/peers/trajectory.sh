@@ -5,6 +5,9 @@
 # the total translational kinetic energy every 100 steps goes to bench/results/trajectory.csv,
 # with its relative difference, and a PNG of both curves and the difference. drumseg pours, settles and spins the drum up for
 # SPIN rotations (default 0.5) first.
+# The chaos floor: PERTURBED (default 4) more drumseg runs start from the same state with one grain
+# (atoms 1, 2, ...) moved by 1 nm in x. How far they end from the unmoved run is how close two
+# trajectories of one law can stay over NSTEPS steps; the CSV has their range beside LAMMPS's.
 #   bench/peers/trajectory.sh [NSTEPS] [SPIN]      (needs a build: scripts/build.sh)
 #   bench/peers/trajectory.sh --plot CSV PNG       (redraws the figure of a CSV)
 source "$(dirname "$0")/common.sh"
@@ -20,10 +23,11 @@ set ylabel "translational KE (J)"
 set key top left
 plot "$1" using 2:3 with lines lw 2 title "drumseg", "" using 2:4 with points pt 7 ps 0.6 title "LAMMPS"
 set xlabel "time since the common state (s)"
-set ylabel "(KE_drumseg - KE_LAMMPS) / KE_LAMMPS"
+set ylabel "relative KE difference"
 set format y "%.1e"
-unset key
-plot "$1" using 2:5 with linespoints pt 7 ps 0.5
+set key top left
+plot "$1" using 2:6:7 with filledcurves fs transparent solid 0.3 lc rgb "gray40" title "drumseg, one grain moved 1 nm, against drumseg", \
+     "" using 2:5 with linespoints pt 7 ps 0.5 title "(drumseg - LAMMPS) / LAMMPS"
 unset multiplot
 GP
 }
@@ -43,19 +47,41 @@ scene_name=$(basename "$scene")
 "$drumseg" run "$scene" -o "$work/d.h5" --threads 1 "${law[@]}" "${quiet[@]}" --set initial.from="$work/state.data" \
   --set output.sample_interval="$(rot "$work/state.json" $every)" --set time.rotations="$(rot "$work/state.json" "$nsteps")" \
   2>"$work/d.log"
-h5dump -m %.17g -y -w 1 -d /series/kinetic_translational "$work/d.h5" | awk '/DATA/{d=1; next} d && /^ *[-0-9]/{gsub(",",""); print $1}' \
-  > "$work/ke_drumseg"
+# ke RUN.h5: the run's translational KE series, one value a line.
+ke() { h5dump -m %.17g -y -w 1 -d /series/kinetic_translational "$1" | awk '/DATA/{d=1; next} d && /^ *[-0-9]/{gsub(",",""); print $1}'; }
+ke "$work/d.h5" > "$work/ke_drumseg"
+perturbed=${PERTURBED:-4}
+for c in $(seq "$perturbed"); do
+  python3 "$peers/peers.py" perturb "$work/state.data" "$work/state_p$c.data" "$c" 1e-9
+  "$drumseg" run "$scene" -o "$work/p$c.h5" --threads 1 "${law[@]}" "${quiet[@]}" --set initial.from="$work/state_p$c.data" \
+    --set output.sample_interval="$(rot "$work/state.json" $every)" --set time.rotations="$(rot "$work/state.json" "$nsteps")" \
+    2>"$work/p$c.log"
+  ke "$work/p$c.h5" > "$work/ke_p$c"
+done
 run_lammps "$work" 1 "$nsteps" "$every" "$work/lammps.log"
 python3 "$peers/peers.py" thermo "$work/lammps.log" > "$work/ke_lammps"
 name=trajectory${SCENE:+_$(basename "$SCENE" .toml)}
 out=$root/bench/results/$name.csv
 {
-  echo "# SCENE=$(basename "$scene") bench/peers/trajectory.sh $nsteps $spin; $grains grains; $(date -u +%FT%TZ); commit $commit; $machine; lammps $v_lammps"
-  echo "step,time_s,ke_drumseg_J,ke_lammps_J,rel_diff"
-  paste -d' ' "$work/ke_drumseg" "$work/ke_lammps" | awk -v dt="$(python3 "$peers/peers.py" scene "$work/state.json" dt)" \
-    '{printf "%d,%.6g,%.10g,%.10g,%.4e\n", $2, $2*dt, $1, $3, ($1-$3)/$3}'
+  echo "# SCENE=$(basename "$scene") PERTURBED=$perturbed bench/peers/trajectory.sh $nsteps $spin; $grains grains; $(date -u +%FT%TZ); commit $commit; $machine; lammps $v_lammps"
+  echo "step,time_s,ke_drumseg_J,ke_lammps_J,rel_diff,perturbed_min_rel,perturbed_max_rel"
+  # rel_diff: LAMMPS against drumseg; perturbed_*: the moved-grain runs against the unmoved one.
+  python3 - "$(python3 "$peers/peers.py" scene "$work/state.json" dt)" "$work/ke_drumseg" "$work/ke_lammps" \
+    "$work"/ke_p* <<'EOF'
+import sys
+dt = float(sys.argv[1])
+base = [float(l) for l in open(sys.argv[2])]
+lammps = [tuple(float(v) for v in l.split()) for l in open(sys.argv[3])]
+copies = [[float(l) for l in open(f)] for f in sys.argv[4:]]
+if len(lammps) != len(base) or any(len(c) != len(base) for c in copies):
+    sys.exit("trajectory.sh: the runs' frames do not pair up")
+for k, (ke, (step, ke_l)) in enumerate(zip(base, lammps)):
+    rel = [(c[k] - ke) / ke for c in copies] or [0.0]
+    print("%d,%.6g,%.10g,%.10g,%.4e,%.4e,%.4e" % (step, step * dt, ke, ke_l, (ke - ke_l) / ke_l, min(rel), max(rel)))
+EOF
 } > "$out"
 [ "$(grep -c '^[0-9]' "$out")" = $((nsteps / every + 1)) ] || { echo "trajectory.sh: frames of the two codes do not pair up" >&2; exit 1; }
-awk -F, '/^[0-9]/{d=$5<0?-$5:$5; if(d>m)m=d} END {printf "max |relative difference| of the translational KE over the run: %.3g %%\n", 100*m}' "$out"
+awk -F, -v p="$perturbed" '/^[0-9]/{d=$5<0?-$5:$5; if(d>m)m=d; for(i=6;i<=7;i++){e=$i<0?-$i:$i; if(e>c)c=e}}
+  END {printf "max |relative difference| of the translational KE over the run: %.3g %% against LAMMPS, %.3g %% between drumseg runs one grain 1 nm apart (%d)\n", 100*m, 100*c, p}' "$out"
 plot_trajectory "$out" "$root/bench/results/$name.png"
 echo "wrote $out and bench/results/$name.png"
