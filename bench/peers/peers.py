@@ -101,6 +101,19 @@ def loop(log):
     print(t[-1])
 
 
+def data_lines(lines):
+    """(index, section, words) of every data line of a LAMMPS data file, after its title line."""
+    section = None
+    for k, l in enumerate(lines[1:], 1):
+        s = l.split("#")[0].strip()
+        if not s:
+            continue
+        if s[0].isalpha():
+            section = s
+            continue
+        yield k, section, s.split()
+
+
 def read_state(path):
     """Grains of a drumseg data file or a LIGGGHTS/LAMMPS dump: (type, r, x, y, z, vx, vy, vz)."""
     lines = open(path).read().splitlines()
@@ -115,15 +128,8 @@ def read_state(path):
                 continue
             out.append((int(w[ix["type"]]), float(w[ix["radius"]]), *(float(w[ix[c]]) for c in ("x", "y", "z", "vx", "vy", "vz"))))
         return out
-    atoms, vel, section = {}, {}, None
-    for l in lines[1:]:
-        s = l.split("#")[0].strip()
-        if not s:
-            continue
-        if s[0].isalpha():
-            section = s
-            continue
-        w = s.split()
+    atoms, vel = {}, {}
+    for _, section, w in data_lines(lines):
         if section == "Atoms":
             atoms[int(w[0])] = (int(w[1]), float(w[2]) / 2, float(w[4]), float(w[5]), float(w[6]))
         elif section == "Velocities":
@@ -175,26 +181,16 @@ def scene(state, key):
 
 
 def perturb(data, out, atom, dx):
-    """A copy of a data file with one grain moved: the seed of a chaos test. The line is rewritten
-    with the new x in full precision; every other byte is kept."""
+    """A copy of a data file with one grain moved: the seed of a chaos test. That grain's line is
+    rewritten with the new x in full precision; every other line is kept as it was."""
     lines = open(data).read().split("\n")
-    section, moved = None, False
-    for k, l in enumerate(lines):
-        s = l.split("#")[0].strip()
-        if not s:
-            continue
-        if s[0].isalpha():
-            section = s
-            continue
-        w = s.split()
+    for k, section, w in data_lines(lines):
         if section == "Atoms" and int(w[0]) == atom:
             w[4] = repr(float(w[4]) + dx)
             lines[k] = " ".join(w)
-            moved = True
-            break
-    if not moved:
-        sys.exit("peers.py perturb: no atom %d in %s" % (atom, data))
-    open(out, "w").write("\n".join(lines))
+            open(out, "w").write("\n".join(lines))
+            return
+    sys.exit("peers.py perturb: no atom %d in %s" % (atom, data))
 
 
 def median():
