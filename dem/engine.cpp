@@ -70,6 +70,7 @@ std::size_t compact_pairs(const std::int32_t* pi, const std::int32_t* pj, std::s
   }
   return n;
 }
+
 int block_count_for(int layers) {
   // A block's buffer spans its pairs' grains and about one cell layer beyond (their forward
   // neighbours): below two layers a block, the buffers overlap so much that adding them up costs
