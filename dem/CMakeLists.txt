@@ -10,4 +10,4 @@ target_compile_definitions(drumseg_dem PRIVATE DRUMSEG_GIT_COMMIT="${DRUMSEG_GIT
 # a grain that falls in a vector body with one thread and in a scalar remainder with two would
 # round differently; without contraction both round alike, and runs stay bitwise equal for any
 # thread count.
-set_source_files_properties(engine.cpp PROPERTIES COMPILE_OPTIONS "-fvect-cost-model=dynamic;-ffp-contract=off")
+set_source_files_properties(engine.cpp pair_kernel.cpp PROPERTIES COMPILE_OPTIONS "-fvect-cost-model=dynamic;-ffp-contract=off")

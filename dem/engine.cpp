@@ -37,39 +37,10 @@ inline GrainRange thread_grains(std::int64_t n) {
   return {n * t / nt, n * (t + 1) / nt};
 }
 
-// The nearest periodic image of an axial separation. Positions are wrapped into [0, l) at every
-// list build and move less than a skin before the next, so |dz| < 1.5 l: a compare each way
-// does what a division and a rounding did (at |dz| = l/2 both keep dz, as nearbyint's ties do),
-// at a fraction of the cost in the scalar filters.
-inline double axial_image(double dz, double l) {
-  const double half = 0.5 * l;
-  return dz - l * ((dz > half ? 1.0 : 0.0) - (dz < -half ? 1.0 : 0.0));
-}
-
 // The near list's skin as a fraction of the list's. The cost of a step's filter goes as the
 // near list's pairs plus the list's pairs over the steps between refreshes; this fraction
 // about minimises the sum in the run B/C drum (bench/results/README.md).
 constexpr double near_skin_fraction = 0.2;
-
-// The pairs pi/pj[0, count) closer than `gap` to touching, in order, into out_i/out_j,
-// branch-free (the output has room for all of them); returns their number.
-template <bool Periodic>
-std::size_t compact_pairs(const std::int32_t* pi, const std::int32_t* pj, std::size_t count, double gap,
-                          const double* x, const double* y, const double* z, const double* rad, double l,
-                          std::int32_t* out_i, std::int32_t* out_j) {
-  std::size_t n = 0;
-  for (std::size_t k = 0; k < count; ++k) {
-    const std::int32_t i = pi[k], j = pj[k];
-    const double dx = x[j] - x[i], dy = y[j] - y[i];
-    double dz = z[j] - z[i];
-    if constexpr (Periodic) dz = axial_image(dz, l);
-    const double reach = rad[i] + rad[j] + gap;
-    out_i[n] = i;
-    out_j[n] = j;
-    n += dx * dx + dy * dy + dz * dz < reach * reach;
-  }
-  return n;
-}
 
 int block_count_for(int layers) {
   // A block's buffer spans its pairs' grains and about one cell layer beyond (their forward
@@ -79,20 +50,21 @@ int block_count_for(int layers) {
   return std::max(4, std::min(force_blocks, layers / 2));
 }
 
-// From this many grains on, the pair loop prefetches. Its arrays then outgrow the last-level cache
-// (~0.7 kB a grain) and the hardware prefetchers lose track of the ~30 streams it reads (i and j
-// in ten grain arrays and six buffers). 200,000 grains: 1.08x on 1 thread (the median of eight
-// sets of runs on this noisy host, 0.92x-1.17x), 1.11x-1.12x on 2; 63,000: even; 13,050 (in
-// cache): 0.94x (bench/results/README.md).
+// From this many grains on, the pair loop prefetches. Its records then outgrow the last-level cache
+// (~0.7 kB a grain) and the hardware prefetchers lose track of the streams it reads (i and j in the
+// positions, motions and slots). 200,000 grains: 1.08x on 1 thread (the median of eight sets of
+// runs on this noisy host, 0.92x-1.17x), 1.11x-1.12x on 2; 63,000: even; 13,050 (in cache): 0.94x
+// (bench/results/README.md; measured on the structure of arrays the records replaced).
 constexpr std::size_t prefetch_grains = 100000;
 
-// The cache lines of grains [from, to) in the pair loop's arrays, and in its buffers (grain g at
-// g + o), fetched ahead of the loop: every 8th grain is in the next line.
-void prefetch_lines(const double* const (&grain_arrays)[10], const double* const (&buffers)[6], std::ptrdiff_t o,
-                    std::int32_t from, std::int32_t to) {
-  for (std::int32_t g = from; g < to; g += 8) {
-    for (const double* a : grain_arrays) __builtin_prefetch(a + g);
-    for (const double* b : buffers) __builtin_prefetch(b + g + o);
+// The cache lines of grains [from, to) in the pair loop's records, and in its slots (grain g at
+// g + o), fetched ahead of the loop: two positions to a line, one motion, one slot.
+void prefetch_lines(const kernel::Position* pos, const kernel::Motion* mot, const kernel::Slot* slots,
+                    std::ptrdiff_t o, std::int32_t from, std::int32_t to) {
+  for (std::int32_t g = from; g < to; ++g) {
+    if (g % 2 == 0) __builtin_prefetch(pos + g);
+    __builtin_prefetch(mot + g);
+    __builtin_prefetch(slots + g + o);
   }
 }
 }  // namespace
@@ -217,7 +189,7 @@ std::size_t Engine::append_pairs(std::int32_t i, std::size_t k0, std::size_t k1,
   for (std::size_t k = k0; k < k1; ++k) {
     const double dx = hx[k] - xi, dy = hy[k] - yi;
     double dz = hz[k] - zi;
-    if constexpr (Periodic) dz = axial_image(dz, l);
+    if constexpr (Periodic) dz = kernel::axial_image(dz, l);
     const double reach = ri + hr[k];
     within[k] = dx * dx + dy * dy + dz * dz < reach * reach;
   }
@@ -371,8 +343,8 @@ void Engine::plan_blocks() {
     blocks_.back().pair_end = np;
     finish(blocks_.back());
   }
-  // Zero here, then left zero by every reduction (drain_range).
-  for (auto* v : {&bfx_, &bfy_, &bfz_, &btx_, &bty_, &btz_}) v->assign(offset, 0.0);
+  // Zero here, then left zero by every reduction (kernel::drain).
+  slots_.assign(offset, kernel::Slot{});
   touch_i_.resize(np);
   touch_j_.resize(np);
   near_i_.resize(np);
@@ -387,6 +359,7 @@ void Engine::rebuild() {
   const auto t0 = std::chrono::steady_clock::now();
   const double c0 = process_cpu_seconds();
   sort_by_cell();
+  pack_all();
   build_pairs(p_.x.data(), p_.y.data(), p_.z.data());
   plan_blocks();
   set_reference(p_.x.data(), p_.y.data(), p_.z.data());
@@ -409,6 +382,7 @@ void Engine::restore(Particles p, std::vector<double> ref_x, std::vector<double>
   fill_cells(ref_x_.data(), ref_y_.data(), ref_z_.data(), cell_id);
   if (!std::is_sorted(cell_id.begin(), cell_id.end()))
     throw std::invalid_argument("checkpoint: particles are not in the order of their last list build");
+  pack_all();
   build_pairs(ref_x_.data(), ref_y_.data(), ref_z_.data());
   plan_blocks();
   set_reference(ref_x_.data(), ref_y_.data(), ref_z_.data());
@@ -534,23 +508,6 @@ void gravity_range(const GrainArrays a, const Vec3 g, std::int64_t i0, std::int6
   for (std::int64_t i = i0; i < i1; ++i) reset_to_gravity(a, i, g);
 }
 
-// Adds a block's buffer (grain i at buffer index i + o) into the grains' sums and leaves it zero
-// for the next scatter, in the same pass (a separate clearing pass costs as much as this one).
-void drain_range(const GrainArrays a, double* __restrict bx, double* __restrict by, double* __restrict bz,
-                 double* __restrict cx, double* __restrict cy, double* __restrict cz, std::ptrdiff_t o,
-                 std::int64_t lo, std::int64_t hi) {
-#pragma omp simd
-  for (std::int64_t i = lo; i < hi; ++i) {
-    a.fx[i] += bx[i + o];
-    a.fy[i] += by[i + o];
-    a.fz[i] += bz[i + o];
-    a.tx[i] += cx[i + o];
-    a.ty[i] += cy[i + o];
-    a.tz[i] += cz[i + o];
-    bx[i + o] = by[i + o] = bz[i + o] = cx[i + o] = cy[i + o] = cz[i + o] = 0;
-  }
-}
-
 struct Travel {
   double max_d2;  // largest squared displacement since the last list build
   double max_v2;  // largest squared speed of the drift
@@ -668,15 +625,17 @@ Travel kick_drift_range(const GrainArrays a, double* __restrict x, double* __res
 
 template <bool Periodic>
 void Engine::pair_forces(bool set_gravity) {
-  PairTable4 t;
-  for (int a = 0; a < species_count; ++a)
-    for (int b = 0; b < species_count; ++b) {
-      const PairCoefficients& c = cfg_.table.pair[a][b];
-      t.k[2 * a + b] = c.k;
-      t.gamma[2 * a + b] = c.gamma;
-      t.mu[2 * a + b] = c.mu;
-      t.gamma_t[2 * a + b] = c.gamma_t;
-    }
+  kernel::PairLaw law;
+  const auto& pair = cfg_.table.pair;
+  const PairCoefficients by_kind[3] = {pair[small][small], pair[small][large], pair[large][large]};
+  for (int kind = 0; kind < 3; ++kind) {
+    law.k[kind] = by_kind[kind].k;
+    law.gamma[kind] = by_kind[kind].gamma;
+    law.mu[kind] = by_kind[kind].mu;
+    law.gamma_t[kind] = by_kind[kind].gamma_t;
+  }
+  law.r_split = 0.5 * (cfg_.species.radius[small] + cfg_.species.radius[large]);
+  law.length = cfg_.drum_length;
   const bool refresh = near_stale_;
   const std::int64_t n = static_cast<std::int64_t>(p_.size());
   const GrainArrays a = arrays_of(p_);
@@ -695,7 +654,7 @@ void Engine::pair_forces(bool set_gravity) {
     const GrainRange share = thread_grains(static_cast<std::int64_t>(pair_i_.size()));
     for (int b = 0; b < static_cast<int>(blocks_.size()); ++b) {
       const std::int64_t middle = static_cast<std::int64_t>(blocks_[b].pair_begin + blocks_[b].pair_end) / 2;
-      if (middle >= share.first && middle < share.second) block_forces<Periodic>(b, t, refresh);
+      if (middle >= share.first && middle < share.second) block_forces<Periodic>(b, law, refresh);
     }
   }
   if (refresh) {
@@ -711,123 +670,66 @@ void Engine::pair_forces(bool set_gravity) {
     pair_forces<false>(set_gravity);
 }
 
-// One block of the pair list: its own pointers and locals, so that the vector loop sees no
-// aliasing through the parallel region's shared data.
+// One block of the pair list.
 template <bool Periodic>
-void Engine::block_forces(int b, const PairTable4& t, bool refresh_near) {
-  const double l = cfg_.drum_length;
-  const double kSS = t.k[0], kSL = t.k[1], kLL = t.k[3], gSS = t.gamma[0], gSL = t.gamma[1], gLL = t.gamma[3];
-  const double mSS = t.mu[0], mSL = t.mu[1], mLL = t.mu[3], tSS = t.gamma_t[0], tSL = t.gamma_t[1],
-               tLL = t.gamma_t[3];
-  const double r_split = 0.5 * (cfg_.species.radius[small] + cfg_.species.radius[large]);
-  const double* x = p_.x.data();
-  const double* y = p_.y.data();
-  const double* z = p_.z.data();
-  const double* vx = p_.vx.data();
-  const double* vy = p_.vy.data();
-  const double* vz = p_.vz.data();
-  const double* wx = p_.wx.data();
-  const double* wy = p_.wy.data();
-  const double* wz = p_.wz.data();
-  const double* rad = p_.radius.data();
+void Engine::block_forces(int b, const kernel::PairLaw& law, bool refresh_near) {
+  constexpr kernel::Isa isa = kernel::native;
+  const kernel::Position* pos = pos_.data();
+  const kernel::Motion* mot = mot_.data();
   const Block& blk = blocks_[b];
-  // Phase 1: the near pairs of the block's list, when they are due; then the touching pairs of
-  // those. Both keep list order, so the touching pairs do not depend on when the near list was
-  // refreshed.
+  // The near pairs of the block's list, when they are due; then the touching pairs of those. Both
+  // keep list order, so the touching pairs do not depend on when the near list was refreshed.
   std::int32_t* near_i = near_i_.data() + blk.pair_begin;
   std::int32_t* near_j = near_j_.data() + blk.pair_begin;
   if (refresh_near)
-    near_count_[b] = compact_pairs<Periodic>(pair_i_.data() + blk.pair_begin, pair_j_.data() + blk.pair_begin,
-                                             blk.pair_end - blk.pair_begin, near_skin_, x, y, z, rad, l, near_i,
-                                             near_j);
+    near_count_[b] = kernel::close_pairs<isa, Periodic>(pair_i_.data() + blk.pair_begin, pair_j_.data() + blk.pair_begin,
+                                                        blk.pair_end - blk.pair_begin, near_skin_, pos, law.length,
+                                                        near_i, near_j);
   std::int32_t* ti = touch_i_.data() + blk.pair_begin;
   std::int32_t* tj = touch_j_.data() + blk.pair_begin;
-  const std::size_t n = compact_pairs<Periodic>(near_i, near_j, near_count_[b], 0.0, x, y, z, rad, l, ti, tj);
-  // Phases 2 and 3 a chunk of touching pairs at a time, so that the forces phase 2 leaves for
-  // phase 3 stay in the L1 cache.
+  const std::size_t n = kernel::close_pairs<isa, Periodic>(near_i, near_j, near_count_[b], 0.0, pos, law.length, ti, tj);
   const std::ptrdiff_t oi = static_cast<std::ptrdiff_t>(blk.own.offset) - blk.own.lo;
   const std::ptrdiff_t oj = static_cast<std::ptrdiff_t>(blk.other.offset) - blk.other.lo;
-  double* fx = bfx_.data();
-  double* fy = bfy_.data();
-  double* fz = bfz_.data();
-  double* tx = btx_.data();
-  double* ty = bty_.data();
-  double* tz = btz_.data();
-  constexpr std::size_t chunk = 256;
-  alignas(64) double tfx[chunk], tfy[chunk], tfz[chunk], ttx[chunk], tty[chunk], ttz[chunk];
+  kernel::Slot* slots = slots_.data();
   double max_overlap = 0;
-  // Grains [blk.own.lo, fetched) are prefetched. The pairs' j lie past their i (a forward half
-  // list), so the grains a chunk reaches are those from its first i to its largest j; `reach`
-  // is one past the largest j of the pairs [0, scanned).
+  // In chunks, each prefetched ahead on large drums. Grains [blk.own.lo, fetched) are prefetched.
+  // The pairs' j lie past their i (a forward half list), so the grains a chunk reaches are those
+  // from its first i to its largest j; `reach` is one past the largest j of the pairs [0, scanned).
+  constexpr std::size_t chunk = 256;
   const bool prefetch = p_.size() >= prefetch_grains && !blk.split;
   std::int32_t fetched = blk.own.lo, reach = blk.own.lo;
   std::size_t scanned = 0;
-  const double* const grain_arrays[] = {x, y, z, vx, vy, vz, wx, wy, wz, rad};
-  const double* const buffers[] = {fx, fy, fz, tx, ty, tz};
   for (std::size_t c0 = 0; c0 < n; c0 += chunk) {
     const std::size_t cn = std::min(chunk, n - c0);
-    const std::int32_t* ci = ti + c0;
-    const std::int32_t* cj = tj + c0;
     if (prefetch) {
       for (const std::size_t end = std::min(n, c0 + 2 * chunk); scanned < end; ++scanned)
         reach = std::max(reach, tj[scanned] + 1);
-      prefetch_lines(grain_arrays, buffers, oi, fetched, reach);
+      prefetch_lines(pos, mot, slots, oi, fetched, reach);
       fetched = reach;
     }
-    // Phase 2: their forces, vectorised, into the chunk's per-contact arrays.
-#pragma omp simd reduction(max : max_overlap)
-    for (std::size_t m = 0; m < cn; ++m) {
-      const std::int32_t i = ci[m], j = cj[m];
-      const double dx = x[j] - x[i], dy = y[j] - y[i];
-      double dz = z[j] - z[i];
-      if constexpr (Periodic) dz = axial_image(dz, l);
-      const double ri = rad[i], rj = rad[j];
-      const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
-      const double delta = ri + rj - r;
-      const double inv_r = 1.0 / r;
-      const double nx = dx * inv_r, ny = dy * inv_r, nz = dz * inv_r;
-      // Velocity of i's contact point relative to j's: v_i - v_j + (R_i w_i + R_j w_j) x n.
-      const double ax = ri * wx[i] + rj * wx[j], ay = ri * wy[i] + rj * wy[j], az = ri * wz[i] + rj * wz[j];
-      const double rvx = vx[i] - vx[j] + (ay * nz - az * ny);
-      const double rvy = vy[i] - vy[j] + (az * nx - ax * nz);
-      const double rvz = vz[i] - vz[j] + (ax * ny - ay * nx);
-      // The table is symmetric: the number of large grains (0 S-S, 1 S-L, 2 L-L) picks the pair,
-      // told by the radii already loaded (a byte gather of the species does not vectorise).
-      const int kind = (ri > r_split) + (rj > r_split);
-      const PairCoefficients c{kind == 0 ? kSS : (kind == 1 ? kSL : kLL), kind == 0 ? gSS : (kind == 1 ? gSL : gLL),
-                               kind == 0 ? mSS : (kind == 1 ? mSL : mLL), kind == 0 ? tSS : (kind == 1 ? tSL : tLL)};
-      const ContactForce f = contact_force(c, delta, nx, ny, nz, rvx, rvy, rvz);
-      tfx[m] = f.fx;
-      tfy[m] = f.fy;
-      tfz[m] = f.fz;
-      ttx[m] = f.tx;
-      tty[m] = f.ty;
-      ttz[m] = f.tz;
-      max_overlap = std::max(max_overlap, delta / std::min(ri, rj));
-    }
-    // Phase 3: scatter into the block's buffer (zero), in list order (the order fixes the sums).
-    for (std::size_t m = 0; m < cn; ++m) {
-      const std::int32_t i = ci[m], j = cj[m];
-      const double ri = rad[i], rj = rad[j];
-      const std::ptrdiff_t bi = i + oi, bj = j + oj;
-      fx[bi] += tfx[m];
-      fy[bi] += tfy[m];
-      fz[bi] += tfz[m];
-      fx[bj] -= tfx[m];
-      fy[bj] -= tfy[m];
-      fz[bj] -= tfz[m];
-      tx[bi] += ri * ttx[m];
-      ty[bi] += ri * tty[m];
-      tz[bi] += ri * ttz[m];
-      tx[bj] += rj * ttx[m];
-      ty[bj] += rj * tty[m];
-      tz[bj] += rj * ttz[m];
-    }
+    max_overlap = std::max(max_overlap,
+                           kernel::pair_forces<isa, Periodic>(law, pos, mot, ti + c0, tj + c0, cn, slots, oi, oj));
   }
   block_contacts_[b] = static_cast<std::int64_t>(n);
   block_overlap_[b] = max_overlap;
 }
 
+void Engine::pack_range(std::int64_t i0, std::int64_t i1) {
+  const kernel::GrainColumns c{p_.x.data(),  p_.y.data(),  p_.z.data(),  p_.radius.data(), p_.vx.data(),
+                               p_.vy.data(), p_.vz.data(), p_.wx.data(), p_.wy.data(),     p_.wz.data()};
+  kernel::pack<kernel::native>(c, pos_.data(), mot_.data(), i0, i1);
+}
+
+void Engine::pack_all() {
+  const std::int64_t n = static_cast<std::int64_t>(p_.size());
+  pos_.resize(p_.size());
+  mot_.resize(p_.size());
+#pragma omp parallel if (n >= parallel_threshold)
+  {
+    const GrainRange r = thread_grains(n);
+    pack_range(r.first, r.second);
+  }
+}
 
 void Engine::set_reference(const double* px, const double* py, const double* pz) {
   const std::int64_t n = static_cast<std::int64_t>(p_.size());
@@ -860,10 +762,11 @@ double Engine::reduce_and_close(Close close) {
     const std::int64_t i0 = r.first, i1 = r.second;
     // Each thread owns a range of grains and sums, per grain, gravity, then the blocks in block
     // order, then the walls: the same order for any number of threads.
+    const kernel::SumColumns sums{a.fx, a.fy, a.fz, a.tx, a.ty, a.tz};
     const auto drain = [&](const Window& win) {
       const std::int64_t lo = std::max<std::int64_t>(i0, win.lo), hi = std::min<std::int64_t>(i1, win.hi);
       const std::ptrdiff_t o = static_cast<std::ptrdiff_t>(win.offset) - win.lo;
-      drain_range(a, bfx_.data(), bfy_.data(), bfz_.data(), btx_.data(), bty_.data(), btz_.data(), o, lo, hi);
+      kernel::drain<kernel::native>(sums, slots_.data(), o, lo, hi);
     };
     for (const Block& b : blocks_) {
       drain(b.own);
@@ -885,7 +788,10 @@ double Engine::reduce_and_close(Close close) {
     };
     if (close == Close::none) by_layers(std::false_type{}, std::false_type{});
     if (close == Close::kick) by_layers(std::true_type{}, std::false_type{});
-    if (close == Close::kick_and_drift) by_layers(std::true_type{}, std::true_type{});
+    if (close == Close::kick_and_drift) {
+      by_layers(std::true_type{}, std::true_type{});
+      pack_range(i0, i1);
+    }
   }
   for (std::size_t b = 0; b < blocks_.size(); ++b) {
     contacts += block_contacts_[b];
@@ -907,6 +813,7 @@ double Engine::kick_and_drift() {
     const GrainRange r = thread_grains(n);
     const Travel tr = kick_drift_range(a, p_.x.data(), p_.y.data(), p_.z.data(), ref_x_.data(), ref_y_.data(),
                                        ref_z_.data(), g, 0.5 * dt(), dt(), r.first, r.second);
+    pack_range(r.first, r.second);
     max_d2 = tr.max_d2;
     max_v2 = tr.max_v2;
   }
@@ -923,6 +830,7 @@ bool Engine::list_due(double max_d2) {
 
 void Engine::compute_forces() {
   if (force_rebuild_) rebuild();
+  pack_all();
   pair_forces(true);
   reduce_and_close(Close::none);
 }
@@ -973,7 +881,7 @@ Energy Engine::energy() const {
   for (std::size_t k = 0; k < pair_i_.size(); ++k) {
     const int i = pair_i_[k], j = pair_j_[k];
     double dx = p_.x[j] - p_.x[i], dy = p_.y[j] - p_.y[i], dz = p_.z[j] - p_.z[i];
-    if (cfg_.periodic) dz = axial_image(dz, l);
+    if (cfg_.periodic) dz = kernel::axial_image(dz, l);
     const double delta = p_.radius[i] + p_.radius[j] - std::sqrt(dx * dx + dy * dy + dz * dz);
     if (delta > 0) e.elastic += 0.5 * cfg_.table.pair[p_.species[i]][p_.species[j]].k * delta * delta;
   }
@@ -999,7 +907,7 @@ std::string Engine::describe_worst_contact() const {
   for (std::size_t k = 0; k < pair_i_.size(); ++k) {
     const int i = pair_i_[k], j = pair_j_[k];
     double dx = p.x[j] - p.x[i], dy = p.y[j] - p.y[i], dz = p.z[j] - p.z[i];
-    if (cfg_.periodic) dz = axial_image(dz, l);
+    if (cfg_.periodic) dz = kernel::axial_image(dz, l);
     const double ov = (p.radius[i] + p.radius[j] - std::sqrt(dx * dx + dy * dy + dz * dz)) /
                       std::min(p.radius[i], p.radius[j]);
     if (ov > worst) {

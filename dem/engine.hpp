@@ -2,12 +2,14 @@
 // end caps at z = 0 and z = l or a periodic axis), velocity Verlet, half neighbour list.
 //
 // Layout: structure of arrays, re-sorted by neighbour cell at every list rebuild so that the
-// pair loop walks memory in order. Forces are summed deterministically for any thread count:
+// pair loop walks memory in order; the pair loop reads a packed copy of the positions and motions,
+// one record per grain (dem/pair_kernel.hpp), written by the per-grain passes. Forces are summed deterministically for any thread count:
 // the pair list is cut into a number of blocks fixed by the drum, each with its own force buffer
 // over the particle range it touches, and the buffers are added in block order.
 #pragma once
 
 #include "dem/contact.hpp"
+#include "dem/pair_kernel.hpp"
 
 #include <cstdint>
 #include <limits>
@@ -105,17 +107,13 @@ public:
   int threads() const;
 
 private:
-  // Pair coefficients by 2 s_i + s_j, flat for the vector loop.
-  struct PairTable4 {
-    double k[4], gamma[4], mu[4], gamma_t[4];
-  };
   // A step's forces come in two parallel passes. The first puts the pairs' forces into the
   // block buffers (and sets the grains' to gravity if asked); the second adds the buffers and
   // the walls' forces to the grains' and then, by `Close`, applies nothing more, the closing
   // half kick, or that and the next step's opening half kick and drift.
   enum class Close { none, kick, kick_and_drift };
   template <bool Periodic> void pair_forces(bool set_gravity);
-  template <bool Periodic> void block_forces(int block, const PairTable4& table, bool refresh_near);
+  template <bool Periodic> void block_forces(int block, const kernel::PairLaw& law, bool refresh_near);
   void pair_forces(bool set_gravity);
   // Returns, after a drift, the largest squared displacement since the last build (else 0).
   double reduce_and_close(Close close);
@@ -144,6 +142,9 @@ private:
   // The positions of a build, copied as the reference positions (unless they are those).
   void set_reference(const double* x, const double* y, const double* z);
   void plan_blocks();
+  // The records of grains [i0, i1) from the arrays (inside a parallel region), or of all of them.
+  void pack_range(std::int64_t i0, std::int64_t i1);
+  void pack_all();
   int cell_of(double x, double y, double z) const;
 
   EngineConfig cfg_;
@@ -183,7 +184,12 @@ private:
   bool near_stale_ = true;
   std::vector<std::int32_t> near_i_, near_j_;
   std::vector<std::size_t> near_count_;
-  std::vector<double> bfx_, bfy_, bfz_, btx_, bty_, btz_;
+  std::vector<kernel::Slot> slots_;  // the blocks' buffers, one after another
+  // The pair loop's copy of the grains' positions, radii, velocities and spins, packed (see
+  // dem/pair_kernel.hpp): written wherever those change before a force pass (the drift passes,
+  // the sort, compute_forces), read only by the pair loop.
+  std::vector<kernel::Position> pos_;
+  std::vector<kernel::Motion> mot_;
   // Per list pair scratch of the force loop: the touching pairs.
   std::vector<std::int32_t> touch_i_, touch_j_;
   std::vector<std::int64_t> block_contacts_;

@@ -1,0 +1,457 @@
+#include "dem/pair_kernel.hpp"
+
+#include "dem/contact.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#ifdef __AVX512F__
+// GCC 12's AVX-512 intrinsics initialise their undefined operands from themselves and warn of it
+// where they are inlined (GCC bug 105593).
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wuninitialized"
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#include <immintrin.h>
+#pragma GCC diagnostic pop
+#endif
+
+namespace drumseg::dem::kernel {
+
+// ---- portable ----------------------------------------------------------------------------------
+
+namespace {
+
+void pack_portable(const GrainColumns& c, Position* pos, Motion* mot, std::int64_t i0, std::int64_t i1) {
+  for (std::int64_t i = i0; i < i1; ++i) {
+    pos[i] = {c.x[i], c.y[i], c.z[i], c.r[i]};
+    mot[i] = {c.vx[i], c.vy[i], c.vz[i], c.wx[i], c.wy[i], c.wz[i], 0, 0};
+  }
+}
+
+void drain_portable(const SumColumns& f, Slot* slots, std::ptrdiff_t o, std::int64_t lo, std::int64_t hi) {
+  for (std::int64_t g = lo; g < hi; ++g) {
+    Slot& s = slots[g + o];
+    f.fx[g] += s.fx;
+    f.fy[g] += s.fy;
+    f.fz[g] += s.fz;
+    f.tx[g] += s.tx;
+    f.ty[g] += s.ty;
+    f.tz[g] += s.tz;
+    s = {};
+  }
+}
+
+// Branch-free: every pair is written, and the count moves on past those within reach.
+template <bool Periodic>
+std::size_t close_pairs_portable(const std::int32_t* pi, const std::int32_t* pj, std::size_t count, double gap,
+                                 const Position* pos, double length, std::int32_t* out_i, std::int32_t* out_j) {
+  std::size_t n = 0;
+  for (std::size_t k = 0; k < count; ++k) {
+    const std::int32_t i = pi[k], j = pj[k];
+    const Position a = pos[i], b = pos[j];
+    const double dx = b.x - a.x, dy = b.y - a.y;
+    double dz = b.z - a.z;
+    if constexpr (Periodic) dz = axial_image(dz, length);
+    const double reach = a.r + b.r + gap;
+    out_i[n] = i;
+    out_j[n] = j;
+    n += dx * dx + dy * dy + dz * dz < reach * reach;
+  }
+  return n;
+}
+
+// A chunk's forces in phase 1, vectorised over the pairs, into per-pair arrays that stay in the L1
+// cache for phase 2's scatter, which runs in list order (the order fixes the sums).
+template <bool Periodic>
+double pair_forces_portable(const PairLaw& law, const Position* pos, const Motion* mot, const std::int32_t* ti,
+                            const std::int32_t* tj, std::size_t n, Slot* slots, std::ptrdiff_t oi,
+                            std::ptrdiff_t oj) {
+  constexpr std::size_t chunk = 256;
+  alignas(64) double tfx[chunk], tfy[chunk], tfz[chunk], ttx[chunk], tty[chunk], ttz[chunk];
+  double max_overlap = 0;
+  const double l = law.length, r_split = law.r_split;
+  for (std::size_t c0 = 0; c0 < n; c0 += chunk) {
+    const std::size_t cn = std::min(chunk, n - c0);
+    const std::int32_t* ci = ti + c0;
+    const std::int32_t* cj = tj + c0;
+#pragma omp simd reduction(max : max_overlap)
+    for (std::size_t m = 0; m < cn; ++m) {
+      const Position a = pos[ci[m]], b = pos[cj[m]];
+      const Motion u = mot[ci[m]], v = mot[cj[m]];
+      const double dx = b.x - a.x, dy = b.y - a.y;
+      double dz = b.z - a.z;
+      if constexpr (Periodic) dz = axial_image(dz, l);
+      const double ri = a.r, rj = b.r;
+      const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
+      const double delta = ri + rj - r;
+      const double inv_r = 1.0 / r;
+      const double nx = dx * inv_r, ny = dy * inv_r, nz = dz * inv_r;
+      // Velocity of i's contact point relative to j's: v_i - v_j + (R_i w_i + R_j w_j) x n.
+      const double ax = ri * u.wx + rj * v.wx, ay = ri * u.wy + rj * v.wy, az = ri * u.wz + rj * v.wz;
+      const double rvx = u.vx - v.vx + (ay * nz - az * ny);
+      const double rvy = u.vy - v.vy + (az * nx - ax * nz);
+      const double rvz = u.vz - v.vz + (ax * ny - ay * nx);
+      const int kind = (ri > r_split) + (rj > r_split);
+      const PairCoefficients c{law.k[kind], law.gamma[kind], law.mu[kind], law.gamma_t[kind]};
+      const ContactForce f = contact_force(c, delta, nx, ny, nz, rvx, rvy, rvz);
+      tfx[m] = f.fx;
+      tfy[m] = f.fy;
+      tfz[m] = f.fz;
+      ttx[m] = f.tx;
+      tty[m] = f.ty;
+      ttz[m] = f.tz;
+      max_overlap = std::max(max_overlap, delta / std::min(ri, rj));
+    }
+    for (std::size_t m = 0; m < cn; ++m) {
+      Slot& si = slots[ci[m] + oi];
+      Slot& sj = slots[cj[m] + oj];
+      const double ri = pos[ci[m]].r, rj = pos[cj[m]].r;
+      si.fx += tfx[m];
+      si.fy += tfy[m];
+      si.fz += tfz[m];
+      sj.fx -= tfx[m];
+      sj.fy -= tfy[m];
+      sj.fz -= tfz[m];
+      si.tx += ri * ttx[m];
+      si.ty += ri * tty[m];
+      si.tz += ri * ttz[m];
+      sj.tx += rj * ttx[m];
+      sj.ty += rj * tty[m];
+      sj.tz += rj * ttz[m];
+    }
+  }
+  return max_overlap;
+}
+
+}  // namespace
+
+// ---- AVX-512 -----------------------------------------------------------------------------------
+#ifdef __AVX512F__
+namespace {
+
+using V = __m512d;
+
+inline V splat(double v) { return _mm512_set1_pd(v); }
+inline V neg(V a) { return _mm512_xor_pd(a, splat(-0.0)); }
+
+struct Four {
+  V a, b, c, d;
+};
+
+// Rows r0..r3 each hold two 4-double records, lanes (k, k + 4) in row k: the records' four
+// fields, each as one vector over the eight lanes.
+[[gnu::always_inline]] inline Four fields_of(V r0, V r1, V r2, V r3) {
+  const __m512i lo = _mm512_set_epi64(13, 12, 5, 4, 9, 8, 1, 0);
+  const __m512i hi = _mm512_set_epi64(15, 14, 7, 6, 11, 10, 3, 2);
+  const V t0 = _mm512_unpacklo_pd(r0, r1), t1 = _mm512_unpackhi_pd(r0, r1);
+  const V t2 = _mm512_unpacklo_pd(r2, r3), t3 = _mm512_unpackhi_pd(r2, r3);
+  return {_mm512_permutex2var_pd(t0, lo, t2), _mm512_permutex2var_pd(t1, lo, t3), _mm512_permutex2var_pd(t0, hi, t2),
+          _mm512_permutex2var_pd(t1, hi, t3)};
+}
+
+// The four doubles at base + stride * idx[k], k = 0..7, as four vectors of eight lanes.
+[[gnu::always_inline]] inline Four load_fields(const double* base, std::ptrdiff_t stride, const std::int32_t* idx) {
+  const auto row = [&](int k) {
+    return _mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_load_pd(base + stride * idx[k])),
+                              _mm256_load_pd(base + stride * idx[k + 4]), 1);
+  };
+  return fields_of(row(0), row(1), row(2), row(3));
+}
+
+struct Eight {
+  V v0, v1, v2, v3, v4, v5, v6, v7;
+};
+
+// The 8 x 8 transpose: rows to columns, or records to fields and back. (Named registers, not
+// arrays: GCC keeps arrays of vectors on the stack.)
+[[gnu::always_inline]] inline Eight transpose(V r0, V r1, V r2, V r3, V r4, V r5, V r6, V r7) {
+  const __m512i lo = _mm512_set_epi64(13, 12, 5, 4, 9, 8, 1, 0);
+  const __m512i hi = _mm512_set_epi64(15, 14, 7, 6, 11, 10, 3, 2);
+  const V a0 = _mm512_unpacklo_pd(r0, r1), a1 = _mm512_unpackhi_pd(r0, r1);
+  const V a2 = _mm512_unpacklo_pd(r2, r3), a3 = _mm512_unpackhi_pd(r2, r3);
+  const V a4 = _mm512_unpacklo_pd(r4, r5), a5 = _mm512_unpackhi_pd(r4, r5);
+  const V a6 = _mm512_unpacklo_pd(r6, r7), a7 = _mm512_unpackhi_pd(r6, r7);
+  // Columns (0, 4), (1, 5), (2, 6), (3, 7) of rows 0-3, then of rows 4-7.
+  const V b0 = _mm512_permutex2var_pd(a0, lo, a2), b1 = _mm512_permutex2var_pd(a1, lo, a3);
+  const V b2 = _mm512_permutex2var_pd(a0, hi, a2), b3 = _mm512_permutex2var_pd(a1, hi, a3);
+  const V b4 = _mm512_permutex2var_pd(a4, lo, a6), b5 = _mm512_permutex2var_pd(a5, lo, a7);
+  const V b6 = _mm512_permutex2var_pd(a4, hi, a6), b7 = _mm512_permutex2var_pd(a5, hi, a7);
+  return {_mm512_shuffle_f64x2(b0, b4, 0x44), _mm512_shuffle_f64x2(b1, b5, 0x44), _mm512_shuffle_f64x2(b2, b6, 0x44),
+          _mm512_shuffle_f64x2(b3, b7, 0x44), _mm512_shuffle_f64x2(b0, b4, 0xEE), _mm512_shuffle_f64x2(b1, b5, 0xEE),
+          _mm512_shuffle_f64x2(b2, b6, 0xEE), _mm512_shuffle_f64x2(b3, b7, 0xEE)};
+}
+
+// Four fields over eight grains as eight 4-double records, two to a vector: (0, 1), (2, 3), ...
+[[gnu::always_inline]] inline Four records_of(V x, V y, V z, V r) {
+  const __m512i lo = _mm512_set_epi64(11, 10, 3, 2, 9, 8, 1, 0);
+  const __m512i hi = _mm512_set_epi64(15, 14, 7, 6, 13, 12, 5, 4);
+  const V t0 = _mm512_unpacklo_pd(x, y), t1 = _mm512_unpackhi_pd(x, y);
+  const V t2 = _mm512_unpacklo_pd(z, r), t3 = _mm512_unpackhi_pd(z, r);
+  // Records (0, 2), (1, 3), (4, 6), (5, 7).
+  const V u0 = _mm512_permutex2var_pd(t0, lo, t2), u1 = _mm512_permutex2var_pd(t1, lo, t3);
+  const V u2 = _mm512_permutex2var_pd(t0, hi, t2), u3 = _mm512_permutex2var_pd(t1, hi, t3);
+  return {_mm512_shuffle_f64x2(u0, u1, 0x44), _mm512_shuffle_f64x2(u0, u1, 0xEE), _mm512_shuffle_f64x2(u2, u3, 0x44),
+          _mm512_shuffle_f64x2(u2, u3, 0xEE)};
+}
+
+// Up to eight pairs' indices; a short group is padded with its first pair, whose lanes are
+// masked out.
+struct Group {
+  const std::int32_t *i, *j;
+  std::size_t count;
+  __mmask8 valid;
+  alignas(32) std::int32_t pad_i[8], pad_j[8];
+  Group(const std::int32_t* pi, const std::int32_t* pj, std::size_t left) : i(pi), j(pj), count(std::min<std::size_t>(8, left)) {
+    valid = static_cast<__mmask8>((1u << count) - 1);
+    if (count == 8) return;
+    for (std::size_t k = 0; k < 8; ++k) {
+      pad_i[k] = pi[k < count ? k : 0];
+      pad_j[k] = pj[k < count ? k : 0];
+    }
+    i = pad_i;
+    j = pad_j;
+  }
+};
+
+[[gnu::always_inline]] inline V periodic_image(V dz, double length) {
+  const V one = splat(1.0), half = splat(0.5 * length);
+  const V up = _mm512_maskz_mov_pd(_mm512_cmp_pd_mask(dz, half, _CMP_GT_OQ), one);
+  const V down = _mm512_maskz_mov_pd(_mm512_cmp_pd_mask(dz, neg(half), _CMP_LT_OQ), one);
+  return _mm512_sub_pd(dz, _mm512_mul_pd(splat(length), _mm512_sub_pd(up, down)));
+}
+
+template <bool Periodic>
+std::size_t close_pairs_avx512(const std::int32_t* pi, const std::int32_t* pj, std::size_t count, double gap,
+                               const Position* pos, double length, std::int32_t* out_i, std::int32_t* out_j) {
+  const double* p = &pos[0].x;
+  std::size_t n = 0;
+  for (std::size_t k = 0; k < count; k += 8) {
+    const Group g(pi + k, pj + k, count - k);
+    const Four a = load_fields(p, 4, g.i), b = load_fields(p, 4, g.j);
+    const V dx = _mm512_sub_pd(b.a, a.a), dy = _mm512_sub_pd(b.b, a.b);
+    V dz = _mm512_sub_pd(b.c, a.c);
+    if constexpr (Periodic) dz = periodic_image(dz, length);
+    const V reach = _mm512_add_pd(_mm512_add_pd(a.d, b.d), splat(gap));
+    const V d2 = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)), _mm512_mul_pd(dz, dz));
+    const __mmask8 in = _mm512_mask_cmp_pd_mask(g.valid, d2, _mm512_mul_pd(reach, reach), _CMP_LT_OQ);
+    // Compressed in a register and stored under a mask: the compressing store to memory is
+    // microcoded on AMD's cores.
+    const __mmask8 head = static_cast<__mmask8>((1u << __builtin_popcount(in)) - 1);
+    const __m256i vi = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(g.i));
+    const __m256i vj = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(g.j));
+    _mm256_mask_storeu_epi32(out_i + n, head, _mm256_maskz_compress_epi32(in, vi));
+    _mm256_mask_storeu_epi32(out_j + n, head, _mm256_maskz_compress_epi32(in, vj));
+    n += static_cast<std::size_t>(__builtin_popcount(in));
+  }
+  return n;
+}
+
+// Eight pairs at a time: the records are loaded and turned into fields, the law runs over the
+// lanes, and each pair's two contributions are turned back into records and added into its
+// grains' slots, pair by pair in list order.
+template <bool Periodic>
+double pair_forces_avx512(const PairLaw& law, const Position* pos, const Motion* mot, const std::int32_t* ti,
+                          const std::int32_t* tj, std::size_t n, Slot* slots, std::ptrdiff_t oi, std::ptrdiff_t oj) {
+  const double* p = &pos[0].x;
+  const double* u = &mot[0].vx;
+  double* s = &slots[0].fx;
+  const V zero = _mm512_setzero_pd(), one = splat(1.0), r_split = splat(law.r_split);
+  // By the kind: none, one or both grains large.
+  const auto pick = [](__mmask8 one_large, __mmask8 both_large, const double (&c)[3]) {
+    return _mm512_mask_blend_pd(both_large, _mm512_mask_blend_pd(one_large, splat(c[0]), splat(c[1])), splat(c[2]));
+  };
+  V max_overlap = zero;
+  for (std::size_t m = 0; m < n; m += 8) {
+    const Group g(ti + m, tj + m, n - m);
+    const Four a = load_fields(p, 4, g.i), b = load_fields(p, 4, g.j);
+    const Four ua = load_fields(u, 8, g.i), ub = load_fields(u, 8, g.j);
+    const Four wa = load_fields(u + 4, 8, g.i), wb = load_fields(u + 4, 8, g.j);
+    const V dx = _mm512_sub_pd(b.a, a.a), dy = _mm512_sub_pd(b.b, a.b);
+    V dz = _mm512_sub_pd(b.c, a.c);
+    if constexpr (Periodic) dz = periodic_image(dz, law.length);
+    const V ri = a.d, rj = b.d;
+    const V r = _mm512_sqrt_pd(
+        _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)), _mm512_mul_pd(dz, dz)));
+    const V delta = _mm512_sub_pd(_mm512_add_pd(ri, rj), r);
+    const V inv_r = _mm512_div_pd(one, r);
+    const V nx = _mm512_mul_pd(dx, inv_r), ny = _mm512_mul_pd(dy, inv_r), nz = _mm512_mul_pd(dz, inv_r);
+    // Spins: wx is the fourth field of the first half of Motion, wy and wz the first two of the second.
+    const V ax = _mm512_add_pd(_mm512_mul_pd(ri, ua.d), _mm512_mul_pd(rj, ub.d));
+    const V ay = _mm512_add_pd(_mm512_mul_pd(ri, wa.a), _mm512_mul_pd(rj, wb.a));
+    const V az = _mm512_add_pd(_mm512_mul_pd(ri, wa.b), _mm512_mul_pd(rj, wb.b));
+    const V rvx = _mm512_add_pd(_mm512_sub_pd(ua.a, ub.a), _mm512_sub_pd(_mm512_mul_pd(ay, nz), _mm512_mul_pd(az, ny)));
+    const V rvy = _mm512_add_pd(_mm512_sub_pd(ua.b, ub.b), _mm512_sub_pd(_mm512_mul_pd(az, nx), _mm512_mul_pd(ax, nz)));
+    const V rvz = _mm512_add_pd(_mm512_sub_pd(ua.c, ub.c), _mm512_sub_pd(_mm512_mul_pd(ax, ny), _mm512_mul_pd(ay, nx)));
+    const __mmask8 large_i = _mm512_cmp_pd_mask(ri, r_split, _CMP_GT_OQ);
+    const __mmask8 large_j = _mm512_cmp_pd_mask(rj, r_split, _CMP_GT_OQ);
+    const __mmask8 one_large = large_i ^ large_j, both_large = large_i & large_j;
+    const V k = pick(one_large, both_large, law.k), gamma = pick(one_large, both_large, law.gamma);
+    const V mu = pick(one_large, both_large, law.mu), gamma_t = pick(one_large, both_large, law.gamma_t);
+    // contact_force (dem/contact.hpp), operation for operation.
+    const V vn = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(rvx, nx), _mm512_mul_pd(rvy, ny)), _mm512_mul_pd(rvz, nz));
+    const V fn = _mm512_add_pd(_mm512_mul_pd(k, delta), _mm512_mul_pd(gamma, vn));
+    const V vtx = _mm512_sub_pd(rvx, _mm512_mul_pd(vn, nx));
+    const V vty = _mm512_sub_pd(rvy, _mm512_mul_pd(vn, ny));
+    const V vtz = _mm512_sub_pd(rvz, _mm512_mul_pd(vn, nz));
+    const V vt = _mm512_sqrt_pd(
+        _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(vtx, vtx), _mm512_mul_pd(vty, vty)), _mm512_mul_pd(vtz, vtz)));
+    const V coulomb = _mm512_mul_pd(mu, _mm512_maskz_mov_pd(_mm512_cmp_pd_mask(fn, zero, _CMP_GT_OQ), fn));
+    const V viscous = _mm512_mul_pd(gamma_t, vt);
+    const V scale = _mm512_mask_blend_pd(_mm512_cmp_pd_mask(viscous, coulomb, _CMP_LE_OQ),
+                                         _mm512_div_pd(neg(coulomb), vt), neg(gamma_t));
+    const V ftx = _mm512_mul_pd(scale, vtx), fty = _mm512_mul_pd(scale, vty), ftz = _mm512_mul_pd(scale, vtz);
+    const V nfn = neg(fn);
+    const V fx = _mm512_add_pd(_mm512_mul_pd(nfn, nx), ftx);
+    const V fy = _mm512_add_pd(_mm512_mul_pd(nfn, ny), fty);
+    const V fz = _mm512_add_pd(_mm512_mul_pd(nfn, nz), ftz);
+    const V tx = _mm512_sub_pd(_mm512_mul_pd(ny, ftz), _mm512_mul_pd(nz, fty));
+    const V ty = _mm512_sub_pd(_mm512_mul_pd(nz, ftx), _mm512_mul_pd(nx, ftz));
+    const V tz = _mm512_sub_pd(_mm512_mul_pd(nx, fty), _mm512_mul_pd(ny, ftx));
+    // std::max(max, x) keeps max where x is NaN; so does max_pd(x, max).
+    max_overlap = _mm512_mask_max_pd(max_overlap, g.valid, _mm512_div_pd(delta, _mm512_min_pd(rj, ri)), max_overlap);
+    const Eight to_i = transpose(fx, fy, fz, _mm512_mul_pd(ri, tx), _mm512_mul_pd(ri, ty), _mm512_mul_pd(ri, tz),
+                                 zero, zero);
+    const Eight to_j = transpose(neg(fx), neg(fy), neg(fz), _mm512_mul_pd(rj, tx), _mm512_mul_pd(rj, ty),
+                                 _mm512_mul_pd(rj, tz), zero, zero);
+    // x - y and x + (-y) round alike: the sums are those of the portable kernel.
+    const auto add = [&](std::size_t q, V on_i, V on_j) {
+      double* at = s + 8 * (g.i[q] + oi);
+      _mm512_store_pd(at, _mm512_add_pd(_mm512_load_pd(at), on_i));
+      at = s + 8 * (g.j[q] + oj);
+      _mm512_store_pd(at, _mm512_add_pd(_mm512_load_pd(at), on_j));
+    };
+    if (g.count == 8) {
+      add(0, to_i.v0, to_j.v0);
+      add(1, to_i.v1, to_j.v1);
+      add(2, to_i.v2, to_j.v2);
+      add(3, to_i.v3, to_j.v3);
+      add(4, to_i.v4, to_j.v4);
+      add(5, to_i.v5, to_j.v5);
+      add(6, to_i.v6, to_j.v6);
+      add(7, to_i.v7, to_j.v7);
+    } else {
+      const V on_i[8] = {to_i.v0, to_i.v1, to_i.v2, to_i.v3, to_i.v4, to_i.v5, to_i.v6, to_i.v7};
+      const V on_j[8] = {to_j.v0, to_j.v1, to_j.v2, to_j.v3, to_j.v4, to_j.v5, to_j.v6, to_j.v7};
+      for (std::size_t q = 0; q < g.count; ++q) add(q, on_i[q], on_j[q]);
+    }
+  }
+  return _mm512_reduce_max_pd(max_overlap);
+}
+
+void pack_avx512(const GrainColumns& c, Position* pos, Motion* mot, std::int64_t i0, std::int64_t i1) {
+  const double *__restrict x = c.x, *__restrict y = c.y, *__restrict z = c.z, *__restrict r = c.r;
+  const double *__restrict vx = c.vx, *__restrict vy = c.vy, *__restrict vz = c.vz;
+  const double *__restrict wx = c.wx, *__restrict wy = c.wy, *__restrict wz = c.wz;
+  double* __restrict p = &pos[0].x;
+  double* __restrict u = &mot[0].vx;
+  const V zero = _mm512_setzero_pd();
+  std::int64_t i = i0;
+  for (; i + 8 <= i1; i += 8) {
+    const Four at = records_of(_mm512_loadu_pd(x + i), _mm512_loadu_pd(y + i), _mm512_loadu_pd(z + i),
+                               _mm512_loadu_pd(r + i));
+    _mm512_storeu_pd(p + 4 * i, at.a);
+    _mm512_storeu_pd(p + 4 * i + 8, at.b);
+    _mm512_storeu_pd(p + 4 * i + 16, at.c);
+    _mm512_storeu_pd(p + 4 * i + 24, at.d);
+    const Eight m = transpose(_mm512_loadu_pd(vx + i), _mm512_loadu_pd(vy + i), _mm512_loadu_pd(vz + i),
+                              _mm512_loadu_pd(wx + i), _mm512_loadu_pd(wy + i), _mm512_loadu_pd(wz + i), zero, zero);
+    _mm512_store_pd(u + 8 * i, m.v0);
+    _mm512_store_pd(u + 8 * i + 8, m.v1);
+    _mm512_store_pd(u + 8 * i + 16, m.v2);
+    _mm512_store_pd(u + 8 * i + 24, m.v3);
+    _mm512_store_pd(u + 8 * i + 32, m.v4);
+    _mm512_store_pd(u + 8 * i + 40, m.v5);
+    _mm512_store_pd(u + 8 * i + 48, m.v6);
+    _mm512_store_pd(u + 8 * i + 56, m.v7);
+  }
+  pack_portable(c, pos, mot, i, i1);
+}
+
+void drain_avx512(const SumColumns& f, Slot* slots, std::ptrdiff_t o, std::int64_t lo, std::int64_t hi) {
+  double *__restrict fx = f.fx, *__restrict fy = f.fy, *__restrict fz = f.fz;
+  double *__restrict tx = f.tx, *__restrict ty = f.ty, *__restrict tz = f.tz;
+  double* __restrict s = &slots[0].fx;
+  const V zero = _mm512_setzero_pd();
+  std::int64_t g = lo;
+  for (; g + 8 <= hi; g += 8) {
+    double* at = s + 8 * (g + o);
+    const Eight sums = transpose(_mm512_load_pd(at), _mm512_load_pd(at + 8), _mm512_load_pd(at + 16),
+                                 _mm512_load_pd(at + 24), _mm512_load_pd(at + 32), _mm512_load_pd(at + 40),
+                                 _mm512_load_pd(at + 48), _mm512_load_pd(at + 56));
+    _mm512_storeu_pd(fx + g, _mm512_add_pd(_mm512_loadu_pd(fx + g), sums.v0));
+    _mm512_storeu_pd(fy + g, _mm512_add_pd(_mm512_loadu_pd(fy + g), sums.v1));
+    _mm512_storeu_pd(fz + g, _mm512_add_pd(_mm512_loadu_pd(fz + g), sums.v2));
+    _mm512_storeu_pd(tx + g, _mm512_add_pd(_mm512_loadu_pd(tx + g), sums.v3));
+    _mm512_storeu_pd(ty + g, _mm512_add_pd(_mm512_loadu_pd(ty + g), sums.v4));
+    _mm512_storeu_pd(tz + g, _mm512_add_pd(_mm512_loadu_pd(tz + g), sums.v5));
+    for (int q = 0; q < 8; ++q) _mm512_store_pd(at + 8 * q, zero);
+  }
+  drain_portable(f, slots, o, g, hi);
+}
+
+}  // namespace
+#endif
+
+// The entry points: the implementation `isa` names (AVX-512 only where the build targets it).
+template <Isa isa>
+void pack(const GrainColumns& c, Position* pos, Motion* mot, std::int64_t i0, std::int64_t i1) {
+#ifdef __AVX512F__
+  if constexpr (isa == Isa::avx512) return pack_avx512(c, pos, mot, i0, i1);
+#endif
+  pack_portable(c, pos, mot, i0, i1);
+}
+
+template <Isa isa, bool Periodic>
+std::size_t close_pairs(const std::int32_t* pi, const std::int32_t* pj, std::size_t count, double gap,
+                        const Position* pos, double length, std::int32_t* out_i, std::int32_t* out_j) {
+#ifdef __AVX512F__
+  if constexpr (isa == Isa::avx512) return close_pairs_avx512<Periodic>(pi, pj, count, gap, pos, length, out_i, out_j);
+#endif
+  return close_pairs_portable<Periodic>(pi, pj, count, gap, pos, length, out_i, out_j);
+}
+
+template <Isa isa, bool Periodic>
+double pair_forces(const PairLaw& law, const Position* pos, const Motion* mot, const std::int32_t* ti,
+                   const std::int32_t* tj, std::size_t n, Slot* slots, std::ptrdiff_t oi, std::ptrdiff_t oj) {
+#ifdef __AVX512F__
+  if constexpr (isa == Isa::avx512) return pair_forces_avx512<Periodic>(law, pos, mot, ti, tj, n, slots, oi, oj);
+#endif
+  return pair_forces_portable<Periodic>(law, pos, mot, ti, tj, n, slots, oi, oj);
+}
+
+template <Isa isa>
+void drain(const SumColumns& f, Slot* slots, std::ptrdiff_t o, std::int64_t lo, std::int64_t hi) {
+#ifdef __AVX512F__
+  if constexpr (isa == Isa::avx512) return drain_avx512(f, slots, o, lo, hi);
+#endif
+  drain_portable(f, slots, o, lo, hi);
+}
+
+template void pack<Isa::portable>(const GrainColumns&, Position*, Motion*, std::int64_t, std::int64_t);
+template std::size_t close_pairs<Isa::portable, false>(const std::int32_t*, const std::int32_t*, std::size_t, double,
+                                                       const Position*, double, std::int32_t*, std::int32_t*);
+template std::size_t close_pairs<Isa::portable, true>(const std::int32_t*, const std::int32_t*, std::size_t, double,
+                                                      const Position*, double, std::int32_t*, std::int32_t*);
+template double pair_forces<Isa::portable, false>(const PairLaw&, const Position*, const Motion*, const std::int32_t*,
+                                                  const std::int32_t*, std::size_t, Slot*, std::ptrdiff_t,
+                                                  std::ptrdiff_t);
+template double pair_forces<Isa::portable, true>(const PairLaw&, const Position*, const Motion*, const std::int32_t*,
+                                                 const std::int32_t*, std::size_t, Slot*, std::ptrdiff_t,
+                                                 std::ptrdiff_t);
+template void drain<Isa::portable>(const SumColumns&, Slot*, std::ptrdiff_t, std::int64_t, std::int64_t);
+#ifdef __AVX512F__
+template void pack<Isa::avx512>(const GrainColumns&, Position*, Motion*, std::int64_t, std::int64_t);
+template std::size_t close_pairs<Isa::avx512, false>(const std::int32_t*, const std::int32_t*, std::size_t, double,
+                                                     const Position*, double, std::int32_t*, std::int32_t*);
+template std::size_t close_pairs<Isa::avx512, true>(const std::int32_t*, const std::int32_t*, std::size_t, double,
+                                                    const Position*, double, std::int32_t*, std::int32_t*);
+template double pair_forces<Isa::avx512, false>(const PairLaw&, const Position*, const Motion*, const std::int32_t*,
+                                                const std::int32_t*, std::size_t, Slot*, std::ptrdiff_t,
+                                                std::ptrdiff_t);
+template double pair_forces<Isa::avx512, true>(const PairLaw&, const Position*, const Motion*, const std::int32_t*,
+                                               const std::int32_t*, std::size_t, Slot*, std::ptrdiff_t,
+                                               std::ptrdiff_t);
+template void drain<Isa::avx512>(const SumColumns&, Slot*, std::ptrdiff_t, std::int64_t, std::int64_t);
+#endif
+
+}  // namespace drumseg::dem::kernel

@@ -1,0 +1,83 @@
+// The pair loop's kernels over packed grain records, in two implementations that give bitwise the
+// same results: portable C++, and AVX-512 with explicit transposes.
+//
+// Why packed records: a pair's force needs ten values of each of its two grains. Kept in ten arrays
+// (the engine's structure of arrays), a vector of eight pairs takes 160 scalar loads and as many
+// inserts to assemble, since AMD's cores run AVX-512 gathers slower than that (CMakeLists.txt).
+// perf put two thirds of the force loop's instructions there. In records (position and radius in
+// 32 bytes, velocity and spin in 64) the same values are 24 vector loads and a few dozen shuffles,
+// and a pair's six sums go into one 64-byte slot of the block buffer in one load and one store.
+//
+// Every kernel does the engine's arithmetic in the engine's order (compiled without contraction into
+// fused multiply-adds), so the two implementations agree to the bit (tests/dem/test_kernels.cpp).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+namespace drumseg::dem::kernel {
+
+struct alignas(32) Position {
+  double x, y, z, r;
+};
+struct alignas(64) Motion {
+  double vx, vy, vz, wx, wy, wz, pad0, pad1;
+};
+// A grain's share of a block's force sums (the pads stay zero).
+struct alignas(64) Slot {
+  double fx, fy, fz, tx, ty, tz, pad0, pad1;
+};
+
+// The pair law's coefficients by the number of large grains in the pair (0, 1, 2), told by the
+// radius: a grain is large above r_split.
+struct PairLaw {
+  double k[3], gamma[3], mu[3], gamma_t[3];
+  double r_split = 0;
+  double length = 0;  // of the periodic axis
+};
+
+enum class Isa { portable, avx512 };
+#ifdef __AVX512F__
+inline constexpr Isa native = Isa::avx512;
+#else
+inline constexpr Isa native = Isa::portable;
+#endif
+
+// The nearest periodic image of an axial separation. Positions are wrapped into [0, l) at every
+// list build and move less than a skin before the next, so |dz| < 1.5 l: a compare each way
+// does what a division and a rounding did (at |dz| = l/2 both keep dz, as nearbyint's ties do),
+// at a fraction of the cost in the scalar filters.
+inline double axial_image(double dz, double l) {
+  const double half = 0.5 * l;
+  return dz - l * ((dz > half ? 1.0 : 0.0) - (dz < -half ? 1.0 : 0.0));
+}
+
+// The grains' structure of arrays, as the kernels read and write it.
+struct GrainColumns {
+  const double *x, *y, *z, *r, *vx, *vy, *vz, *wx, *wy, *wz;
+};
+struct SumColumns {
+  double *fx, *fy, *fz, *tx, *ty, *tz;
+};
+
+// Grains [i0, i1) from the columns into the records.
+template <Isa isa>
+void pack(const GrainColumns& c, Position* pos, Motion* mot, std::int64_t i0, std::int64_t i1);
+
+// The pairs pi/pj[0, count) closer than `gap` to touching, in order, into out_i/out_j (which hold
+// `count`); returns their number.
+template <Isa isa, bool Periodic>
+std::size_t close_pairs(const std::int32_t* pi, const std::int32_t* pj, std::size_t count, double gap,
+                        const Position* pos, double length, std::int32_t* out_i, std::int32_t* out_j);
+
+// The forces of the touching pairs ti/tj[0, n), added in list order into the slots (grain i at
+// slot i + oi, j at j + oj); returns the largest overlap, of the smaller radius.
+template <Isa isa, bool Periodic>
+double pair_forces(const PairLaw& law, const Position* pos, const Motion* mot, const std::int32_t* ti,
+                   const std::int32_t* tj, std::size_t n, Slot* slots, std::ptrdiff_t oi, std::ptrdiff_t oj);
+
+// Adds the slots of grains [lo, hi) (grain g at slot g + o) into the sums and leaves them zero.
+template <Isa isa>
+void drain(const SumColumns& f, Slot* slots, std::ptrdiff_t o, std::int64_t lo, std::int64_t hi);
+
+}  // namespace drumseg::dem::kernel
