@@ -173,37 +173,6 @@ void Engine::sort_by_cell() {
   permute(p_.label);
 }
 
-// The candidates [k0, k1) of grain i in out's gathered cell neighbourhood: the distance test
-// runs vectorised over them, then the pairs within R_i + R_j + skin are appended branch-free
-// (the output has room for all of them).
-template <bool Periodic>
-std::size_t Engine::append_pairs(std::int32_t i, std::size_t k0, std::size_t k1, const double* px, const double* py,
-                                 const double* pz, PairBuffer& out, std::size_t n) const {
-  const double l = cfg_.drum_length;
-  const double xi = px[i], yi = py[i], zi = pz[i], ri = p_.radius[i] + cfg_.skin;
-  const double* __restrict hx = out.hx.data();
-  const double* __restrict hy = out.hy.data();
-  const double* __restrict hz = out.hz.data();
-  const double* __restrict hr = out.hr.data();
-  unsigned char* __restrict within = out.within.data();
-  for (std::size_t k = k0; k < k1; ++k) {
-    const double dx = hx[k] - xi, dy = hy[k] - yi;
-    double dz = hz[k] - zi;
-    if constexpr (Periodic) dz = kernel::axial_image(dz, l);
-    const double reach = ri + hr[k];
-    within[k] = dx * dx + dy * dy + dz * dz < reach * reach;
-  }
-  const std::int32_t* hj = out.hj.data();
-  std::int32_t* out_j = out.j.data();
-  const std::size_t first = n;
-  for (std::size_t k = k0; k < k1; ++k) {
-    out_j[n] = hj[k];
-    n += within[k];
-  }
-  std::fill(out.i.begin() + static_cast<std::ptrdiff_t>(first), out.i.begin() + static_cast<std::ptrdiff_t>(n), i);
-  return n;
-}
-
 // The pairs of the cell layers [z0, z1) in serial order.
 template <bool Periodic>
 void Engine::layer_pairs(int z0, int z1, const double* px, const double* py, const double* pz,
@@ -254,8 +223,14 @@ void Engine::layer_pairs(int z0, int z1, const double* px, const double* py, con
           out.i.resize(2 * (n + need));
           out.j.resize(2 * (n + need));
         }
-        for (std::int32_t g = 0; g < own_grains; ++g)
-          n = append_pairs<Periodic>(own + g, static_cast<std::size_t>(g) + 1, span, px, py, pz, out, n);
+        const kernel::Candidates cand{out.hx.data(), out.hy.data(), out.hz.data(), out.hr.data(), out.hj.data(),
+                                      out.within.data()};
+        for (std::int32_t g = 0; g < own_grains; ++g) {
+          const std::int32_t i = own + g;
+          n = kernel::append_within<kernel::native, Periodic>(i, px[i], py[i], pz[i], rad[i] + cfg_.skin, cand,
+                                                              static_cast<std::size_t>(g) + 1, span,
+                                                              cfg_.drum_length, out.i.data(), out.j.data(), n);
+        }
       }
   }
   out.count = n;

@@ -135,9 +135,6 @@ private:
   };
   template <bool Periodic>
   void layer_pairs(int z0, int z1, const double* x, const double* y, const double* z, PairBuffer& out) const;
-  template <bool Periodic>
-  std::size_t append_pairs(std::int32_t i, std::size_t k0, std::size_t k1, const double* x, const double* y,
-                           const double* z, PairBuffer& out, std::size_t n) const;
   void fill_cells(const double* x, const double* y, const double* z, std::vector<std::int32_t>& cell_id);
   // The positions of a build, copied as the reference positions (unless they are those).
   void set_reference(const double* x, const double* y, const double* z);

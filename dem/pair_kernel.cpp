@@ -60,6 +60,33 @@ std::size_t close_pairs_portable(const std::int32_t* pi, const std::int32_t* pj,
   return n;
 }
 
+// The distance test runs vectorised over the candidates, then the pairs within reach are appended
+// branch-free.
+template <bool Periodic>
+std::size_t append_within_portable(std::int32_t i, double x, double y, double z, double reach, const Candidates& c,
+                                   std::size_t k0, std::size_t k1, double length, std::int32_t* out_i,
+                                   std::int32_t* out_j, std::size_t n) {
+  const double* __restrict hx = c.x;
+  const double* __restrict hy = c.y;
+  const double* __restrict hz = c.z;
+  const double* __restrict hr = c.r;
+  unsigned char* __restrict within = c.within;
+  for (std::size_t k = k0; k < k1; ++k) {
+    const double dx = hx[k] - x, dy = hy[k] - y;
+    double dz = hz[k] - z;
+    if constexpr (Periodic) dz = axial_image(dz, length);
+    const double r = reach + hr[k];
+    within[k] = dx * dx + dy * dy + dz * dz < r * r;
+  }
+  const std::size_t first = n;
+  for (std::size_t k = k0; k < k1; ++k) {
+    out_j[n] = c.j[k];
+    n += within[k];
+  }
+  std::fill(out_i + first, out_i + n, i);
+  return n;
+}
+
 // A chunk's forces in phase 1, vectorised over the pairs, into per-pair arrays that stay in the L1
 // cache for phase 2's scatter, which runs in list order (the order fixes the sums).
 template <bool Periodic>
@@ -246,6 +273,31 @@ std::size_t close_pairs_avx512(const std::int32_t* pi, const std::int32_t* pj, s
   return n;
 }
 
+// Eight candidates at a time, the passing indices compressed as in close_pairs_avx512.
+template <bool Periodic>
+std::size_t append_within_avx512(std::int32_t i, double x, double y, double z, double reach, const Candidates& c,
+                                 std::size_t k0, std::size_t k1, double length, std::int32_t* out_i,
+                                 std::int32_t* out_j, std::size_t n) {
+  const V xi = splat(x), yi = splat(y), zi = splat(z), ri = splat(reach);
+  const __m256i own = _mm256_set1_epi32(i);
+  for (std::size_t k = k0; k < k1; k += 8) {
+    const __mmask8 valid = static_cast<__mmask8>(k1 - k >= 8 ? 0xFF : (1u << (k1 - k)) - 1);
+    const V dx = _mm512_sub_pd(_mm512_maskz_loadu_pd(valid, c.x + k), xi);
+    const V dy = _mm512_sub_pd(_mm512_maskz_loadu_pd(valid, c.y + k), yi);
+    V dz = _mm512_sub_pd(_mm512_maskz_loadu_pd(valid, c.z + k), zi);
+    if constexpr (Periodic) dz = periodic_image(dz, length);
+    const V r = _mm512_add_pd(ri, _mm512_maskz_loadu_pd(valid, c.r + k));
+    const V d2 = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)), _mm512_mul_pd(dz, dz));
+    const __mmask8 in = _mm512_mask_cmp_pd_mask(valid, d2, _mm512_mul_pd(r, r), _CMP_LT_OQ);
+    const __mmask8 head = static_cast<__mmask8>((1u << __builtin_popcount(in)) - 1);
+    const __m256i j = _mm256_maskz_loadu_epi32(valid, c.j + k);
+    _mm256_mask_storeu_epi32(out_j + n, head, _mm256_maskz_compress_epi32(in, j));
+    _mm256_mask_storeu_epi32(out_i + n, head, own);
+    n += static_cast<std::size_t>(__builtin_popcount(in));
+  }
+  return n;
+}
+
 // Eight pairs at a time: the records are loaded and turned into fields, the law runs over the
 // lanes, and each pair's two contributions are turned back into records and added into its
 // grains' slots, pair by pair in list order.
@@ -419,6 +471,17 @@ double pair_forces(const PairLaw& law, const Position* pos, const Motion* mot, c
   return pair_forces_portable<Periodic>(law, pos, mot, ti, tj, n, slots, oi, oj);
 }
 
+template <Isa isa, bool Periodic>
+std::size_t append_within(std::int32_t i, double x, double y, double z, double reach, const Candidates& c,
+                          std::size_t k0, std::size_t k1, double length, std::int32_t* out_i, std::int32_t* out_j,
+                          std::size_t n) {
+#ifdef __AVX512F__
+  if constexpr (isa == Isa::avx512)
+    return append_within_avx512<Periodic>(i, x, y, z, reach, c, k0, k1, length, out_i, out_j, n);
+#endif
+  return append_within_portable<Periodic>(i, x, y, z, reach, c, k0, k1, length, out_i, out_j, n);
+}
+
 template <Isa isa>
 void drain(const SumColumns& f, Slot* slots, std::ptrdiff_t o, std::int64_t lo, std::int64_t hi) {
 #ifdef __AVX512F__
@@ -438,6 +501,12 @@ template double pair_forces<Isa::portable, false>(const PairLaw&, const Position
 template double pair_forces<Isa::portable, true>(const PairLaw&, const Position*, const Motion*, const std::int32_t*,
                                                  const std::int32_t*, std::size_t, Slot*, std::ptrdiff_t,
                                                  std::ptrdiff_t);
+template std::size_t append_within<Isa::portable, false>(std::int32_t, double, double, double, double,
+                                                         const Candidates&, std::size_t, std::size_t, double,
+                                                         std::int32_t*, std::int32_t*, std::size_t);
+template std::size_t append_within<Isa::portable, true>(std::int32_t, double, double, double, double,
+                                                        const Candidates&, std::size_t, std::size_t, double,
+                                                        std::int32_t*, std::int32_t*, std::size_t);
 template void drain<Isa::portable>(const SumColumns&, Slot*, std::ptrdiff_t, std::int64_t, std::int64_t);
 #ifdef __AVX512F__
 template void pack<Isa::avx512>(const GrainColumns&, Position*, Motion*, std::int64_t, std::int64_t);
@@ -451,6 +520,12 @@ template double pair_forces<Isa::avx512, false>(const PairLaw&, const Position*,
 template double pair_forces<Isa::avx512, true>(const PairLaw&, const Position*, const Motion*, const std::int32_t*,
                                                const std::int32_t*, std::size_t, Slot*, std::ptrdiff_t,
                                                std::ptrdiff_t);
+template std::size_t append_within<Isa::avx512, false>(std::int32_t, double, double, double, double,
+                                                       const Candidates&, std::size_t, std::size_t, double,
+                                                       std::int32_t*, std::int32_t*, std::size_t);
+template std::size_t append_within<Isa::avx512, true>(std::int32_t, double, double, double, double,
+                                                      const Candidates&, std::size_t, std::size_t, double,
+                                                      std::int32_t*, std::int32_t*, std::size_t);
 template void drain<Isa::avx512>(const SumColumns&, Slot*, std::ptrdiff_t, std::int64_t, std::int64_t);
 #endif
 

@@ -76,6 +76,22 @@ template <Isa isa, bool Periodic>
 double pair_forces(const PairLaw& law, const Position* pos, const Motion* mot, const std::int32_t* ti,
                    const std::int32_t* tj, std::size_t n, Slot* slots, std::ptrdiff_t oi, std::ptrdiff_t oj);
 
+// A list build's gathered neighbourhood of one cell: the candidates' positions, reaches (radius)
+// and indices, and a byte per candidate for the portable kernel's flags.
+struct Candidates {
+  const double *x, *y, *z, *r;
+  const std::int32_t* j;
+  unsigned char* within;
+};
+
+// The candidates [k0, k1) within reach of grain i at (x, y, z) (reach: its radius and the skin,
+// plus the candidate's radius), appended in order as pairs (i, j) to out_i/out_j from n (which
+// have room for all of them); returns the new count.
+template <Isa isa, bool Periodic>
+std::size_t append_within(std::int32_t i, double x, double y, double z, double reach, const Candidates& c,
+                          std::size_t k0, std::size_t k1, double length, std::int32_t* out_i, std::int32_t* out_j,
+                          std::size_t n);
+
 // Adds the slots of grains [lo, hi) (grain g at slot g + o) into the sums and leaves them zero.
 template <Isa isa>
 void drain(const SumColumns& f, Slot* slots, std::ptrdiff_t o, std::int64_t lo, std::int64_t hi);

@@ -1,6 +1,6 @@
-// The pair loop's kernels (dem/pair_kernel.hpp): the portable one against the contact law written
-// out pair by pair, and the AVX-512 one against the portable one, to the bit, on a random bed of
-// both species with every group length the vector loops can meet.
+// The pair loop's kernels (dem/pair_kernel.hpp): the portable force kernel against the contact law
+// written out pair by pair, and each AVX-512 kernel against its portable one, to the bit, on a random
+// bed of both species with every group length the vector loops can meet.
 #include "dem/contact.hpp"
 #include "dem/pair_kernel.hpp"
 
@@ -218,6 +218,40 @@ TEST_P(Kernels, Avx512EqualsPortableToTheBit) {
       ASSERT_TRUE(same_bits(sa.data(), sb.data(), sa.size() * sizeof(Slot)));
       for (std::int64_t g = lo; g < hi; ++g) EXPECT_EQ(sb[g + oi].fx, 0.0);
     }
+  }
+}
+
+TEST_P(Kernels, ListSearchAvx512EqualsPortable) {
+  if constexpr (native != Isa::avx512) {
+    GTEST_SKIP() << "this build does not target AVX-512";
+  } else {
+    const bool periodic = GetParam();
+    const Bed b = random_bed(periodic);
+    const std::size_t n = b.x.size();
+    std::vector<std::int32_t> index(n);
+    for (std::size_t g = 0; g < n; ++g) index[g] = static_cast<std::int32_t>(g);
+    std::vector<unsigned char> flags(n);
+    const Candidates c{b.x.data(), b.y.data(), b.z.data(), b.r.data(), index.data(), flags.data()};
+    // Each grain against every later one (the candidate count runs through every length mod 8),
+    // with a 1 mm skin: the pairs of Bed, which were found by a plain double loop.
+    std::vector<std::int32_t> ai(n * n), aj(n * n), bi(n * n), bj(n * n);
+    std::size_t na = 0, nb = 0;
+    for (std::size_t g = 0; g < n; ++g) {
+      const auto i = static_cast<std::int32_t>(g);
+      const double reach = b.r[g] + 1e-3;
+      na = periodic ? append_within<Isa::portable, true>(i, b.x[g], b.y[g], b.z[g], reach, c, g + 1, n, b.length,
+                                                          ai.data(), aj.data(), na)
+                    : append_within<Isa::portable, false>(i, b.x[g], b.y[g], b.z[g], reach, c, g + 1, n, b.length,
+                                                           ai.data(), aj.data(), na);
+      nb = periodic ? append_within<Isa::avx512, true>(i, b.x[g], b.y[g], b.z[g], reach, c, g + 1, n, b.length,
+                                                        bi.data(), bj.data(), nb)
+                    : append_within<Isa::avx512, false>(i, b.x[g], b.y[g], b.z[g], reach, c, g + 1, n, b.length,
+                                                         bi.data(), bj.data(), nb);
+      ASSERT_EQ(na, nb) << "grain " << g;
+    }
+    ASSERT_EQ(na, b.pi.size());
+    EXPECT_TRUE(same_bits(ai.data(), bi.data(), na * 4) && same_bits(aj.data(), bj.data(), na * 4));
+    EXPECT_TRUE(same_bits(ai.data(), b.pi.data(), na * 4) && same_bits(aj.data(), b.pj.data(), na * 4));
   }
 }
 
