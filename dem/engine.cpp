@@ -123,10 +123,9 @@ void Engine::fill_cells(const double* x, const double* y, const double* z,
   const int cells = nx_ * ny_ * nz_;
   cell_start_.assign(cells + 1, 0);  // counts first, then starts
   cell_id.resize(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    cell_id[i] = cell_of(x[i], y[i], z[i]);
-    ++cell_start_[cell_id[i] + 1];
-  }
+#pragma omp parallel for schedule(static) if (static_cast<std::int64_t>(n) >= parallel_threshold)
+  for (std::size_t i = 0; i < n; ++i) cell_id[i] = cell_of(x[i], y[i], z[i]);
+  for (std::size_t i = 0; i < n; ++i) ++cell_start_[cell_id[i] + 1];
   for (int c = 0; c < cells; ++c) cell_start_[c + 1] += cell_start_[c];
 }
 
@@ -151,6 +150,9 @@ void Engine::sort_by_cell() {
   scratch_d_.resize(count);
   for (auto& tmp : scratch_d_) tmp.resize(n);
   const std::int32_t* order = scratch_index_.data();
+  std::vector<unsigned char> species(n);
+  std::vector<std::int64_t> id(n);
+  std::vector<std::int32_t> label(n);
   // By grain range (thread_grains), not by array: split by array, half of every thread's
   // grains would sit in the other core's cache after every rebuild.
 #pragma omp parallel if (static_cast<std::int64_t>(n) >= parallel_threshold)
@@ -161,16 +163,16 @@ void Engine::sort_by_cell() {
       double* tmp = scratch_d_[a].data();
       for (std::int64_t k = r.first; k < r.second; ++k) tmp[k] = v[order[k]];
     }
+    for (std::int64_t k = r.first; k < r.second; ++k) {
+      species[k] = p_.species[order[k]];
+      id[k] = p_.id[order[k]];
+      label[k] = p_.label[order[k]];
+    }
   }
   for (int a = 0; a < count; ++a) arrays[a]->swap(scratch_d_[a]);
-  const auto permute = [&](auto& v) {
-    auto tmp = v;
-    for (std::size_t k = 0; k < n; ++k) tmp[k] = v[order[k]];
-    v.swap(tmp);
-  };
-  permute(p_.species);
-  permute(p_.id);
-  permute(p_.label);
+  p_.species.swap(species);
+  p_.id.swap(id);
+  p_.label.swap(label);
 }
 
 // The pairs of the cell layers [z0, z1) in serial order.
@@ -289,37 +291,48 @@ void Engine::plan_blocks() {
     offset += static_cast<std::size_t>(hi - lo);
     return w;
   };
-  auto finish = [&](Block& b) {
-    const std::int32_t n = static_cast<std::int32_t>(p_.size());
-    std::int32_t lo_i = n, hi_i = 0, lo_j = n, hi_j = 0;
-    for (std::size_t k = b.pair_begin; k < b.pair_end; ++k) {
-      lo_i = std::min(lo_i, pair_i_[k]);
-      hi_i = std::max(hi_i, pair_i_[k] + 1);
-      lo_j = std::min(lo_j, pair_j_[k]);
-      hi_j = std::max(hi_j, pair_j_[k] + 1);
-    }
-    // Two windows where the i and the j are apart (the wrapping pairs): one buffer over both
-    // would span every grain in between and cost a pass over all of them at every step.
-    b.split = hi_j <= lo_i;
-    if (b.split) {
-      b.own = window(lo_i, hi_i);
-      b.other = window(lo_j, hi_j);
-    } else {
-      b.own = b.other = window(std::min(lo_i, lo_j), std::max(hi_i, hi_j));
-    }
-  };
   for (int b = 0; b < nblocks; ++b) {
     blocks_[b].pair_begin = regular * b / nblocks;
     blocks_[b].pair_end = regular * (b + 1) / nblocks;
-    finish(blocks_[b]);
   }
   if (cfg_.periodic) {
     blocks_.back().pair_begin = regular;
     blocks_.back().pair_end = np;
-    finish(blocks_.back());
   }
-  // Zero here, then left zero by every reduction (kernel::drain).
-  slots_.assign(offset, kernel::Slot{});
+  // The grain ranges of each block's i and j, in parallel (a pass over the list); the windows
+  // then follow one another in block order.
+  struct Span {
+    std::int32_t lo_i, hi_i, lo_j, hi_j;
+  };
+  std::vector<Span> spans(block_count);
+#pragma omp parallel for schedule(static) if (static_cast<std::int64_t>(p_.size()) >= parallel_threshold)
+  for (int b = 0; b < block_count; ++b) {
+    const std::int32_t n = static_cast<std::int32_t>(p_.size());
+    Span sp{n, 0, n, 0};
+    for (std::size_t k = blocks_[b].pair_begin; k < blocks_[b].pair_end; ++k) {
+      sp.lo_i = std::min(sp.lo_i, pair_i_[k]);
+      sp.hi_i = std::max(sp.hi_i, pair_i_[k] + 1);
+      sp.lo_j = std::min(sp.lo_j, pair_j_[k]);
+      sp.hi_j = std::max(sp.hi_j, pair_j_[k] + 1);
+    }
+    spans[b] = sp;
+  }
+  for (int b = 0; b < block_count; ++b) {
+    Block& blk = blocks_[b];
+    const Span& sp = spans[b];
+    // Two windows where the i and the j are apart (the wrapping pairs): one buffer over both
+    // would span every grain in between and cost a pass over all of them at every step.
+    blk.split = sp.hi_j <= sp.lo_i;
+    if (blk.split) {
+      blk.own = window(sp.lo_i, sp.hi_i);
+      blk.other = window(sp.lo_j, sp.hi_j);
+    } else {
+      blk.own = blk.other = window(std::min(sp.lo_i, sp.lo_j), std::max(sp.hi_i, sp.hi_j));
+    }
+  }
+  // Every drain leaves the slots zero, so only slots new to the vector need zeroing (resize does
+  // that); zeroing all of them here was a serial pass over ~1.5 slots per grain at every rebuild.
+  slots_.resize(offset);
   touch_i_.resize(np);
   touch_j_.resize(np);
   near_i_.resize(np);
