@@ -817,8 +817,11 @@ bool Engine::list_due(double max_d2) {
 }
 
 void Engine::compute_forces() {
-  if (force_rebuild_) rebuild();
-  pack_all();
+  // A rebuild packs the records itself; otherwise the grains may have been changed from outside.
+  if (force_rebuild_)
+    rebuild();
+  else
+    pack_all();
   pair_forces(true);
   reduce_and_close(Close::none);
 }
