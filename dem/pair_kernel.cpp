@@ -5,7 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
-#ifdef __AVX512F__
+#ifdef __AVX2__
 // GCC 12's AVX-512 intrinsics initialise their undefined operands from themselves and warn of it
 // where they are inlined (GCC bug 105593).
 #pragma GCC diagnostic push
@@ -151,6 +151,263 @@ double pair_forces_portable(const PairLaw& law, const Position* pos, const Motio
 }
 
 }  // namespace
+
+// ---- AVX2 --------------------------------------------------------------------------------------
+// The AVX-512 kernels' arithmetic on four lanes, for the cores without AVX-512 (AMD before Zen 4,
+// most of Intel's client cores): the same records, 4 x 4 transposes, and compression by a table.
+#ifdef __AVX2__
+namespace {
+
+using Y = __m256d;
+
+inline Y splat4(double v) { return _mm256_set1_pd(v); }
+inline Y neg4(Y a) { return _mm256_xor_pd(a, splat4(-0.0)); }
+
+struct Quad {
+  Y a, b, c, d;
+};
+
+// Rows to columns: four 4-double records as their four fields over four lanes, and back.
+[[gnu::always_inline]] inline Quad transpose4(Y r0, Y r1, Y r2, Y r3) {
+  const Y t0 = _mm256_unpacklo_pd(r0, r1), t1 = _mm256_unpackhi_pd(r0, r1);
+  const Y t2 = _mm256_unpacklo_pd(r2, r3), t3 = _mm256_unpackhi_pd(r2, r3);
+  return {_mm256_permute2f128_pd(t0, t2, 0x20), _mm256_permute2f128_pd(t1, t3, 0x20),
+          _mm256_permute2f128_pd(t0, t2, 0x31), _mm256_permute2f128_pd(t1, t3, 0x31)};
+}
+
+// The four doubles at base + stride * idx[k], k = 0..3, as four vectors of four lanes.
+[[gnu::always_inline]] inline Quad load_fields4(const double* base, std::ptrdiff_t stride, const std::int32_t* idx) {
+  return transpose4(_mm256_load_pd(base + stride * idx[0]), _mm256_load_pd(base + stride * idx[1]),
+                    _mm256_load_pd(base + stride * idx[2]), _mm256_load_pd(base + stride * idx[3]));
+}
+
+// Up to four pairs' indices; a short group is padded with its first pair, whose lanes are dropped.
+struct Group4 {
+  const std::int32_t *i, *j;
+  std::size_t count;
+  alignas(16) std::int32_t pad_i[4], pad_j[4];
+  Group4(const std::int32_t* pi, const std::int32_t* pj, std::size_t left) : i(pi), j(pj), count(std::min<std::size_t>(4, left)) {
+    if (count == 4) return;
+    for (std::size_t k = 0; k < 4; ++k) {
+      pad_i[k] = pi[k < count ? k : 0];
+      pad_j[k] = pj[k < count ? k : 0];
+    }
+    i = pad_i;
+    j = pad_j;
+  }
+};
+
+// Byte shuffles that move the 32-bit lanes set in a 4-bit mask to the front, in order.
+struct CompressTable {
+  alignas(16) unsigned char control[16][16];
+  constexpr CompressTable() : control{} {
+    for (int m = 0; m < 16; ++m) {
+      int out = 0;
+      for (int lane = 0; lane < 4; ++lane)
+        if (m & (1 << lane)) {
+          for (int b = 0; b < 4; ++b) control[m][4 * out + b] = static_cast<unsigned char>(4 * lane + b);
+          ++out;
+        }
+      for (; out < 4; ++out)
+        for (int b = 0; b < 4; ++b) control[m][4 * out + b] = 0x80;
+    }
+  }
+};
+constexpr CompressTable compress_table;
+
+[[gnu::always_inline]] inline __m128i compress4(__m128i v, int mask) {
+  return _mm_shuffle_epi8(v, _mm_load_si128(reinterpret_cast<const __m128i*>(compress_table.control[mask])));
+}
+
+[[gnu::always_inline]] inline Y periodic_image4(Y dz, double length) {
+  const Y one = splat4(1.0), half = splat4(0.5 * length);
+  const Y up = _mm256_and_pd(_mm256_cmp_pd(dz, half, _CMP_GT_OQ), one);
+  const Y down = _mm256_and_pd(_mm256_cmp_pd(dz, neg4(half), _CMP_LT_OQ), one);
+  return _mm256_sub_pd(dz, _mm256_mul_pd(splat4(length), _mm256_sub_pd(up, down)));
+}
+
+// Four pairs at a time; a group's passing pairs are compressed and stored whole (the outputs have
+// room for every pair, and the lanes past the count are overwritten or never read). The last,
+// short group goes pair by pair.
+template <bool Periodic>
+std::size_t close_pairs_avx2(const std::int32_t* pi, const std::int32_t* pj, std::size_t count, double gap,
+                             const Position* pos, double length, std::int32_t* out_i, std::int32_t* out_j) {
+  const double* p = &pos[0].x;
+  std::size_t n = 0, k = 0;
+  for (; k + 4 <= count; k += 4) {
+    const Quad a = load_fields4(p, 4, pi + k), b = load_fields4(p, 4, pj + k);
+    const Y dx = _mm256_sub_pd(b.a, a.a), dy = _mm256_sub_pd(b.b, a.b);
+    Y dz = _mm256_sub_pd(b.c, a.c);
+    if constexpr (Periodic) dz = periodic_image4(dz, length);
+    const Y reach = _mm256_add_pd(_mm256_add_pd(a.d, b.d), splat4(gap));
+    const Y d2 = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)), _mm256_mul_pd(dz, dz));
+    const int in = _mm256_movemask_pd(_mm256_cmp_pd(d2, _mm256_mul_pd(reach, reach), _CMP_LT_OQ));
+    const __m128i vi = _mm_loadu_si128(reinterpret_cast<const __m128i*>(pi + k));
+    const __m128i vj = _mm_loadu_si128(reinterpret_cast<const __m128i*>(pj + k));
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(out_i + n), compress4(vi, in));
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(out_j + n), compress4(vj, in));
+    n += static_cast<std::size_t>(__builtin_popcount(static_cast<unsigned>(in)));
+  }
+  return n + close_pairs_portable<Periodic>(pi + k, pj + k, count - k, gap, pos, length, out_i + n, out_j + n);
+}
+
+// Four candidates at a time, compressed as in close_pairs_avx2; the short tail goes one by one.
+template <bool Periodic>
+std::size_t append_within_avx2(std::int32_t i, double x, double y, double z, double reach, const Candidates& c,
+                               std::size_t k0, std::size_t k1, double length, std::int32_t* out_i,
+                               std::int32_t* out_j, std::size_t n) {
+  const Y xi = splat4(x), yi = splat4(y), zi = splat4(z), ri = splat4(reach);
+  const __m128i own = _mm_set1_epi32(i);
+  std::size_t k = k0;
+  for (; k + 4 <= k1; k += 4) {
+    const Y dx = _mm256_sub_pd(_mm256_loadu_pd(c.x + k), xi);
+    const Y dy = _mm256_sub_pd(_mm256_loadu_pd(c.y + k), yi);
+    Y dz = _mm256_sub_pd(_mm256_loadu_pd(c.z + k), zi);
+    if constexpr (Periodic) dz = periodic_image4(dz, length);
+    const Y r = _mm256_add_pd(ri, _mm256_loadu_pd(c.r + k));
+    const Y d2 = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)), _mm256_mul_pd(dz, dz));
+    const int in = _mm256_movemask_pd(_mm256_cmp_pd(d2, _mm256_mul_pd(r, r), _CMP_LT_OQ));
+    const __m128i j = _mm_loadu_si128(reinterpret_cast<const __m128i*>(c.j + k));
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(out_j + n), compress4(j, in));
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(out_i + n), own);
+    n += static_cast<std::size_t>(__builtin_popcount(static_cast<unsigned>(in)));
+  }
+  return append_within_portable<Periodic>(i, x, y, z, reach, c, k, k1, length, out_i, out_j, n);
+}
+
+// Four pairs at a time, as pair_forces_avx512 does eight.
+template <bool Periodic>
+double pair_forces_avx2(const PairLaw& law, const Position* pos, const Motion* mot, const std::int32_t* ti,
+                        const std::int32_t* tj, std::size_t n, Slot* slots, std::ptrdiff_t oi, std::ptrdiff_t oj) {
+  const double* p = &pos[0].x;
+  const double* u = &mot[0].vx;
+  double* s = &slots[0].fx;
+  const Y zero = _mm256_setzero_pd(), one = splat4(1.0), r_split = splat4(law.r_split);
+  const auto pick = [](Y one_large, Y both_large, const double (&c)[3]) {
+    return _mm256_blendv_pd(_mm256_blendv_pd(splat4(c[0]), splat4(c[1]), one_large), splat4(c[2]), both_large);
+  };
+  Y max_overlap = zero;
+  for (std::size_t m = 0; m < n; m += 4) {
+    const Group4 g(ti + m, tj + m, n - m);
+    const Quad a = load_fields4(p, 4, g.i), b = load_fields4(p, 4, g.j);
+    const Quad ua = load_fields4(u, 8, g.i), ub = load_fields4(u, 8, g.j);
+    const Quad wa = load_fields4(u + 4, 8, g.i), wb = load_fields4(u + 4, 8, g.j);
+    const Y dx = _mm256_sub_pd(b.a, a.a), dy = _mm256_sub_pd(b.b, a.b);
+    Y dz = _mm256_sub_pd(b.c, a.c);
+    if constexpr (Periodic) dz = periodic_image4(dz, law.length);
+    const Y ri = a.d, rj = b.d;
+    const Y r = _mm256_sqrt_pd(
+        _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)), _mm256_mul_pd(dz, dz)));
+    const Y delta = _mm256_sub_pd(_mm256_add_pd(ri, rj), r);
+    const Y inv_r = _mm256_div_pd(one, r);
+    const Y nx = _mm256_mul_pd(dx, inv_r), ny = _mm256_mul_pd(dy, inv_r), nz = _mm256_mul_pd(dz, inv_r);
+    const Y ax = _mm256_add_pd(_mm256_mul_pd(ri, ua.d), _mm256_mul_pd(rj, ub.d));
+    const Y ay = _mm256_add_pd(_mm256_mul_pd(ri, wa.a), _mm256_mul_pd(rj, wb.a));
+    const Y az = _mm256_add_pd(_mm256_mul_pd(ri, wa.b), _mm256_mul_pd(rj, wb.b));
+    const Y rvx = _mm256_add_pd(_mm256_sub_pd(ua.a, ub.a), _mm256_sub_pd(_mm256_mul_pd(ay, nz), _mm256_mul_pd(az, ny)));
+    const Y rvy = _mm256_add_pd(_mm256_sub_pd(ua.b, ub.b), _mm256_sub_pd(_mm256_mul_pd(az, nx), _mm256_mul_pd(ax, nz)));
+    const Y rvz = _mm256_add_pd(_mm256_sub_pd(ua.c, ub.c), _mm256_sub_pd(_mm256_mul_pd(ax, ny), _mm256_mul_pd(ay, nx)));
+    const Y large_i = _mm256_cmp_pd(ri, r_split, _CMP_GT_OQ), large_j = _mm256_cmp_pd(rj, r_split, _CMP_GT_OQ);
+    const Y one_large = _mm256_xor_pd(large_i, large_j), both_large = _mm256_and_pd(large_i, large_j);
+    const Y k = pick(one_large, both_large, law.k), gamma = pick(one_large, both_large, law.gamma);
+    const Y mu = pick(one_large, both_large, law.mu), gamma_t = pick(one_large, both_large, law.gamma_t);
+    // contact_force (dem/contact.hpp), operation for operation.
+    const Y vn = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(rvx, nx), _mm256_mul_pd(rvy, ny)), _mm256_mul_pd(rvz, nz));
+    const Y fn = _mm256_add_pd(_mm256_mul_pd(k, delta), _mm256_mul_pd(gamma, vn));
+    const Y vtx = _mm256_sub_pd(rvx, _mm256_mul_pd(vn, nx));
+    const Y vty = _mm256_sub_pd(rvy, _mm256_mul_pd(vn, ny));
+    const Y vtz = _mm256_sub_pd(rvz, _mm256_mul_pd(vn, nz));
+    const Y vt = _mm256_sqrt_pd(
+        _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(vtx, vtx), _mm256_mul_pd(vty, vty)), _mm256_mul_pd(vtz, vtz)));
+    const Y coulomb = _mm256_mul_pd(mu, _mm256_and_pd(_mm256_cmp_pd(fn, zero, _CMP_GT_OQ), fn));
+    const Y viscous = _mm256_mul_pd(gamma_t, vt);
+    const Y scale = _mm256_blendv_pd(_mm256_div_pd(neg4(coulomb), vt), neg4(gamma_t),
+                                     _mm256_cmp_pd(viscous, coulomb, _CMP_LE_OQ));
+    const Y ftx = _mm256_mul_pd(scale, vtx), fty = _mm256_mul_pd(scale, vty), ftz = _mm256_mul_pd(scale, vtz);
+    const Y nfn = neg4(fn);
+    const Y fx = _mm256_add_pd(_mm256_mul_pd(nfn, nx), ftx);
+    const Y fy = _mm256_add_pd(_mm256_mul_pd(nfn, ny), fty);
+    const Y fz = _mm256_add_pd(_mm256_mul_pd(nfn, nz), ftz);
+    const Y tx = _mm256_sub_pd(_mm256_mul_pd(ny, ftz), _mm256_mul_pd(nz, fty));
+    const Y ty = _mm256_sub_pd(_mm256_mul_pd(nz, ftx), _mm256_mul_pd(nx, ftz));
+    const Y tz = _mm256_sub_pd(_mm256_mul_pd(nx, fty), _mm256_mul_pd(ny, ftx));
+    // A padded lane repeats the group's first pair, so it cannot raise the maximum.
+    max_overlap = _mm256_max_pd(_mm256_div_pd(delta, _mm256_min_pd(rj, ri)), max_overlap);
+    // Each slot is two vectors: (fx, fy, fz, tx) and (ty, tz, 0, 0).
+    const Quad lo_i = transpose4(fx, fy, fz, _mm256_mul_pd(ri, tx));
+    const Quad hi_i = transpose4(_mm256_mul_pd(ri, ty), _mm256_mul_pd(ri, tz), zero, zero);
+    const Quad lo_j = transpose4(neg4(fx), neg4(fy), neg4(fz), _mm256_mul_pd(rj, tx));
+    const Quad hi_j = transpose4(_mm256_mul_pd(rj, ty), _mm256_mul_pd(rj, tz), zero, zero);
+    const auto add = [&](Y lo, Y hi, std::int32_t grain, std::ptrdiff_t o) {
+      double* at = s + 8 * (grain + o);
+      _mm256_store_pd(at, _mm256_add_pd(_mm256_load_pd(at), lo));
+      _mm256_store_pd(at + 4, _mm256_add_pd(_mm256_load_pd(at + 4), hi));
+    };
+    if (g.count == 4) {
+      add(lo_i.a, hi_i.a, g.i[0], oi);
+      add(lo_j.a, hi_j.a, g.j[0], oj);
+      add(lo_i.b, hi_i.b, g.i[1], oi);
+      add(lo_j.b, hi_j.b, g.j[1], oj);
+      add(lo_i.c, hi_i.c, g.i[2], oi);
+      add(lo_j.c, hi_j.c, g.j[2], oj);
+      add(lo_i.d, hi_i.d, g.i[3], oi);
+      add(lo_j.d, hi_j.d, g.j[3], oj);
+    } else {
+      const Y li[4] = {lo_i.a, lo_i.b, lo_i.c, lo_i.d}, hi4[4] = {hi_i.a, hi_i.b, hi_i.c, hi_i.d};
+      const Y lj[4] = {lo_j.a, lo_j.b, lo_j.c, lo_j.d}, hj[4] = {hi_j.a, hi_j.b, hi_j.c, hi_j.d};
+      for (std::size_t q = 0; q < g.count; ++q) {
+        add(li[q], hi4[q], g.i[q], oi);
+        add(lj[q], hj[q], g.j[q], oj);
+      }
+    }
+  }
+  const __m128d half = _mm_max_pd(_mm256_castpd256_pd128(max_overlap), _mm256_extractf128_pd(max_overlap, 1));
+  return std::max(_mm_cvtsd_f64(half), _mm_cvtsd_f64(_mm_unpackhi_pd(half, half)));
+}
+
+void pack_avx2(const GrainColumns& c, Position* pos, Motion* mot, std::int64_t i0, std::int64_t i1) {
+  double* __restrict p = &pos[0].x;
+  double* __restrict u = &mot[0].vx;
+  const Y zero = _mm256_setzero_pd();
+  std::int64_t i = i0;
+  for (; i + 4 <= i1; i += 4) {
+    const Quad at = transpose4(_mm256_loadu_pd(c.x + i), _mm256_loadu_pd(c.y + i), _mm256_loadu_pd(c.z + i),
+                               _mm256_loadu_pd(c.r + i));
+    const Quad lo = transpose4(_mm256_loadu_pd(c.vx + i), _mm256_loadu_pd(c.vy + i), _mm256_loadu_pd(c.vz + i),
+                               _mm256_loadu_pd(c.wx + i));
+    const Quad hi = transpose4(_mm256_loadu_pd(c.wy + i), _mm256_loadu_pd(c.wz + i), zero, zero);
+    const Y rec[4] = {at.a, at.b, at.c, at.d}, mlo[4] = {lo.a, lo.b, lo.c, lo.d}, mhi[4] = {hi.a, hi.b, hi.c, hi.d};
+    for (int q = 0; q < 4; ++q) {
+      _mm256_store_pd(p + 4 * (i + q), rec[q]);
+      _mm256_store_pd(u + 8 * (i + q), mlo[q]);
+      _mm256_store_pd(u + 8 * (i + q) + 4, mhi[q]);
+    }
+  }
+  pack_portable(c, pos, mot, i, i1);
+}
+
+void drain_avx2(const SumColumns& f, Slot* slots, std::ptrdiff_t o, std::int64_t lo, std::int64_t hi) {
+  double* __restrict s = &slots[0].fx;
+  const Y zero = _mm256_setzero_pd();
+  std::int64_t g = lo;
+  for (; g + 4 <= hi; g += 4) {
+    double* at = s + 8 * (g + o);
+    const Quad a = transpose4(_mm256_load_pd(at), _mm256_load_pd(at + 8), _mm256_load_pd(at + 16), _mm256_load_pd(at + 24));
+    const Quad b = transpose4(_mm256_load_pd(at + 4), _mm256_load_pd(at + 12), _mm256_load_pd(at + 20),
+                              _mm256_load_pd(at + 28));
+    _mm256_storeu_pd(f.fx + g, _mm256_add_pd(_mm256_loadu_pd(f.fx + g), a.a));
+    _mm256_storeu_pd(f.fy + g, _mm256_add_pd(_mm256_loadu_pd(f.fy + g), a.b));
+    _mm256_storeu_pd(f.fz + g, _mm256_add_pd(_mm256_loadu_pd(f.fz + g), a.c));
+    _mm256_storeu_pd(f.tx + g, _mm256_add_pd(_mm256_loadu_pd(f.tx + g), a.d));
+    _mm256_storeu_pd(f.ty + g, _mm256_add_pd(_mm256_loadu_pd(f.ty + g), b.a));
+    _mm256_storeu_pd(f.tz + g, _mm256_add_pd(_mm256_loadu_pd(f.tz + g), b.b));
+    for (int q = 0; q < 8; ++q) _mm256_store_pd(at + 4 * q, zero);
+  }
+  drain_portable(f, slots, o, g, hi);
+}
+
+}  // namespace
+#endif
 
 // ---- AVX-512 -----------------------------------------------------------------------------------
 #ifdef __AVX512F__
@@ -450,6 +707,9 @@ void pack(const GrainColumns& c, Position* pos, Motion* mot, std::int64_t i0, st
 #ifdef __AVX512F__
   if constexpr (isa == Isa::avx512) return pack_avx512(c, pos, mot, i0, i1);
 #endif
+#ifdef __AVX2__
+  if constexpr (isa == Isa::avx2) return pack_avx2(c, pos, mot, i0, i1);
+#endif
   pack_portable(c, pos, mot, i0, i1);
 }
 
@@ -459,6 +719,9 @@ std::size_t close_pairs(const std::int32_t* pi, const std::int32_t* pj, std::siz
 #ifdef __AVX512F__
   if constexpr (isa == Isa::avx512) return close_pairs_avx512<Periodic>(pi, pj, count, gap, pos, length, out_i, out_j);
 #endif
+#ifdef __AVX2__
+  if constexpr (isa == Isa::avx2) return close_pairs_avx2<Periodic>(pi, pj, count, gap, pos, length, out_i, out_j);
+#endif
   return close_pairs_portable<Periodic>(pi, pj, count, gap, pos, length, out_i, out_j);
 }
 
@@ -467,6 +730,9 @@ double pair_forces(const PairLaw& law, const Position* pos, const Motion* mot, c
                    const std::int32_t* tj, std::size_t n, Slot* slots, std::ptrdiff_t oi, std::ptrdiff_t oj) {
 #ifdef __AVX512F__
   if constexpr (isa == Isa::avx512) return pair_forces_avx512<Periodic>(law, pos, mot, ti, tj, n, slots, oi, oj);
+#endif
+#ifdef __AVX2__
+  if constexpr (isa == Isa::avx2) return pair_forces_avx2<Periodic>(law, pos, mot, ti, tj, n, slots, oi, oj);
 #endif
   return pair_forces_portable<Periodic>(law, pos, mot, ti, tj, n, slots, oi, oj);
 }
@@ -479,6 +745,10 @@ std::size_t append_within(std::int32_t i, double x, double y, double z, double r
   if constexpr (isa == Isa::avx512)
     return append_within_avx512<Periodic>(i, x, y, z, reach, c, k0, k1, length, out_i, out_j, n);
 #endif
+#ifdef __AVX2__
+  if constexpr (isa == Isa::avx2)
+    return append_within_avx2<Periodic>(i, x, y, z, reach, c, k0, k1, length, out_i, out_j, n);
+#endif
   return append_within_portable<Periodic>(i, x, y, z, reach, c, k0, k1, length, out_i, out_j, n);
 }
 
@@ -486,6 +756,9 @@ template <Isa isa>
 void drain(const SumColumns& f, Slot* slots, std::ptrdiff_t o, std::int64_t lo, std::int64_t hi) {
 #ifdef __AVX512F__
   if constexpr (isa == Isa::avx512) return drain_avx512(f, slots, o, lo, hi);
+#endif
+#ifdef __AVX2__
+  if constexpr (isa == Isa::avx2) return drain_avx2(f, slots, o, lo, hi);
 #endif
   drain_portable(f, slots, o, lo, hi);
 }
@@ -527,6 +800,26 @@ template std::size_t append_within<Isa::avx512, true>(std::int32_t, double, doub
                                                       const Candidates&, std::size_t, std::size_t, double,
                                                       std::int32_t*, std::int32_t*, std::size_t);
 template void drain<Isa::avx512>(const SumColumns&, Slot*, std::ptrdiff_t, std::int64_t, std::int64_t);
+#endif
+#ifdef __AVX2__
+template void pack<Isa::avx2>(const GrainColumns&, Position*, Motion*, std::int64_t, std::int64_t);
+template std::size_t close_pairs<Isa::avx2, false>(const std::int32_t*, const std::int32_t*, std::size_t, double,
+                                                     const Position*, double, std::int32_t*, std::int32_t*);
+template std::size_t close_pairs<Isa::avx2, true>(const std::int32_t*, const std::int32_t*, std::size_t, double,
+                                                    const Position*, double, std::int32_t*, std::int32_t*);
+template double pair_forces<Isa::avx2, false>(const PairLaw&, const Position*, const Motion*, const std::int32_t*,
+                                                const std::int32_t*, std::size_t, Slot*, std::ptrdiff_t,
+                                                std::ptrdiff_t);
+template double pair_forces<Isa::avx2, true>(const PairLaw&, const Position*, const Motion*, const std::int32_t*,
+                                               const std::int32_t*, std::size_t, Slot*, std::ptrdiff_t,
+                                               std::ptrdiff_t);
+template std::size_t append_within<Isa::avx2, false>(std::int32_t, double, double, double, double,
+                                                       const Candidates&, std::size_t, std::size_t, double,
+                                                       std::int32_t*, std::int32_t*, std::size_t);
+template std::size_t append_within<Isa::avx2, true>(std::int32_t, double, double, double, double,
+                                                      const Candidates&, std::size_t, std::size_t, double,
+                                                      std::int32_t*, std::int32_t*, std::size_t);
+template void drain<Isa::avx2>(const SumColumns&, Slot*, std::ptrdiff_t, std::int64_t, std::int64_t);
 #endif
 
 }  // namespace drumseg::dem::kernel

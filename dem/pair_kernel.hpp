@@ -1,5 +1,5 @@
 // The pair loop's kernels over packed grain records, in two implementations that give bitwise the
-// same results: portable C++, and AVX-512 with explicit transposes.
+// same results: portable C++, and AVX2 and AVX-512 with explicit transposes.
 //
 // Why packed records: a pair's force needs ten values of each of its two grains. Kept in ten arrays
 // (the engine's structure of arrays), a vector of eight pairs takes 160 scalar loads and as many
@@ -36,9 +36,11 @@ struct PairLaw {
   double length = 0;  // of the periodic axis
 };
 
-enum class Isa { portable, avx512 };
-#ifdef __AVX512F__
+enum class Isa { portable, avx2, avx512 };
+#if defined(__AVX512F__)
 inline constexpr Isa native = Isa::avx512;
+#elif defined(__AVX2__)
+inline constexpr Isa native = Isa::avx2;
 #else
 inline constexpr Isa native = Isa::portable;
 #endif

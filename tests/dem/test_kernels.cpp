@@ -1,5 +1,5 @@
 // The pair loop's kernels (dem/pair_kernel.hpp): the portable force kernel against the contact law
-// written out pair by pair, and each AVX-512 kernel against its portable one, to the bit, on a random
+// written out pair by pair, and each AVX2 and AVX-512 kernel against its portable one, to the bit, on a random
 // bed of both species with every group length the vector loops can meet.
 #include "dem/contact.hpp"
 #include "dem/pair_kernel.hpp"
@@ -157,102 +157,128 @@ TEST_P(Kernels, PortableForcesAreTheContactLawPairByPair) {
   EXPECT_GT(viscous, 10);
 }
 
-TEST_P(Kernels, Avx512EqualsPortableToTheBit) {
-  if constexpr (native != Isa::avx512) {
-    GTEST_SKIP() << "this build does not target AVX-512";
-  } else {
-    const bool periodic = GetParam();
-    const Bed b = random_bed(periodic);
-    const PairLaw law = law_of();
-    const std::size_t np = b.pi.size(), n = b.x.size();
+// Each kernel of `isa` against the portable one, to the bit.
+template <Isa isa>
+void expect_kernels_equal_portable(bool periodic) {
+  const Bed b = random_bed(periodic);
+  const PairLaw law = law_of();
+  const std::size_t np = b.pi.size(), n = b.x.size();
 
-    std::vector<Position> pos(n);
-    std::vector<Motion> mot(n);
-    pack<Isa::avx512>(b.columns(), pos.data(), mot.data(), 3, static_cast<std::int64_t>(n));  // an odd start
-    pack<Isa::avx512>(b.columns(), pos.data(), mot.data(), 0, 3);
-    EXPECT_TRUE(same_bits(pos.data(), b.pos.data(), n * sizeof(Position)));
-    EXPECT_TRUE(same_bits(mot.data(), b.mot.data(), n * sizeof(Motion)));
+  std::vector<Position> pos(n);
+  std::vector<Motion> mot(n);
+  pack<isa>(b.columns(), pos.data(), mot.data(), 3, static_cast<std::int64_t>(n));  // an odd start
+  pack<isa>(b.columns(), pos.data(), mot.data(), 0, 3);
+  EXPECT_TRUE(same_bits(pos.data(), b.pos.data(), n * sizeof(Position)));
+  EXPECT_TRUE(same_bits(mot.data(), b.mot.data(), n * sizeof(Motion)));
 
-    // Every length of the last group of eight, and gaps that keep few or most pairs.
-    for (const double gap : {0.0, 2e-4, 1e-3})
-      for (std::size_t count = np - 17; count <= np; ++count) {
-        std::vector<std::int32_t> ai(count), aj(count), bi(count), bj(count);
-        const std::size_t na = periodic ? close_pairs<Isa::portable, true>(b.pi.data(), b.pj.data(), count, gap,
-                                                                          b.pos.data(), b.length, ai.data(), aj.data())
-                                        : close_pairs<Isa::portable, false>(b.pi.data(), b.pj.data(), count, gap,
-                                                                           b.pos.data(), b.length, ai.data(), aj.data());
-        const std::size_t nb = periodic ? close_pairs<Isa::avx512, true>(b.pi.data(), b.pj.data(), count, gap,
-                                                                        b.pos.data(), b.length, bi.data(), bj.data())
-                                        : close_pairs<Isa::avx512, false>(b.pi.data(), b.pj.data(), count, gap,
-                                                                         b.pos.data(), b.length, bi.data(), bj.data());
-        ASSERT_EQ(na, nb) << "gap " << gap << ", " << count << " pairs";
-        EXPECT_TRUE(same_bits(ai.data(), bi.data(), na * 4) && same_bits(aj.data(), bj.data(), na * 4));
-      }
-
-    std::vector<std::int32_t> tj;
-    const std::vector<std::int32_t> ti = periodic ? touching<true>(b, tj) : touching<false>(b, tj);
-    for (std::size_t count = ti.size() - 17; count <= ti.size(); ++count) {
-      // The j in a window of their own, as in a block of wrapping pairs.
-      const std::ptrdiff_t oi = 5, oj = static_cast<std::ptrdiff_t>(n) + 9;
-      std::vector<Slot> sa(2 * n + 20), sb(2 * n + 20);
-      const auto run = [&](auto isa, std::vector<Slot>& s) {
-        return periodic ? pair_forces<decltype(isa)::value, true>(law, b.pos.data(), b.mot.data(), ti.data(), tj.data(),
-                                                                  count, s.data(), oi, oj)
-                        : pair_forces<decltype(isa)::value, false>(law, b.pos.data(), b.mot.data(), ti.data(),
-                                                                   tj.data(), count, s.data(), oi, oj);
-      };
-      const double ma = run(std::integral_constant<Isa, Isa::portable>{}, sa);
-      const double mb = run(std::integral_constant<Isa, Isa::avx512>{}, sb);
-      EXPECT_TRUE(same_bits(&ma, &mb, sizeof ma)) << count << " pairs: " << ma << " vs " << mb;
-      ASSERT_TRUE(same_bits(sa.data(), sb.data(), sa.size() * sizeof(Slot))) << count << " pairs";
-
-      // Drained into sums that start from a weight, over a range that starts off the vector width.
-      std::vector<double> fa[6], fb[6];
-      for (int q = 0; q < 6; ++q) fa[q] = fb[q] = std::vector<double>(n, 0.1 * q - 0.2);
-      const SumColumns ca{fa[0].data(), fa[1].data(), fa[2].data(), fa[3].data(), fa[4].data(), fa[5].data()};
-      const SumColumns cb{fb[0].data(), fb[1].data(), fb[2].data(), fb[3].data(), fb[4].data(), fb[5].data()};
-      const std::int64_t lo = 1, hi = static_cast<std::int64_t>(n);
-      drain<Isa::portable>(ca, sa.data(), oi, lo, hi);
-      drain<Isa::avx512>(cb, sb.data(), oi, lo, hi);
-      for (int q = 0; q < 6; ++q) EXPECT_TRUE(same_bits(fa[q].data(), fb[q].data(), n * sizeof(double))) << q;
-      ASSERT_TRUE(same_bits(sa.data(), sb.data(), sa.size() * sizeof(Slot)));
-      for (std::int64_t g = lo; g < hi; ++g) EXPECT_EQ(sb[g + oi].fx, 0.0);
+  // Every length of the last group (of four or eight), and gaps that keep few or most pairs.
+  for (const double gap : {0.0, 2e-4, 1e-3})
+    for (std::size_t count = np - 17; count <= np; ++count) {
+      std::vector<std::int32_t> ai(count), aj(count), bi(count), bj(count);
+      const std::size_t na = periodic ? close_pairs<Isa::portable, true>(b.pi.data(), b.pj.data(), count, gap,
+                                                                        b.pos.data(), b.length, ai.data(), aj.data())
+                                      : close_pairs<Isa::portable, false>(b.pi.data(), b.pj.data(), count, gap,
+                                                                         b.pos.data(), b.length, ai.data(), aj.data());
+      const std::size_t nb = periodic ? close_pairs<isa, true>(b.pi.data(), b.pj.data(), count, gap,
+                                                                      b.pos.data(), b.length, bi.data(), bj.data())
+                                      : close_pairs<isa, false>(b.pi.data(), b.pj.data(), count, gap,
+                                                                       b.pos.data(), b.length, bi.data(), bj.data());
+      ASSERT_EQ(na, nb) << "gap " << gap << ", " << count << " pairs";
+      EXPECT_TRUE(same_bits(ai.data(), bi.data(), na * 4) && same_bits(aj.data(), bj.data(), na * 4));
     }
+
+  std::vector<std::int32_t> tj;
+  const std::vector<std::int32_t> ti = periodic ? touching<true>(b, tj) : touching<false>(b, tj);
+  for (std::size_t count = ti.size() - 17; count <= ti.size(); ++count) {
+    // The j in a window of their own, as in a block of wrapping pairs.
+    const std::ptrdiff_t oi = 5, oj = static_cast<std::ptrdiff_t>(n) + 9;
+    std::vector<Slot> sa(2 * n + 20), sb(2 * n + 20);
+    const auto run = [&](auto which, std::vector<Slot>& s) {
+      return periodic ? pair_forces<decltype(which)::value, true>(law, b.pos.data(), b.mot.data(), ti.data(), tj.data(),
+                                                                count, s.data(), oi, oj)
+                      : pair_forces<decltype(which)::value, false>(law, b.pos.data(), b.mot.data(), ti.data(),
+                                                                 tj.data(), count, s.data(), oi, oj);
+    };
+    const double ma = run(std::integral_constant<Isa, Isa::portable>{}, sa);
+    const double mb = run(std::integral_constant<Isa, isa>{}, sb);
+    EXPECT_TRUE(same_bits(&ma, &mb, sizeof ma)) << count << " pairs: " << ma << " vs " << mb;
+    ASSERT_TRUE(same_bits(sa.data(), sb.data(), sa.size() * sizeof(Slot))) << count << " pairs";
+
+    // Drained into sums that start from a weight, over a range that starts off the vector width.
+    std::vector<double> fa[6], fb[6];
+    for (int q = 0; q < 6; ++q) fa[q] = fb[q] = std::vector<double>(n, 0.1 * q - 0.2);
+    const SumColumns ca{fa[0].data(), fa[1].data(), fa[2].data(), fa[3].data(), fa[4].data(), fa[5].data()};
+    const SumColumns cb{fb[0].data(), fb[1].data(), fb[2].data(), fb[3].data(), fb[4].data(), fb[5].data()};
+    const std::int64_t lo = 1, hi = static_cast<std::int64_t>(n);
+    drain<Isa::portable>(ca, sa.data(), oi, lo, hi);
+    drain<isa>(cb, sb.data(), oi, lo, hi);
+    for (int q = 0; q < 6; ++q) EXPECT_TRUE(same_bits(fa[q].data(), fb[q].data(), n * sizeof(double))) << q;
+    ASSERT_TRUE(same_bits(sa.data(), sb.data(), sa.size() * sizeof(Slot)));
+    for (std::int64_t g = lo; g < hi; ++g) EXPECT_EQ(sb[g + oi].fx, 0.0);
   }
 }
 
-TEST_P(Kernels, ListSearchAvx512EqualsPortable) {
-  if constexpr (native != Isa::avx512) {
-    GTEST_SKIP() << "this build does not target AVX-512";
-  } else {
-    const bool periodic = GetParam();
-    const Bed b = random_bed(periodic);
-    const std::size_t n = b.x.size();
-    std::vector<std::int32_t> index(n);
-    for (std::size_t g = 0; g < n; ++g) index[g] = static_cast<std::int32_t>(g);
-    std::vector<unsigned char> flags(n);
-    const Candidates c{b.x.data(), b.y.data(), b.z.data(), b.r.data(), index.data(), flags.data()};
-    // Each grain against every later one (the candidate count runs through every length mod 8),
-    // with a 1 mm skin: the pairs of Bed, which were found by a plain double loop.
-    std::vector<std::int32_t> ai(n * n), aj(n * n), bi(n * n), bj(n * n);
-    std::size_t na = 0, nb = 0;
-    for (std::size_t g = 0; g < n; ++g) {
-      const auto i = static_cast<std::int32_t>(g);
-      const double reach = b.r[g] + 1e-3;
-      na = periodic ? append_within<Isa::portable, true>(i, b.x[g], b.y[g], b.z[g], reach, c, g + 1, n, b.length,
-                                                          ai.data(), aj.data(), na)
-                    : append_within<Isa::portable, false>(i, b.x[g], b.y[g], b.z[g], reach, c, g + 1, n, b.length,
-                                                           ai.data(), aj.data(), na);
-      nb = periodic ? append_within<Isa::avx512, true>(i, b.x[g], b.y[g], b.z[g], reach, c, g + 1, n, b.length,
-                                                        bi.data(), bj.data(), nb)
-                    : append_within<Isa::avx512, false>(i, b.x[g], b.y[g], b.z[g], reach, c, g + 1, n, b.length,
-                                                         bi.data(), bj.data(), nb);
-      ASSERT_EQ(na, nb) << "grain " << g;
-    }
-    ASSERT_EQ(na, b.pi.size());
-    EXPECT_TRUE(same_bits(ai.data(), bi.data(), na * 4) && same_bits(aj.data(), bj.data(), na * 4));
-    EXPECT_TRUE(same_bits(ai.data(), b.pi.data(), na * 4) && same_bits(aj.data(), b.pj.data(), na * 4));
+// The list search of `isa` against the portable one and a plain double loop.
+template <Isa isa>
+void expect_list_search_equal_portable(bool periodic) {
+  const Bed b = random_bed(periodic);
+  const std::size_t n = b.x.size();
+  std::vector<std::int32_t> index(n);
+  for (std::size_t g = 0; g < n; ++g) index[g] = static_cast<std::int32_t>(g);
+  std::vector<unsigned char> flags(n);
+  const Candidates c{b.x.data(), b.y.data(), b.z.data(), b.r.data(), index.data(), flags.data()};
+  // Each grain against every later one (the candidate count runs through every length mod 8),
+  // with a 1 mm skin: the pairs of Bed, which were found by a plain double loop.
+  std::vector<std::int32_t> ai(n * n), aj(n * n), bi(n * n), bj(n * n);
+  std::size_t na = 0, nb = 0;
+  for (std::size_t g = 0; g < n; ++g) {
+    const auto i = static_cast<std::int32_t>(g);
+    const double reach = b.r[g] + 1e-3;
+    na = periodic ? append_within<Isa::portable, true>(i, b.x[g], b.y[g], b.z[g], reach, c, g + 1, n, b.length,
+                                                        ai.data(), aj.data(), na)
+                  : append_within<Isa::portable, false>(i, b.x[g], b.y[g], b.z[g], reach, c, g + 1, n, b.length,
+                                                         ai.data(), aj.data(), na);
+    nb = periodic ? append_within<isa, true>(i, b.x[g], b.y[g], b.z[g], reach, c, g + 1, n, b.length,
+                                                      bi.data(), bj.data(), nb)
+                  : append_within<isa, false>(i, b.x[g], b.y[g], b.z[g], reach, c, g + 1, n, b.length,
+                                                       bi.data(), bj.data(), nb);
+    ASSERT_EQ(na, nb) << "grain " << g;
   }
+  ASSERT_EQ(na, b.pi.size());
+  EXPECT_TRUE(same_bits(ai.data(), bi.data(), na * 4) && same_bits(aj.data(), bj.data(), na * 4));
+  EXPECT_TRUE(same_bits(ai.data(), b.pi.data(), na * 4) && same_bits(aj.data(), b.pj.data(), na * 4));
+}
+
+TEST_P(Kernels, Avx2EqualsPortableToTheBit) {
+#ifdef __AVX2__
+  expect_kernels_equal_portable<Isa::avx2>(GetParam());
+#else
+  GTEST_SKIP() << "this build does not target AVX2";
+#endif
+}
+
+TEST_P(Kernels, Avx512EqualsPortableToTheBit) {
+#ifdef __AVX512F__
+  expect_kernels_equal_portable<Isa::avx512>(GetParam());
+#else
+  GTEST_SKIP() << "this build does not target AVX-512";
+#endif
+}
+
+TEST_P(Kernels, ListSearchAvx2EqualsPortable) {
+#ifdef __AVX2__
+  expect_list_search_equal_portable<Isa::avx2>(GetParam());
+#else
+  GTEST_SKIP() << "this build does not target AVX2";
+#endif
+}
+
+TEST_P(Kernels, ListSearchAvx512EqualsPortable) {
+#ifdef __AVX512F__
+  expect_list_search_equal_portable<Isa::avx512>(GetParam());
+#else
+  GTEST_SKIP() << "this build does not target AVX-512";
+#endif
 }
 
 INSTANTIATE_TEST_SUITE_P(Axes, Kernels, ::testing::Values(false, true),
