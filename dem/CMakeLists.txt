@@ -10,4 +10,8 @@ target_compile_definitions(drumseg_dem PRIVATE DRUMSEG_GIT_COMMIT="${DRUMSEG_GIT
 # a grain that falls in a vector body with one thread and in a scalar remainder with two would
 # round differently; without contraction both round alike, and runs stay bitwise equal for any
 # thread count.
-set_source_files_properties(engine.cpp pair_kernel.cpp PROPERTIES COMPILE_OPTIONS "-fvect-cost-model=dynamic;-ffp-contract=off")
+# No trapping floating point: the engine never enables FP traps, and where GCC must keep them it
+# cannot if-convert the wall loop's divisions and square roots without AVX-512's masks, so on AVX2
+# that loop stayed scalar (a Zen 3 core: 52 % of a run B step). The values are the same.
+set_source_files_properties(engine.cpp pair_kernel.cpp PROPERTIES COMPILE_OPTIONS
+  "-fvect-cost-model=dynamic;-ffp-contract=off;-fno-trapping-math")
