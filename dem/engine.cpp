@@ -611,56 +611,9 @@ Travel kick_drift_range(const GrainArrays a, double* __restrict x, double* __res
 
 }  // namespace
 
-template <bool Periodic>
-void Engine::pair_forces(bool set_gravity) {
-  kernel::PairLaw law;
-  const auto& pair = cfg_.table.pair;
-  const PairCoefficients by_kind[3] = {pair[small][small], pair[small][large], pair[large][large]};
-  for (int kind = 0; kind < 3; ++kind) {
-    law.k[kind] = by_kind[kind].k;
-    law.gamma[kind] = by_kind[kind].gamma;
-    law.mu[kind] = by_kind[kind].mu;
-    law.gamma_t[kind] = by_kind[kind].gamma_t;
-  }
-  law.r_split = 0.5 * (cfg_.species.radius[small] + cfg_.species.radius[large]);
-  law.length = cfg_.drum_length;
-  const bool refresh = near_stale_;
-  const std::int64_t n = static_cast<std::int64_t>(p_.size());
-  const GrainArrays a = arrays_of(p_);
-  const Vec3 g = cfg_.gravity;
-#pragma omp parallel if (n >= parallel_threshold)
-  {
-    if (set_gravity) {
-      const GrainRange r = thread_grains(n);
-      gravity_range(a, g, r.first, r.second);
-    }
-    // Contiguous blocks per thread, as the grain ranges of the per-grain loops are: a thread then
-    // reads mostly grains it moved itself, and its buffers are mostly drained by itself (blocks
-    // dealt round-robin cost 1.7x the CPU time on 2 threads, in cache-line transfers). A block
-    // goes to the thread whose even share of the list holds its middle pair, so that few blocks
-    // (a small drum's, the small block of wrapping pairs among them) still share out evenly.
-    const GrainRange share = thread_grains(static_cast<std::int64_t>(pair_i_.size()));
-    for (int b = 0; b < static_cast<int>(blocks_.size()); ++b) {
-      const std::int64_t middle = static_cast<std::int64_t>(blocks_[b].pair_begin + blocks_[b].pair_end) / 2;
-      if (middle >= share.first && middle < share.second) block_forces<Periodic>(b, law, refresh);
-    }
-  }
-  if (refresh) {
-    near_stale_ = false;
-    near_travel_ = 0;
-  }
-}
-
-void Engine::pair_forces(bool set_gravity) {
-  if (cfg_.periodic)
-    pair_forces<true>(set_gravity);
-  else
-    pair_forces<false>(set_gravity);
-}
-
 // One block of the pair list.
-template <bool Periodic>
-void Engine::block_forces(int b, const kernel::PairLaw& law, bool refresh_near) {
+template <bool Periodic, class ChunkDone>
+void Engine::block_forces(int b, const kernel::PairLaw& law, bool refresh_near, ChunkDone&& chunk_done) {
   constexpr kernel::Isa isa = kernel::native;
   const kernel::Position* pos = pos_.data();
   const kernel::Motion* mot = mot_.data();
@@ -683,6 +636,7 @@ void Engine::block_forces(int b, const kernel::PairLaw& law, bool refresh_near) 
   // In chunks, each prefetched ahead on large drums. Grains [blk.own.lo, fetched) are prefetched.
   // The pairs' j lie past their i (a forward half list), so the grains a chunk reaches are those
   // from its first i to its largest j; `reach` is one past the largest j of the pairs [0, scanned).
+  // For the same reason no later pair reads a grain below the next chunk's first i.
   constexpr std::size_t chunk = 256;
   const bool prefetch = p_.size() >= prefetch_grains && !blk.split;
   std::int32_t fetched = blk.own.lo, reach = blk.own.lo;
@@ -697,9 +651,178 @@ void Engine::block_forces(int b, const kernel::PairLaw& law, bool refresh_near) 
     }
     max_overlap = std::max(max_overlap,
                            kernel::pair_forces<isa, Periodic>(law, pos, mot, ti + c0, tj + c0, cn, slots, oi, oj));
+    if (!blk.split && c0 + cn < n) chunk_done(ti[c0 + cn]);
   }
   block_contacts_[b] = static_cast<std::int64_t>(n);
   block_overlap_[b] = max_overlap;
+}
+
+kernel::PairLaw Engine::pair_law() const {
+  kernel::PairLaw law;
+  const auto& pair = cfg_.table.pair;
+  const PairCoefficients by_kind[3] = {pair[small][small], pair[small][large], pair[large][large]};
+  for (int kind = 0; kind < 3; ++kind) {
+    law.k[kind] = by_kind[kind].k;
+    law.gamma[kind] = by_kind[kind].gamma;
+    law.mu[kind] = by_kind[kind].mu;
+    law.gamma_t[kind] = by_kind[kind].gamma_t;
+  }
+  law.r_split = 0.5 * (cfg_.species.radius[small] + cfg_.species.radius[large]);
+  law.length = cfg_.drum_length;
+  return law;
+}
+
+double Engine::forces_and_close(Close close, bool set_gravity) {
+  return cfg_.periodic ? forces_and_close<true>(close, set_gravity) : forces_and_close<false>(close, set_gravity);
+}
+
+template <bool Periodic>
+double Engine::forces_and_close(Close close, bool set_gravity) {
+  const kernel::PairLaw law = pair_law();
+  const bool refresh = near_stale_;
+  const std::int64_t n = static_cast<std::int64_t>(p_.size());
+  const GrainArrays a = arrays_of(p_);
+  const Walls w = walls_of(cfg_, omega_);
+  const double h = 0.5 * dt();
+  // Only grains in the end layers at the last build can reach a cap before the next one (a
+  // layer is deeper than a large grain's radius and half a skin).
+  const int layer = nx_ * ny_;
+  const std::int64_t cap_lo = cfg_.periodic ? 0 : cell_start_[layer];
+  const std::int64_t cap_hi = cfg_.periodic ? n : cell_start_[static_cast<std::size_t>((nz_ - 1) * layer)];
+  const int nb = static_cast<int>(blocks_.size());
+  const std::int64_t pairs = static_cast<std::int64_t>(pair_i_.size());
+  deferred_.resize(static_cast<std::size_t>(std::max(threads(), 1)));
+  std::int64_t contacts = 0;
+  double max_overlap = 0, max_d2 = 0, max_v2 = 0;
+#pragma omp parallel reduction(+ : contacts) reduction(max : max_overlap, max_d2, max_v2) if (n >= parallel_threshold)
+  {
+    const int t = omp_get_thread_num(), nt = omp_get_num_threads();
+    // Contiguous blocks per thread: a block goes to the thread whose even share of the list holds
+    // its middle pair, so that few blocks (a small drum's, the small block of wrapping pairs among
+    // them) still share out evenly (blocks dealt round-robin cost 1.7x the CPU time on 2 threads,
+    // in cache-line transfers). -1: an empty list's blocks, which nobody runs.
+    int owner[force_blocks];
+    for (int b = 0; b < nb; ++b) {
+      const std::int64_t middle = static_cast<std::int64_t>(blocks_[b].pair_begin + blocks_[b].pair_end) / 2;
+      owner[b] = -1;
+      for (int u = 0; u < nt; ++u)
+        if (middle >= pairs * u / nt && middle < pairs * (u + 1) / nt) owner[b] = u;
+    }
+    // The thread's grains: from the first grain of its first block to that of the next thread's,
+    // so that it closes about the grains its own blocks reach.
+    const auto first_grain = [&](int u) -> std::int64_t {
+      if (u == 0) return 0;
+      for (int b = 0; b < nb; ++b)
+        if (owner[b] >= u && !blocks_[b].split && blocks_[b].own.hi > blocks_[b].own.lo) return blocks_[b].own.lo;
+      return n;
+    };
+    const std::int64_t r0 = first_grain(t), r1 = t + 1 < nt ? first_grain(t + 1) : n;
+    if (set_gravity) gravity_range(a, w.gravity, r0, r1);
+
+    // Closes grains [lo, hi): per grain, gravity, then the blocks in block order, then the walls,
+    // the same order for any number of threads.
+    const kernel::SumColumns sums{a.fx, a.fy, a.fz, a.tx, a.ty, a.tz};
+    const auto closing = [&](auto kick, auto drift, auto caps, std::int64_t lo, std::int64_t hi) {
+      if (lo >= hi) return;
+      const Closed c = close_range<decltype(kick)::value, decltype(drift)::value, decltype(caps)::value>(
+          a, p_.x.data(), p_.y.data(), p_.z.data(), ref_x_.data(), ref_y_.data(), ref_z_.data(), w, h, dt(), lo, hi);
+      contacts += c.walls.contacts;
+      max_overlap = std::max(max_overlap, c.walls.max_overlap);
+      max_d2 = std::max(max_d2, c.travel.max_d2);
+      max_v2 = std::max(max_v2, c.travel.max_v2);
+    };
+    const auto close_grains = [&](std::int64_t i0, std::int64_t i1) {
+      const auto drain = [&](const Window& win) {
+        const std::int64_t lo = std::max<std::int64_t>(i0, win.lo), hi = std::min<std::int64_t>(i1, win.hi);
+        const std::ptrdiff_t o = static_cast<std::ptrdiff_t>(win.offset) - win.lo;
+        kernel::drain<kernel::native>(sums, slots_.data(), o, lo, hi);
+      };
+      for (const Block& b : blocks_) {
+        drain(b.own);
+        if (b.split) drain(b.other);
+      }
+      const auto by_layers = [&](auto kick, auto drift) {
+        closing(kick, drift, std::true_type{}, i0, std::min(i1, cap_lo));
+        closing(kick, drift, std::false_type{}, std::max(i0, cap_lo), std::min(i1, cap_hi));
+        closing(kick, drift, std::true_type{}, std::max(i0, cap_hi), i1);
+      };
+      if (close == Close::none) by_layers(std::false_type{}, std::false_type{});
+      if (close == Close::kick) by_layers(std::true_type{}, std::false_type{});
+      if (close == Close::kick_and_drift) {
+        by_layers(std::true_type{}, std::true_type{});
+        pack_range(i0, i1);
+      }
+    };
+
+    // The sweep: grains [r0, cursor) are closed or deferred. A block still to run, or another
+    // thread's, may read and add to the grains of its windows; those wait for the barrier. The
+    // block that runs reads no grain below `up` any more.
+    std::vector<Range>& later = deferred_[static_cast<std::size_t>(t)];
+    later.clear();
+    std::int64_t cursor = r0;
+    int current = -1;
+    const auto settle = [&](std::int64_t up) {
+      up = std::min(up, r1);
+      while (cursor < up) {
+        std::int64_t covered = cursor, cut = up;
+        const auto test = [&](const Window& win) {
+          if (win.lo <= cursor && cursor < win.hi)
+            covered = std::max<std::int64_t>(covered, win.hi);
+          else if (win.lo > cursor)
+            cut = std::min<std::int64_t>(cut, win.lo);
+        };
+        for (int b = 0; b < nb; ++b) {
+          if (owner[b] == t && b <= current) continue;
+          test(blocks_[b].own);
+          if (blocks_[b].split) test(blocks_[b].other);
+        }
+        if (covered > cursor) {
+          const std::int64_t end = std::min(up, covered);
+          later.push_back({cursor, end});
+          cursor = end;
+        } else {
+          close_grains(cursor, cut);
+          cursor = cut;
+        }
+      }
+    };
+    // Closing in pieces of at least this many grains keeps each piece's fixed cost (a pass over
+    // the blocks, three wall variants, the records) small, its data still in the core's cache.
+    constexpr std::int64_t settle_grains = 1024;
+    const auto chunk_done = [&](std::int32_t up) {
+      if (up - cursor >= settle_grains) settle(up);
+    };
+    for (int b = 0; b < nb; ++b) {
+      if (owner[b] != t) continue;
+      current = b;
+      block_forces<Periodic>(b, law, refresh, chunk_done);
+      // Grains below the thread's next block are done with (the wrapping block's windows excepted:
+      // it runs last and stays pending until then).
+      std::int64_t next = r1;
+      for (int c = b + 1; c < nb; ++c)
+        if (owner[c] == t && !blocks_[c].split) {
+          next = blocks_[c].own.lo;
+          break;
+        }
+      settle(next);
+    }
+    current = nb;
+    settle(r1);
+#pragma omp barrier
+    for (const Range& r : later) close_grains(r.lo, r.hi);
+  }
+  for (int b = 0; b < nb; ++b) {
+    contacts += block_contacts_[b];
+    max_overlap = std::max(max_overlap, block_overlap_[b]);
+  }
+  stats_ = {contacts, max_overlap};
+  if (refresh) {
+    near_stale_ = false;
+    near_travel_ = 0;
+  }
+  // No grain moves further in a step than the fastest one's dt |v|.
+  if (close == Close::kick_and_drift) near_travel_ += dt() * std::sqrt(max_v2);
+  return max_d2;
 }
 
 void Engine::pack_range(std::int64_t i0, std::int64_t i1) {
@@ -730,65 +853,6 @@ void Engine::set_reference(const double* px, const double* py, const double* pz)
     std::copy(py + r.first, py + r.second, ref_y_.data() + r.first);
     std::copy(pz + r.first, pz + r.second, ref_z_.data() + r.first);
   }
-}
-
-double Engine::reduce_and_close(Close close) {
-  const std::int64_t n = static_cast<std::int64_t>(p_.size());
-  const GrainArrays a = arrays_of(p_);
-  const Walls w = walls_of(cfg_, omega_);
-  const double h = 0.5 * dt();
-  // Only grains in the end layers at the last build can reach a cap before the next one (a
-  // layer is deeper than a large grain's radius and half a skin).
-  const int layer = nx_ * ny_;
-  const std::int64_t cap_lo = cfg_.periodic ? 0 : cell_start_[layer];
-  const std::int64_t cap_hi = cfg_.periodic ? n : cell_start_[static_cast<std::size_t>((nz_ - 1) * layer)];
-  std::int64_t contacts = 0;
-  double max_overlap = 0, max_d2 = 0, max_v2 = 0;
-#pragma omp parallel reduction(+ : contacts) reduction(max : max_overlap, max_d2, max_v2) if (n >= parallel_threshold)
-  {
-    const GrainRange r = thread_grains(n);
-    const std::int64_t i0 = r.first, i1 = r.second;
-    // Each thread owns a range of grains and sums, per grain, gravity, then the blocks in block
-    // order, then the walls: the same order for any number of threads.
-    const kernel::SumColumns sums{a.fx, a.fy, a.fz, a.tx, a.ty, a.tz};
-    const auto drain = [&](const Window& win) {
-      const std::int64_t lo = std::max<std::int64_t>(i0, win.lo), hi = std::min<std::int64_t>(i1, win.hi);
-      const std::ptrdiff_t o = static_cast<std::ptrdiff_t>(win.offset) - win.lo;
-      kernel::drain<kernel::native>(sums, slots_.data(), o, lo, hi);
-    };
-    for (const Block& b : blocks_) {
-      drain(b.own);
-      if (b.split) drain(b.other);
-    }
-    const auto closing = [&](auto kick, auto drift, auto caps, std::int64_t lo, std::int64_t hi) {
-      if (lo >= hi) return;
-      const Closed c = close_range<decltype(kick)::value, decltype(drift)::value, decltype(caps)::value>(
-          a, p_.x.data(), p_.y.data(), p_.z.data(), ref_x_.data(), ref_y_.data(), ref_z_.data(), w, h, dt(), lo, hi);
-      contacts += c.walls.contacts;
-      max_overlap = std::max(max_overlap, c.walls.max_overlap);
-      max_d2 = std::max(max_d2, c.travel.max_d2);
-      max_v2 = std::max(max_v2, c.travel.max_v2);
-    };
-    const auto by_layers = [&](auto kick, auto drift) {
-      closing(kick, drift, std::true_type{}, i0, std::min(i1, cap_lo));
-      closing(kick, drift, std::false_type{}, std::max(i0, cap_lo), std::min(i1, cap_hi));
-      closing(kick, drift, std::true_type{}, std::max(i0, cap_hi), i1);
-    };
-    if (close == Close::none) by_layers(std::false_type{}, std::false_type{});
-    if (close == Close::kick) by_layers(std::true_type{}, std::false_type{});
-    if (close == Close::kick_and_drift) {
-      by_layers(std::true_type{}, std::true_type{});
-      pack_range(i0, i1);
-    }
-  }
-  for (std::size_t b = 0; b < blocks_.size(); ++b) {
-    contacts += block_contacts_[b];
-    max_overlap = std::max(max_overlap, block_overlap_[b]);
-  }
-  stats_ = {contacts, max_overlap};
-  // No grain moves further in a step than the fastest one's dt |v|.
-  if (close == Close::kick_and_drift) near_travel_ += dt() * std::sqrt(max_v2);
-  return max_d2;
 }
 
 double Engine::kick_and_drift() {
@@ -822,8 +886,7 @@ void Engine::compute_forces() {
     rebuild();
   else
     pack_all();
-  pair_forces(true);
-  reduce_and_close(Close::none);
+  forces_and_close(Close::none, true);
 }
 
 Engine::Advanced Engine::advance(std::int64_t steps, double max_overlap) {
@@ -833,9 +896,8 @@ Engine::Advanced Engine::advance(std::int64_t steps, double max_overlap) {
   double max_d2 = kick_and_drift();
   for (std::int64_t done = 1;; ++done) {
     if (list_due(max_d2)) rebuild();
-    pair_forces(false);
     const bool last = done >= steps;
-    max_d2 = reduce_and_close(last ? Close::kick : Close::kick_and_drift);
+    max_d2 = forces_and_close(last ? Close::kick : Close::kick_and_drift, false);
     ++step_;
     // A NaN (compares false) is kept: it is above any limit.
     if (!std::isnan(out.max_overlap) && !(stats_.max_overlap <= out.max_overlap)) out.max_overlap = stats_.max_overlap;

@@ -3,7 +3,8 @@
 //
 // Layout: structure of arrays, re-sorted by neighbour cell at every list rebuild so that the
 // pair loop walks memory in order; the pair loop reads a packed copy of the positions and motions,
-// one record per grain (dem/pair_kernel.hpp), written by the per-grain passes. Forces are summed deterministically for any thread count:
+// one record per grain (dem/pair_kernel.hpp), written by the per-grain passes. Forces are summed
+// deterministically for any thread count:
 // the pair list is cut into a number of blocks fixed by the drum, each with its own force buffer
 // over the particle range it touches, and the buffers are added in block order.
 #pragma once
@@ -107,18 +108,26 @@ public:
   int threads() const;
 
 private:
-  // A step's forces come in two parallel passes. The first puts the pairs' forces into the
-  // block buffers (and sets the grains' to gravity if asked); the second adds the buffers and
-  // the walls' forces to the grains' and then, by `Close`, applies nothing more, the closing
-  // half kick, or that and the next step's opening half kick and drift.
+  // A step's forces and the pass that closes it, in one parallel region. Each thread runs its
+  // blocks of the pair list in order, putting the pairs' forces into the block buffers, and closes
+  // each grain of its range as soon as no block left to run can read it or add to it (the grains
+  // of a block's earlier chunks, while the block runs on): the grain's buffers are added to its
+  // force in block order, then the walls', and then, by `Close`, nothing more, the closing half
+  // kick, or that and the next step's opening half kick, drift and records. A grain is so closed
+  // while its records and slots are still in cache: at 2e5 grains they were fetched from memory
+  // again by a pass of their own. The grains that other threads' blocks read or add to wait for a
+  // barrier. Forces start from gravity (set here if asked). Returns, after a drift, the largest
+  // squared displacement since the last build (else 0).
   enum class Close { none, kick, kick_and_drift };
-  template <bool Periodic> void pair_forces(bool set_gravity);
-  template <bool Periodic> void block_forces(int block, const kernel::PairLaw& law, bool refresh_near);
-  void pair_forces(bool set_gravity);
-  // Returns, after a drift, the largest squared displacement since the last build (else 0).
-  double reduce_and_close(Close close);
+  double forces_and_close(Close close, bool set_gravity);
+  template <bool Periodic> double forces_and_close(Close close, bool set_gravity);
+  // One block of the pair list; `chunk_done(i)` after each chunk of its touching pairs but the last,
+  // with i the first grain of the rest (none below it is read or added to by the rest).
+  template <bool Periodic, class ChunkDone>
+  void block_forces(int block, const kernel::PairLaw& law, bool refresh_near, ChunkDone&& chunk_done);
+  kernel::PairLaw pair_law() const;
   // The opening half kick and drift of a step not preceded by one (and forces reset to gravity);
-  // returns as reduce_and_close.
+  // returns as forces_and_close.
   double kick_and_drift();
   // After a drift: whether the list must be rebuilt (and whether the near list is due).
   bool list_due(double max_d2);
@@ -191,6 +200,11 @@ private:
   std::vector<std::int32_t> touch_i_, touch_j_;
   std::vector<std::int64_t> block_contacts_;
   std::vector<double> block_overlap_;
+  // Per thread, the grain ranges its sweep left for after the barrier (forces_and_close).
+  struct Range {
+    std::int64_t lo, hi;
+  };
+  std::vector<std::vector<Range>> deferred_;
   std::vector<std::int32_t> scratch_index_;
   std::vector<std::vector<double>> scratch_d_;  // one per permuted array
 };
