@@ -2,7 +2,7 @@
 # Sourced by the bench scripts: what a result row names as its build and its machine, and the
 # spun-up drum the engine timings start from.
 #   bench_commit [PATH...]   HEAD's short hash, with "+dirty" where PATHs (default: dem apps) have changes
-#   bench_machine            "N cores MODEL" (no comma: it is one CSV field)
+#   bench_machine            "N cores MODEL (family F model M ISA)" (no comma: it is one CSV field)
 #   bench_spun_run_b DIR     pours, settles and rotates examples/run_b.toml half a turn in DIR (built
 #                            drumseg needed); prints the checkpoint's path
 bench_root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -13,8 +13,14 @@ bench_commit() {
   [ -z "$(git -C "$bench_root" status --porcelain -- "${paths[@]}" 2>/dev/null)" ] || hash="$hash+dirty"
   echo "$hash"
 }
+cpu_field() { grep -m1 "^$1[[:space:]]*:" /proc/cpuinfo | cut -d: -f2 | sed 's/^ //'; }
+# The model name alone does not tell the hosts apart ("AMD EPYC" on both a Zen 3 and a Zen 5 VM),
+# and the engine's kernels depend on the vector width: family, model and the widest of the two.
 bench_machine() {
-  echo "$(nproc --all) cores $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //')"
+  local isa="no AVX2"
+  grep -qw avx2 /proc/cpuinfo && isa=AVX2
+  grep -qw avx512f /proc/cpuinfo && isa=AVX-512
+  echo "$(nproc --all) cores $(cpu_field 'model name') (family $(cpu_field 'cpu family') model $(cpu_field model) $isa)"
 }
 bench_spun_run_b() {
   "$bench_root/build/apps/drumseg" run "$bench_root/examples/run_b.toml" -o "$1/spun.h5" --threads 2 \
