@@ -25,10 +25,10 @@ double process_cpu_seconds() {
 // Below this many grains a parallel region costs more than it saves.
 constexpr std::int64_t parallel_threshold = 1024;
 
-// The grains [first, second) of the calling thread inside a parallel region. Every per-grain
-// pass, the rebuild's included, splits the grains this way, so each thread keeps working the
-// grains it last wrote, in its own core's cache. (The pair blocks are shared out by the same
-// split of the pair list.)
+// The grains [first, second) of the calling thread inside a parallel region. The per-grain passes
+// of the rebuild and the first drift split the grains this way (the step's own pass closes those
+// its thread's blocks reach, about the same), so each thread keeps working the grains it last
+// wrote, in its own core's cache. (The pair blocks are shared out by the same split of the pair list.)
 struct GrainRange {
   std::int64_t first, second;
 };
