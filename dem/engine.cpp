@@ -341,6 +341,32 @@ void Engine::plan_blocks() {
   near_stale_ = true;
   block_contacts_.assign(block_count, 0);
   block_overlap_.assign(block_count, 0.0);
+  plan_interior();
+}
+
+void Engine::plan_interior() {
+  // A grain of a cell moves less than half a skin before the next build; it cannot reach the
+  // cylinder if the cell's farthest corner from the axis, plus that and the largest radius, is
+  // inside it (with a margin for the cell's rounding). Such cells of a row are one interval, so
+  // their grains are one run; runs shorter than `min_run` are not worth a call of their own.
+  constexpr std::int32_t min_run = 16;
+  const double r_max = std::max(cfg_.species.radius[small], cfg_.species.radius[large]);
+  const double limit = cfg_.drum_radius * (1 - 1e-9) - r_max - 0.5 * cfg_.skin;
+  const auto far = [&](int c) {
+    const double x0 = -cfg_.drum_radius + c * cell_w_;
+    return std::max(std::abs(x0), std::abs(x0 + cell_w_));
+  };
+  interior_.clear();
+  for (int cz = 0; cz < nz_; ++cz)
+    for (int cy = 0; cy < ny_; ++cy) {
+      int a = 0;
+      while (a < nx_ && std::hypot(far(a), far(cy)) >= limit) ++a;
+      int b = a;
+      while (b < nx_ && std::hypot(far(b), far(cy)) < limit) ++b;
+      const int row = (cz * ny_ + cy) * nx_;
+      const std::int32_t lo = cell_start_[row + a], hi = cell_start_[row + b];
+      if (hi - lo >= min_run) interior_.push_back({lo, hi});
+    }
 }
 
 void Engine::rebuild() {
@@ -514,7 +540,9 @@ struct Closed {
 // Caps: whether a cap can reach these grains (end layers of the last build); elsewhere the cap
 // terms are left out. A function of its own, everything by value, so that the loop vectorises
 // (inside the parallel region the shared captures defeat the vectoriser).
-template <bool Kick, bool Drift, bool Caps>
+// Cylinder: whether the cylinder can reach these grains (false: cells of the last build too far from
+// it for a grain to reach it before the next; the term it would add is an exact zero).
+template <bool Kick, bool Drift, bool Caps, bool Cylinder>
 Closed close_range(const GrainArrays a, double* __restrict x, double* __restrict y, double* __restrict z,
                    const double* __restrict rx, const double* __restrict ry, const double* __restrict rz,
                    const Walls w, double h, double step, std::int64_t i0, std::int64_t i1) {
@@ -528,11 +556,15 @@ Closed close_range(const GrainArrays a, double* __restrict x, double* __restrict
     const double vx = a.vx[i], vy = a.vy[i], vz = a.vz[i], wx = a.wx[i], wy = a.wy[i], wz = a.wz[i];
     const bool is_large = r > w.r_split;
     const WallGaps d = wall_gaps(w, xi, yi, zi, r);
-    const double nx = xi / d.rho, ny = yi / d.rho;
-    WallForce c = wall_force(pick(w.cylinder, is_large), d.cyl, r, nx, ny, 0.0, vx, vy, vz, wx, wy, wz,
-                             -om * rd * ny, om * rd * nx);
-    contacts += d.cyl > 0;
-    double overlap = d.cyl;
+    WallForce c{0, 0, 0, 0, 0, 0};
+    double overlap = -1;  // a gap: below every overlap the maximum can hold
+    if constexpr (Cylinder) {
+      const double nx = xi / d.rho, ny = yi / d.rho;
+      c = wall_force(pick(w.cylinder, is_large), d.cyl, r, nx, ny, 0.0, vx, vy, vz, wx, wy, wz, -om * rd * ny,
+                     om * rd * nx);
+      contacts += d.cyl > 0;
+      overlap = d.cyl;
+    }
     if constexpr (Caps) {
       const PairCoefficients cc = pick(w.cap, is_large);
       const WallForce lo = wall_force(cc, d.lo, r, 0.0, 0.0, -1.0, vx, vy, vz, wx, wy, wz, -cap_om * yi, cap_om * xi);
@@ -722,9 +754,10 @@ double Engine::forces_and_close(Close close, bool set_gravity) {
     // Closes grains [lo, hi): per grain, gravity, then the blocks in block order, then the walls,
     // the same order for any number of threads.
     const kernel::SumColumns sums{a.fx, a.fy, a.fz, a.tx, a.ty, a.tz};
-    const auto closing = [&](auto kick, auto drift, auto caps, std::int64_t lo, std::int64_t hi) {
+    const auto closing = [&](auto kick, auto drift, auto caps, auto cylinder, std::int64_t lo, std::int64_t hi) {
       if (lo >= hi) return;
-      const Closed c = close_range<decltype(kick)::value, decltype(drift)::value, decltype(caps)::value>(
+      const Closed c = close_range<decltype(kick)::value, decltype(drift)::value, decltype(caps)::value,
+                                   decltype(cylinder)::value>(
           a, p_.x.data(), p_.y.data(), p_.z.data(), ref_x_.data(), ref_y_.data(), ref_z_.data(), w, h, dt(), lo, hi);
       contacts += c.walls.contacts;
       max_overlap = std::max(max_overlap, c.walls.max_overlap);
@@ -741,10 +774,22 @@ double Engine::forces_and_close(Close close, bool set_gravity) {
         drain(b.own);
         if (b.split) drain(b.other);
       }
+      // Between the cap layers, the runs of grains the cylinder cannot reach go without its term.
+      const auto middle = [&](auto kick, auto drift, std::int64_t lo, std::int64_t hi) {
+        auto run = std::upper_bound(interior_.begin(), interior_.end(), lo,
+                                    [](std::int64_t g, const Range& r) { return g < r.hi; });
+        for (; lo < hi && run != interior_.end() && run->lo < hi; ++run) {
+          const std::int64_t from = std::max(lo, run->lo), to = std::min(hi, run->hi);
+          closing(kick, drift, std::false_type{}, std::true_type{}, lo, from);
+          closing(kick, drift, std::false_type{}, std::false_type{}, from, to);
+          lo = std::max(lo, to);
+        }
+        closing(kick, drift, std::false_type{}, std::true_type{}, lo, hi);
+      };
       const auto by_layers = [&](auto kick, auto drift) {
-        closing(kick, drift, std::true_type{}, i0, std::min(i1, cap_lo));
-        closing(kick, drift, std::false_type{}, std::max(i0, cap_lo), std::min(i1, cap_hi));
-        closing(kick, drift, std::true_type{}, std::max(i0, cap_hi), i1);
+        closing(kick, drift, std::true_type{}, std::true_type{}, i0, std::min(i1, cap_lo));
+        middle(kick, drift, std::max(i0, cap_lo), std::min(i1, cap_hi));
+        closing(kick, drift, std::true_type{}, std::true_type{}, std::max(i0, cap_hi), i1);
       };
       if (close == Close::none) by_layers(std::false_type{}, std::false_type{});
       if (close == Close::kick) by_layers(std::true_type{}, std::false_type{});

@@ -148,6 +148,8 @@ private:
   // The positions of a build, copied as the reference positions (unless they are those).
   void set_reference(const double* x, const double* y, const double* z);
   void plan_blocks();
+  // The runs of grains, in the order of the last build, that the cylinder cannot reach before the next.
+  void plan_interior();
   // The records of grains [i0, i1) from the arrays (inside a parallel region), or of all of them.
   void pack_range(std::int64_t i0, std::int64_t i1);
   void pack_all();
@@ -205,6 +207,7 @@ private:
     std::int64_t lo, hi;
   };
   std::vector<std::vector<Range>> deferred_;
+  std::vector<Range> interior_;  // plan_interior()
   std::vector<std::int32_t> scratch_index_;
   std::vector<std::vector<double>> scratch_d_;  // one per permuted array
 };
