@@ -557,7 +557,7 @@ Closed close_range(const GrainArrays a, double* __restrict x, double* __restrict
     const bool is_large = r > w.r_split;
     const WallGaps d = wall_gaps(w, xi, yi, zi, r);
     WallForce c{0, 0, 0, 0, 0, 0};
-    double overlap = -1;  // a gap: below every overlap the maximum can hold
+    double overlap = 0;  // of the walls that can reach the grain (see below)
     if constexpr (Cylinder) {
       const double nx = xi / d.rho, ny = yi / d.rho;
       c = wall_force(pick(w.cylinder, is_large), d.cyl, r, nx, ny, 0.0, vx, vy, vz, wx, wy, wz, -om * rd * ny,
@@ -574,7 +574,8 @@ Closed close_range(const GrainArrays a, double* __restrict x, double* __restrict
       contacts += (d.lo > 0) + (d.hi > 0);
       overlap = std::max(overlap, std::max(d.lo, d.hi));
     }
-    max_overlap = std::max(max_overlap, overlap / r);
+    // Where no wall can reach the grain there is no overlap, and no division for it.
+    if constexpr (Cylinder || Caps) max_overlap = std::max(max_overlap, overlap / r);
     const double fx = a.fx[i] + c.fx, fy = a.fy[i] + c.fy, fz = a.fz[i] + c.fz;
     const double tx = a.tx[i] + c.tx, ty = a.ty[i] + c.ty, tz = a.tz[i] + c.tz;
     double ux = vx, uy = vy, uz = vz, sx = wx, sy = wy, sz = wz;
