@@ -356,15 +356,26 @@ void Engine::plan_interior() {
     const double x0 = -cfg_.drum_radius + c * cell_w_;
     return std::max(std::abs(x0), std::abs(x0 + cell_w_));
   };
+  constexpr std::int32_t lanes = kernel::native == kernel::Isa::avx512 ? 8 : 4;
+  const auto round_up = [](std::int32_t g) { return (g + lanes - 1) / lanes * lanes; };
+  const auto round_down = [](std::int32_t g) { return g / lanes * lanes; };
+  // The cells [a, b) of each row in y, the same in every layer.
+  std::vector<std::pair<int, int>> inside(static_cast<std::size_t>(ny_));
+  for (int cy = 0; cy < ny_; ++cy) {
+    int a = 0;
+    while (a < nx_ && std::hypot(far(a), far(cy)) >= limit) ++a;
+    int b = a;
+    while (b < nx_ && std::hypot(far(b), far(cy)) < limit) ++b;
+    inside[static_cast<std::size_t>(cy)] = {a, b};
+  }
   interior_.clear();
   for (int cz = 0; cz < nz_; ++cz)
     for (int cy = 0; cy < ny_; ++cy) {
-      int a = 0;
-      while (a < nx_ && std::hypot(far(a), far(cy)) >= limit) ++a;
-      int b = a;
-      while (b < nx_ && std::hypot(far(b), far(cy)) < limit) ++b;
+      const auto [a, b] = inside[static_cast<std::size_t>(cy)];
       const int row = (cz * ny_ + cy) * nx_;
-      const std::int32_t lo = cell_start_[row + a], hi = cell_start_[row + b];
+      // Whole vectors of the per-grain loop: a run's ends cut the loops on either side of it, and
+      // a loop's last few grains go one by one (a fifth of the wall loop's time went to those).
+      const std::int32_t lo = round_up(cell_start_[row + a]), hi = round_down(cell_start_[row + b]);
       if (hi - lo >= min_run) interior_.push_back({lo, hi});
     }
 }
