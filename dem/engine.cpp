@@ -866,7 +866,20 @@ double Engine::forces_and_close(Close close, bool set_gravity) {
     current = nb;
     settle(r1);
 #pragma omp barrier
-    for (const Range& r : later) close_grains(r.lo, r.hi);
+    // The grains the sweeps left, in even shares whichever sweep left them: most are the start of a
+    // thread's range, which the previous thread's last block reaches, so the first thread had
+    // none on a drum with caps and waited for the others here.
+    std::int64_t left = 0;
+    for (int u = 0; u < nt; ++u)
+      for (const Range& r : deferred_[static_cast<std::size_t>(u)]) left += r.hi - r.lo;
+    const std::int64_t from = left * t / nt, to = left * (t + 1) / nt;
+    std::int64_t at = 0;  // grains of the ranges before r
+    for (int u = 0; u < nt; ++u)
+      for (const Range& r : deferred_[static_cast<std::size_t>(u)]) {
+        const std::int64_t lo = std::max(r.lo, r.lo + from - at), hi = std::min(r.hi, r.lo + to - at);
+        if (lo < hi) close_grains(lo, hi);
+        at += r.hi - r.lo;
+      }
   }
   for (int b = 0; b < nb; ++b) {
     contacts += block_contacts_[b];
