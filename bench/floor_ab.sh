@@ -40,11 +40,15 @@ for line in open(sys.argv[1]):
     kernel, threads, build, *_ , rate, cpu, date = line.strip().split(",")
     rates[(kernel, threads, build)].append(float(rate))
 old, new = sys.argv[2], sys.argv[3]
-print(f"medians of {len(rates[('engine', '1', old)])} alternating rounds, p-steps/s")
-print("kernel  threads  old (%s)  new (%s)  new/old" % (old, new))
+print(f"medians of {len(rates[('engine', '1', old)])} alternating rounds, p-steps/s; each round's new/old,")
+print("its median and range: on a shared host the range says what the median can resolve")
+print("kernel  threads  old (%s)  new (%s)  new/old  by round (min-max)" % (old, new))
 for kernel in ("engine", "floor"):
     for threads in ("1", "2"):
-        a = statistics.median(rates[(kernel, threads, old)])
-        b = statistics.median(rates[(kernel, threads, new)])
-        print(f"{kernel:7} {threads:>7}  {a:10.3g}  {b:10.3g}  {b / a:7.2f}")
+        a = rates[(kernel, threads, old)]
+        b = rates[(kernel, threads, new)]
+        by_round = [y / x for x, y in zip(a, b)]
+        print(f"{kernel:7} {threads:>7}  {statistics.median(a):10.3g}  {statistics.median(b):10.3g}"
+              f"  {statistics.median(b) / statistics.median(a):7.2f}  {statistics.median(by_round):.2f}"
+              f" ({min(by_round):.2f}-{max(by_round):.2f})")
 EOF
