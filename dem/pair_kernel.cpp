@@ -275,10 +275,26 @@ std::size_t append_within_avx2(std::int32_t i, double x, double y, double z, dou
   return append_within_portable<Periodic>(i, x, y, z, reach, c, k, k1, length, out_i, out_j, n);
 }
 
-// Four pairs at a time, as pair_forces_avx512 does eight.
+// Four pairs at a time, as pair_forces_avx512 does eight, in three passes over 64 pairs that meet
+// in an L1-resident scratch: the geometry (to the first square root and division), the sliding
+// velocity (to the second square root), then the forces and their scatter. A pair's chain of two
+// square roots and three divisions is ~100 cycles on a Zen 3 core, and one loop over a whole pair
+// is too long for the core to hold a second pair's instructions while it waits: perf put a quarter
+// of the single loop's samples on the instructions after them. The passes' shorter bodies overlap,
+// and the first fetches the j's motions and slots into L1 for the others (run B, 1 thread: the
+// kernel's share of a step 32 % -> 28 %; the prefetches in the single loop alone gave 30 %).
 template <bool Periodic>
 double pair_forces_avx2(const PairLaw& law, const Position* pos, const Motion* mot, const std::int32_t* ti,
                         const std::int32_t* tj, std::size_t n, Slot* slots, std::ptrdiff_t oi, std::ptrdiff_t oj) {
+  constexpr std::size_t groups = 16;
+  struct Geometry {
+    Y nx, ny, nz, ri, rj, delta;
+  };
+  struct Sliding {
+    Y vtx, vty, vtz, vt, fn, coulomb, gamma_t;
+  };
+  Geometry geo[groups];
+  Sliding sl[groups];
   const double* p = &pos[0].x;
   const double* u = &mot[0].vx;
   double* s = &slots[0].fx;
@@ -287,77 +303,98 @@ double pair_forces_avx2(const PairLaw& law, const Position* pos, const Motion* m
     return _mm256_blendv_pd(_mm256_blendv_pd(splat4(c[0]), splat4(c[1]), one_large), splat4(c[2]), both_large);
   };
   Y max_overlap = zero;
-  for (std::size_t m = 0; m < n; m += 4) {
-    const Group4 g(ti + m, tj + m, n - m);
-    const Quad a = load_fields4(p, 4, g.i), b = load_fields4(p, 4, g.j);
-    const Quad ua = load_fields4(u, 8, g.i), ub = load_fields4(u, 8, g.j);
-    const Quad wa = load_fields4(u + 4, 8, g.i), wb = load_fields4(u + 4, 8, g.j);
-    const Y dx = _mm256_sub_pd(b.a, a.a), dy = _mm256_sub_pd(b.b, a.b);
-    Y dz = _mm256_sub_pd(b.c, a.c);
-    if constexpr (Periodic) dz = periodic_image4(dz, law.length);
-    const Y ri = a.d, rj = b.d;
-    const Y r = _mm256_sqrt_pd(
-        _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)), _mm256_mul_pd(dz, dz)));
-    const Y delta = _mm256_sub_pd(_mm256_add_pd(ri, rj), r);
-    const Y inv_r = _mm256_div_pd(one, r);
-    const Y nx = _mm256_mul_pd(dx, inv_r), ny = _mm256_mul_pd(dy, inv_r), nz = _mm256_mul_pd(dz, inv_r);
-    const Y ax = _mm256_add_pd(_mm256_mul_pd(ri, ua.d), _mm256_mul_pd(rj, ub.d));
-    const Y ay = _mm256_add_pd(_mm256_mul_pd(ri, wa.a), _mm256_mul_pd(rj, wb.a));
-    const Y az = _mm256_add_pd(_mm256_mul_pd(ri, wa.b), _mm256_mul_pd(rj, wb.b));
-    const Y rvx = _mm256_add_pd(_mm256_sub_pd(ua.a, ub.a), _mm256_sub_pd(_mm256_mul_pd(ay, nz), _mm256_mul_pd(az, ny)));
-    const Y rvy = _mm256_add_pd(_mm256_sub_pd(ua.b, ub.b), _mm256_sub_pd(_mm256_mul_pd(az, nx), _mm256_mul_pd(ax, nz)));
-    const Y rvz = _mm256_add_pd(_mm256_sub_pd(ua.c, ub.c), _mm256_sub_pd(_mm256_mul_pd(ax, ny), _mm256_mul_pd(ay, nx)));
-    const Y large_i = _mm256_cmp_pd(ri, r_split, _CMP_GT_OQ), large_j = _mm256_cmp_pd(rj, r_split, _CMP_GT_OQ);
-    const Y one_large = _mm256_xor_pd(large_i, large_j), both_large = _mm256_and_pd(large_i, large_j);
-    const Y k = pick(one_large, both_large, law.k), gamma = pick(one_large, both_large, law.gamma);
-    const Y mu = pick(one_large, both_large, law.mu), gamma_t = pick(one_large, both_large, law.gamma_t);
-    // contact_force (dem/contact.hpp), operation for operation.
-    const Y vn = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(rvx, nx), _mm256_mul_pd(rvy, ny)), _mm256_mul_pd(rvz, nz));
-    const Y fn = _mm256_add_pd(_mm256_mul_pd(k, delta), _mm256_mul_pd(gamma, vn));
-    const Y vtx = _mm256_sub_pd(rvx, _mm256_mul_pd(vn, nx));
-    const Y vty = _mm256_sub_pd(rvy, _mm256_mul_pd(vn, ny));
-    const Y vtz = _mm256_sub_pd(rvz, _mm256_mul_pd(vn, nz));
-    const Y vt = _mm256_sqrt_pd(
-        _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(vtx, vtx), _mm256_mul_pd(vty, vty)), _mm256_mul_pd(vtz, vtz)));
-    const Y coulomb = _mm256_mul_pd(mu, _mm256_and_pd(_mm256_cmp_pd(fn, zero, _CMP_GT_OQ), fn));
-    const Y viscous = _mm256_mul_pd(gamma_t, vt);
-    const Y scale = _mm256_blendv_pd(_mm256_div_pd(neg4(coulomb), vt), neg4(gamma_t),
-                                     _mm256_cmp_pd(viscous, coulomb, _CMP_LE_OQ));
-    const Y ftx = _mm256_mul_pd(scale, vtx), fty = _mm256_mul_pd(scale, vty), ftz = _mm256_mul_pd(scale, vtz);
-    const Y nfn = neg4(fn);
-    const Y fx = _mm256_add_pd(_mm256_mul_pd(nfn, nx), ftx);
-    const Y fy = _mm256_add_pd(_mm256_mul_pd(nfn, ny), fty);
-    const Y fz = _mm256_add_pd(_mm256_mul_pd(nfn, nz), ftz);
-    const Y tx = _mm256_sub_pd(_mm256_mul_pd(ny, ftz), _mm256_mul_pd(nz, fty));
-    const Y ty = _mm256_sub_pd(_mm256_mul_pd(nz, ftx), _mm256_mul_pd(nx, ftz));
-    const Y tz = _mm256_sub_pd(_mm256_mul_pd(nx, fty), _mm256_mul_pd(ny, ftx));
-    // A padded lane repeats the group's first pair, so it cannot raise the maximum.
-    max_overlap = _mm256_max_pd(_mm256_div_pd(delta, _mm256_min_pd(rj, ri)), max_overlap);
-    // Each slot is two vectors: (fx, fy, fz, tx) and (ty, tz, 0, 0).
-    const Quad lo_i = transpose4(fx, fy, fz, _mm256_mul_pd(ri, tx));
-    const Quad hi_i = transpose4(_mm256_mul_pd(ri, ty), _mm256_mul_pd(ri, tz), zero, zero);
-    const Quad lo_j = transpose4(neg4(fx), neg4(fy), neg4(fz), _mm256_mul_pd(rj, tx));
-    const Quad hi_j = transpose4(_mm256_mul_pd(rj, ty), _mm256_mul_pd(rj, tz), zero, zero);
-    const auto add = [&](Y lo, Y hi, std::int32_t grain, std::ptrdiff_t o) {
-      double* at = s + 8 * (grain + o);
-      _mm256_store_pd(at, _mm256_add_pd(_mm256_load_pd(at), lo));
-      _mm256_store_pd(at + 4, _mm256_add_pd(_mm256_load_pd(at + 4), hi));
-    };
-    if (g.count == 4) {
-      add(lo_i.a, hi_i.a, g.i[0], oi);
-      add(lo_j.a, hi_j.a, g.j[0], oj);
-      add(lo_i.b, hi_i.b, g.i[1], oi);
-      add(lo_j.b, hi_j.b, g.j[1], oj);
-      add(lo_i.c, hi_i.c, g.i[2], oi);
-      add(lo_j.c, hi_j.c, g.j[2], oj);
-      add(lo_i.d, hi_i.d, g.i[3], oi);
-      add(lo_j.d, hi_j.d, g.j[3], oj);
-    } else {
-      const Y li[4] = {lo_i.a, lo_i.b, lo_i.c, lo_i.d}, hi4[4] = {hi_i.a, hi_i.b, hi_i.c, hi_i.d};
-      const Y lj[4] = {lo_j.a, lo_j.b, lo_j.c, lo_j.d}, hj[4] = {hi_j.a, hi_j.b, hi_j.c, hi_j.d};
-      for (std::size_t q = 0; q < g.count; ++q) {
-        add(li[q], hi4[q], g.i[q], oi);
-        add(lj[q], hj[q], g.j[q], oj);
+  for (std::size_t c0 = 0; c0 < n; c0 += 4 * groups) {
+    const std::size_t cn = std::min(4 * groups, n - c0), ng = (cn + 3) / 4;
+    for (std::size_t q = 0; q < ng; ++q) {
+      const Group4 g(ti + c0 + 4 * q, tj + c0 + 4 * q, cn - 4 * q);
+      for (std::size_t k = 0; k < 4; ++k) {
+        _mm_prefetch(reinterpret_cast<const char*>(u + 8 * g.j[k]), _MM_HINT_T0);
+        _mm_prefetch(reinterpret_cast<const char*>(s + 8 * (g.j[k] + oj)), _MM_HINT_T0);
+      }
+      const Quad a = load_fields4(p, 4, g.i), b = load_fields4(p, 4, g.j);
+      const Y dx = _mm256_sub_pd(b.a, a.a), dy = _mm256_sub_pd(b.b, a.b);
+      Y dz = _mm256_sub_pd(b.c, a.c);
+      if constexpr (Periodic) dz = periodic_image4(dz, law.length);
+      const Y ri = a.d, rj = b.d;
+      const Y r = _mm256_sqrt_pd(
+          _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)), _mm256_mul_pd(dz, dz)));
+      const Y delta = _mm256_sub_pd(_mm256_add_pd(ri, rj), r);
+      const Y inv_r = _mm256_div_pd(one, r);
+      geo[q] = {_mm256_mul_pd(dx, inv_r), _mm256_mul_pd(dy, inv_r), _mm256_mul_pd(dz, inv_r), ri, rj, delta};
+      // A padded lane repeats the group's first pair, so it cannot raise the maximum.
+      max_overlap = _mm256_max_pd(_mm256_div_pd(delta, _mm256_min_pd(rj, ri)), max_overlap);
+    }
+    for (std::size_t q = 0; q < ng; ++q) {
+      const Group4 g(ti + c0 + 4 * q, tj + c0 + 4 * q, cn - 4 * q);
+      const Quad ua = load_fields4(u, 8, g.i), ub = load_fields4(u, 8, g.j);
+      const Quad wa = load_fields4(u + 4, 8, g.i), wb = load_fields4(u + 4, 8, g.j);
+      const Geometry& e = geo[q];
+      const Y ax = _mm256_add_pd(_mm256_mul_pd(e.ri, ua.d), _mm256_mul_pd(e.rj, ub.d));
+      const Y ay = _mm256_add_pd(_mm256_mul_pd(e.ri, wa.a), _mm256_mul_pd(e.rj, wb.a));
+      const Y az = _mm256_add_pd(_mm256_mul_pd(e.ri, wa.b), _mm256_mul_pd(e.rj, wb.b));
+      const Y rvx =
+          _mm256_add_pd(_mm256_sub_pd(ua.a, ub.a), _mm256_sub_pd(_mm256_mul_pd(ay, e.nz), _mm256_mul_pd(az, e.ny)));
+      const Y rvy =
+          _mm256_add_pd(_mm256_sub_pd(ua.b, ub.b), _mm256_sub_pd(_mm256_mul_pd(az, e.nx), _mm256_mul_pd(ax, e.nz)));
+      const Y rvz =
+          _mm256_add_pd(_mm256_sub_pd(ua.c, ub.c), _mm256_sub_pd(_mm256_mul_pd(ax, e.ny), _mm256_mul_pd(ay, e.nx)));
+      const Y large_i = _mm256_cmp_pd(e.ri, r_split, _CMP_GT_OQ), large_j = _mm256_cmp_pd(e.rj, r_split, _CMP_GT_OQ);
+      const Y one_large = _mm256_xor_pd(large_i, large_j), both_large = _mm256_and_pd(large_i, large_j);
+      const Y k = pick(one_large, both_large, law.k), gamma = pick(one_large, both_large, law.gamma);
+      const Y mu = pick(one_large, both_large, law.mu), gamma_t = pick(one_large, both_large, law.gamma_t);
+      // contact_force (dem/contact.hpp), operation for operation, over this pass and the next.
+      const Y vn =
+          _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(rvx, e.nx), _mm256_mul_pd(rvy, e.ny)), _mm256_mul_pd(rvz, e.nz));
+      const Y fn = _mm256_add_pd(_mm256_mul_pd(k, e.delta), _mm256_mul_pd(gamma, vn));
+      const Y vtx = _mm256_sub_pd(rvx, _mm256_mul_pd(vn, e.nx));
+      const Y vty = _mm256_sub_pd(rvy, _mm256_mul_pd(vn, e.ny));
+      const Y vtz = _mm256_sub_pd(rvz, _mm256_mul_pd(vn, e.nz));
+      const Y vt = _mm256_sqrt_pd(
+          _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(vtx, vtx), _mm256_mul_pd(vty, vty)), _mm256_mul_pd(vtz, vtz)));
+      const Y coulomb = _mm256_mul_pd(mu, _mm256_and_pd(_mm256_cmp_pd(fn, zero, _CMP_GT_OQ), fn));
+      sl[q] = {vtx, vty, vtz, vt, fn, coulomb, gamma_t};
+    }
+    for (std::size_t q = 0; q < ng; ++q) {
+      const Group4 g(ti + c0 + 4 * q, tj + c0 + 4 * q, cn - 4 * q);
+      const Geometry& e = geo[q];
+      const Sliding& v = sl[q];
+      const Y viscous = _mm256_mul_pd(v.gamma_t, v.vt);
+      const Y scale = _mm256_blendv_pd(_mm256_div_pd(neg4(v.coulomb), v.vt), neg4(v.gamma_t),
+                                       _mm256_cmp_pd(viscous, v.coulomb, _CMP_LE_OQ));
+      const Y ftx = _mm256_mul_pd(scale, v.vtx), fty = _mm256_mul_pd(scale, v.vty), ftz = _mm256_mul_pd(scale, v.vtz);
+      const Y nfn = neg4(v.fn);
+      const Y fx = _mm256_add_pd(_mm256_mul_pd(nfn, e.nx), ftx);
+      const Y fy = _mm256_add_pd(_mm256_mul_pd(nfn, e.ny), fty);
+      const Y fz = _mm256_add_pd(_mm256_mul_pd(nfn, e.nz), ftz);
+      const Y tx = _mm256_sub_pd(_mm256_mul_pd(e.ny, ftz), _mm256_mul_pd(e.nz, fty));
+      const Y ty = _mm256_sub_pd(_mm256_mul_pd(e.nz, ftx), _mm256_mul_pd(e.nx, ftz));
+      const Y tz = _mm256_sub_pd(_mm256_mul_pd(e.nx, fty), _mm256_mul_pd(e.ny, ftx));
+      // Each slot is two vectors: (fx, fy, fz, tx) and (ty, tz, 0, 0).
+      const Quad lo_i = transpose4(fx, fy, fz, _mm256_mul_pd(e.ri, tx));
+      const Quad hi_i = transpose4(_mm256_mul_pd(e.ri, ty), _mm256_mul_pd(e.ri, tz), zero, zero);
+      const Quad lo_j = transpose4(neg4(fx), neg4(fy), neg4(fz), _mm256_mul_pd(e.rj, tx));
+      const Quad hi_j = transpose4(_mm256_mul_pd(e.rj, ty), _mm256_mul_pd(e.rj, tz), zero, zero);
+      const auto add = [&](Y lo, Y hi, std::int32_t grain, std::ptrdiff_t o) {
+        double* at = s + 8 * (grain + o);
+        _mm256_store_pd(at, _mm256_add_pd(_mm256_load_pd(at), lo));
+        _mm256_store_pd(at + 4, _mm256_add_pd(_mm256_load_pd(at + 4), hi));
+      };
+      if (g.count == 4) {
+        add(lo_i.a, hi_i.a, g.i[0], oi);
+        add(lo_j.a, hi_j.a, g.j[0], oj);
+        add(lo_i.b, hi_i.b, g.i[1], oi);
+        add(lo_j.b, hi_j.b, g.j[1], oj);
+        add(lo_i.c, hi_i.c, g.i[2], oi);
+        add(lo_j.c, hi_j.c, g.j[2], oj);
+        add(lo_i.d, hi_i.d, g.i[3], oi);
+        add(lo_j.d, hi_j.d, g.j[3], oj);
+      } else {
+        const Y li[4] = {lo_i.a, lo_i.b, lo_i.c, lo_i.d}, hi4[4] = {hi_i.a, hi_i.b, hi_i.c, hi_i.d};
+        const Y lj[4] = {lo_j.a, lo_j.b, lo_j.c, lo_j.d}, hj[4] = {hi_j.a, hi_j.b, hi_j.c, hi_j.d};
+        for (std::size_t k = 0; k < g.count; ++k) {
+          add(li[k], hi4[k], g.i[k], oi);
+          add(lj[k], hj[k], g.j[k], oj);
+        }
       }
     }
   }
