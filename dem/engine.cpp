@@ -56,6 +56,8 @@ int block_count_for(int layers) {
 // runs on this noisy host, 0.92x-1.17x), 1.11x-1.12x on 2; 63,000: even; 13,050 (in cache): 0.94x
 // (bench/results/README.md; measured on the structure of arrays the records replaced).
 constexpr std::size_t prefetch_grains = 100000;
+// Grains closed at a time (forces_and_close): their sums, 6 x 8 bytes a grain, stay in L1.
+constexpr std::int64_t close_piece = 256;
 
 // The cache lines of grains [from, to) in the pair loop's records, and in its slots (grain g at
 // g + o), fetched ahead of the loop: two positions to a line, one motion, one slot.
@@ -302,18 +304,19 @@ void Engine::plan_blocks() {
   // The grain ranges of each block's i and j, in parallel (a pass over the list); the windows
   // then follow one another in block order.
   struct Span {
-    std::int32_t lo_i, hi_i, lo_j, hi_j;
+    std::int32_t lo_i, hi_i, lo_j, hi_j, ahead;
   };
   std::vector<Span> spans(block_count);
 #pragma omp parallel for schedule(static) if (static_cast<std::int64_t>(p_.size()) >= parallel_threshold)
   for (int b = 0; b < block_count; ++b) {
     const std::int32_t n = static_cast<std::int32_t>(p_.size());
-    Span sp{n, 0, n, 0};
+    Span sp{n, 0, n, 0, 0};
     for (std::size_t k = blocks_[b].pair_begin; k < blocks_[b].pair_end; ++k) {
       sp.lo_i = std::min(sp.lo_i, pair_i_[k]);
       sp.hi_i = std::max(sp.hi_i, pair_i_[k] + 1);
       sp.lo_j = std::min(sp.lo_j, pair_j_[k]);
       sp.hi_j = std::max(sp.hi_j, pair_j_[k] + 1);
+      sp.ahead = std::max(sp.ahead, pair_j_[k] - pair_i_[k]);
     }
     spans[b] = sp;
   }
@@ -323,6 +326,7 @@ void Engine::plan_blocks() {
     // Two windows where the i and the j are apart (the wrapping pairs): one buffer over both
     // would span every grain in between and cost a pass over all of them at every step.
     blk.split = sp.hi_j <= sp.lo_i;
+    blk.ahead = sp.ahead;
     if (blk.split) {
       blk.own = window(sp.lo_i, sp.hi_i);
       blk.other = window(sp.lo_j, sp.hi_j);
@@ -456,16 +460,6 @@ inline void half_kick(const GrainArrays& a, std::int64_t i, double h) {
   a.wz[i] += h * ii * a.tz[i];
 }
 
-// A grain's force reset to gravity alone: every force pass starts here.
-[[gnu::always_inline]] inline void reset_to_gravity(const GrainArrays& a, std::int64_t i, const Vec3 g) {
-  const double m = 1.0 / a.inv_mass[i];
-  a.fx[i] = m * g.x;
-  a.fy[i] = m * g.y;
-  a.fz[i] = m * g.z;
-  a.tx[i] = 0;
-  a.ty[i] = 0;
-  a.tz[i] = 0;
-}
 
 // The force of one wall on a grain, zero where it does not touch (delta <= 0): branch-free,
 // so that the loop over grains vectorises. The wall is a body of infinite mass and radius
@@ -493,11 +487,16 @@ struct WallForce {
 // The walls of one drum, what the per-grain loop needs by value.
 struct Walls {
   double radius, omega, cap_omega, cap_lo, cap_hi, r_split;
-  Vec3 gravity;
   PairCoefficients cylinder[species_count], cap[species_count];
+  // A grain's weight, from 1 / (1 / m), the grains' inverse masses, as the force sums always had it.
+  Vec3 weight[species_count];
 };
 
 Walls walls_of(const EngineConfig& cfg, double omega) {
+  const auto weight = [&](Species s) {
+    const double m = 1.0 / (1.0 / cfg.species.mass[s]);
+    return Vec3{m * cfg.gravity.x, m * cfg.gravity.y, m * cfg.gravity.z};
+  };
   // Without caps the cap terms are evaluated against walls no grain can reach (finite, so that
   // the masked force is an exact zero, not 0 x inf).
   return {cfg.drum_radius,
@@ -506,9 +505,9 @@ Walls walls_of(const EngineConfig& cfg, double omega) {
           cfg.periodic ? -1e30 : 0.0,
           cfg.periodic ? 1e30 : cfg.drum_length,
           0.5 * (cfg.species.radius[small] + cfg.species.radius[large]),
-          cfg.gravity,
           {cfg.table.cylinder[small], cfg.table.cylinder[large]},
-          {cfg.table.cap[small], cfg.table.cap[large]}};
+          {cfg.table.cap[small], cfg.table.cap[large]},
+          {weight(small), weight(large)}};
 }
 
 // Overlaps of a grain with the cylinder and the caps (negative: the gap), and its distance
@@ -527,11 +526,34 @@ struct WallTally {
   double max_overlap = 0;
 };
 
-// reset_to_gravity for grains [i0, i1).
-void gravity_range(const GrainArrays a, const Vec3 g, std::int64_t i0, std::int64_t i1) {
+// Gravity alone, the start of every force sum, for grains [i0, i1) into the sums [0, i1 - i0); a
+// grain's species told by its radius, as in the walls' coefficients.
+void gravity_sums(const double* __restrict radius, const Walls& w, const kernel::SumColumns s, std::int64_t i0,
+                  std::int64_t i1) {
+  double *__restrict fx = s.fx, *__restrict fy = s.fy, *__restrict fz = s.fz;
+  double *__restrict tx = s.tx, *__restrict ty = s.ty, *__restrict tz = s.tz;
+  const Vec3 ws = w.weight[small], wl = w.weight[large];
 #pragma omp simd
-  for (std::int64_t i = i0; i < i1; ++i) reset_to_gravity(a, i, g);
+  for (std::int64_t k = 0; k < i1 - i0; ++k) {
+    const bool is_large = radius[i0 + k] > w.r_split;
+    fx[k] = is_large ? wl.x : ws.x;
+    fy[k] = is_large ? wl.y : ws.y;
+    fz[k] = is_large ? wl.z : ws.z;
+    tx[k] = 0;
+    ty[k] = 0;
+    tz[k] = 0;
+  }
 }
+
+// A piece of grains' force sums (gravity and the pairs'), grain i0 + k at k.
+struct Sums {
+  const double* __restrict fx;
+  const double* __restrict fy;
+  const double* __restrict fz;
+  const double* __restrict tx;
+  const double* __restrict ty;
+  const double* __restrict tz;
+};
 
 struct Travel {
   double max_d2;  // largest squared displacement since the last list build
@@ -543,24 +565,23 @@ struct Closed {
   Travel travel;
 };
 
-// Grains [i0, i1) once the pairs' forces are summed into f: the walls' forces are added, in a pass
-// over every grain (branch-free: away from a wall they are exact zeros) that costs less than one
-// over the few near the walls, whose scattered loads and stores it has to gather. Then Kick
-// applies the closing half kick, and Drift (with Kick) the next step's opening half kick, the
-// drift and the reset of f to gravity for the next force pass; without Drift f keeps the sums.
+// Grains [i0, i1) once gravity and the pairs' forces are summed into s (grain i at i - i0): the
+// walls' forces are added, in a pass over every grain (branch-free: away from a wall they are exact
+// zeros) that costs less than one over the few near the walls, whose scattered loads and stores it
+// has to gather. Then Kick applies the closing half kick, and Drift (with Kick) the next step's
+// opening half kick and drift; without Drift the forces are stored in f.
 // Caps: whether a cap can reach these grains (end layers of the last build); elsewhere the cap
 // terms are left out. A function of its own, everything by value, so that the loop vectorises
 // (inside the parallel region the shared captures defeat the vectoriser).
 // Cylinder: whether the cylinder can reach these grains (false: cells of the last build too far from
 // it for a grain to reach it before the next; the term it would add is an exact zero).
 template <bool Kick, bool Drift, bool Caps, bool Cylinder>
-Closed close_range(const GrainArrays a, double* __restrict x, double* __restrict y, double* __restrict z,
+Closed close_range(const GrainArrays a, const Sums s, double* __restrict x, double* __restrict y, double* __restrict z,
                    const double* __restrict rx, const double* __restrict ry, const double* __restrict rz,
                    const Walls w, double h, double step, std::int64_t i0, std::int64_t i1) {
   std::int64_t contacts = 0;
   double max_overlap = 0, max_d2 = 0, max_v2 = 0;
   const double rd = w.radius, om = w.omega, cap_om = w.cap_omega;
-  const Vec3 g = w.gravity;
 #pragma omp simd reduction(+ : contacts) reduction(max : max_overlap, max_d2, max_v2)
   for (std::int64_t i = i0; i < i1; ++i) {
     const double xi = x[i], yi = y[i], zi = z[i], r = a.radius[i];
@@ -587,8 +608,9 @@ Closed close_range(const GrainArrays a, double* __restrict x, double* __restrict
     }
     // Where no wall can reach the grain there is no overlap, and no division for it.
     if constexpr (Cylinder || Caps) max_overlap = std::max(max_overlap, overlap / r);
-    const double fx = a.fx[i] + c.fx, fy = a.fy[i] + c.fy, fz = a.fz[i] + c.fz;
-    const double tx = a.tx[i] + c.tx, ty = a.ty[i] + c.ty, tz = a.tz[i] + c.tz;
+    const std::int64_t k = i - i0;
+    const double fx = s.fx[k] + c.fx, fy = s.fy[k] + c.fy, fz = s.fz[k] + c.fz;
+    const double tx = s.tx[k] + c.tx, ty = s.ty[k] + c.ty, tz = s.tz[k] + c.tz;
     double ux = vx, uy = vy, uz = vz, sx = wx, sy = wy, sz = wz;
     if constexpr (Kick) {
       const double im = a.inv_mass[i], ii = a.inv_inertia[i];
@@ -620,7 +642,6 @@ Closed close_range(const GrainArrays a, double* __restrict x, double* __restrict
       const double dx = x[i] - rx[i], dy = y[i] - ry[i], dz = z[i] - rz[i];
       max_d2 = std::max(max_d2, dx * dx + dy * dy + dz * dz);
       max_v2 = std::max(max_v2, ux * ux + uy * uy + uz * uz);
-      reset_to_gravity(a, i, g);
     } else {
       a.fx[i] = fx;
       a.fy[i] = fy;
@@ -633,11 +654,10 @@ Closed close_range(const GrainArrays a, double* __restrict x, double* __restrict
   return {{contacts, max_overlap}, {max_d2, max_v2}};
 }
 
-// The opening half kick and drift of grains [i0, i1) at the start of a run of steps, and the
-// reset of f to gravity (see close_range).
+// The opening half kick and drift of grains [i0, i1) at the start of a run of steps.
 Travel kick_drift_range(const GrainArrays a, double* __restrict x, double* __restrict y, double* __restrict z,
                         const double* __restrict rx, const double* __restrict ry, const double* __restrict rz,
-                        const Vec3 g, double h, double step, std::int64_t i0, std::int64_t i1) {
+                        double h, double step, std::int64_t i0, std::int64_t i1) {
   double max_d2 = 0, max_v2 = 0;
 #pragma omp simd reduction(max : max_d2, max_v2)
   for (std::int64_t i = i0; i < i1; ++i) {
@@ -648,7 +668,6 @@ Travel kick_drift_range(const GrainArrays a, double* __restrict x, double* __res
     const double dx = x[i] - rx[i], dy = y[i] - ry[i], dz = z[i] - rz[i];
     max_d2 = std::max(max_d2, dx * dx + dy * dy + dz * dz);
     max_v2 = std::max(max_v2, a.vx[i] * a.vx[i] + a.vy[i] * a.vy[i] + a.vz[i] * a.vz[i]);
-    reset_to_gravity(a, i, g);
   }
   return {max_d2, max_v2};
 }
@@ -666,32 +685,54 @@ void Engine::block_forces(int b, const kernel::PairLaw& law, bool refresh_near, 
   // keep list order, so the touching pairs do not depend on when the near list was refreshed.
   std::int32_t* near_i = near_i_.data() + blk.pair_begin;
   std::int32_t* near_j = near_j_.data() + blk.pair_begin;
-  if (refresh_near)
-    near_count_[b] = kernel::close_pairs<isa, Periodic>(pair_i_.data() + blk.pair_begin, pair_j_.data() + blk.pair_begin,
-                                                        blk.pair_end - blk.pair_begin, near_skin_, pos, law.length,
-                                                        near_i, near_j);
-  std::int32_t* ti = touch_i_.data() + blk.pair_begin;
-  std::int32_t* tj = touch_j_.data() + blk.pair_begin;
-  const std::size_t n = kernel::close_pairs<isa, Periodic>(near_i, near_j, near_count_[b], 0.0, pos, law.length, ti, tj);
   const std::ptrdiff_t oi = static_cast<std::ptrdiff_t>(blk.own.offset) - blk.own.lo;
   const std::ptrdiff_t oj = static_cast<std::ptrdiff_t>(blk.other.offset) - blk.other.lo;
   kernel::Slot* slots = slots_.data();
-  double max_overlap = 0;
-  // In chunks, each prefetched ahead on large drums. Grains [blk.own.lo, fetched) are prefetched.
-  // The pairs' j lie past their i (a forward half list), so the grains a chunk reaches are those
-  // from its first i to its largest j; `reach` is one past the largest j of the pairs [0, scanned).
-  // For the same reason no later pair reads a grain below the next chunk's first i.
-  constexpr std::size_t chunk = 256;
+  // Pairs in chunks, each prefetched ahead on large drums. The pairs' j lie past their i (a forward
+  // half list) by at most blk.ahead, so the grains that the chunks up to [c0, c0 + chunk) reach end
+  // at its last i plus that; grains [blk.own.lo, fetched) are prefetched. For the same reason no
+  // later pair reads a grain below the next chunk's first i.
   const bool prefetch = p_.size() >= prefetch_grains && !blk.split;
-  std::int32_t fetched = blk.own.lo, reach = blk.own.lo;
-  std::size_t scanned = 0;
+  struct Ahead {
+    std::int32_t fetched, ahead;
+    // The grains [from, to) to fetch before the chunk that precedes [c0, c0 + chunk) of n pairs (of these i).
+    std::pair<std::int32_t, std::int32_t> next(const std::int32_t* i, std::size_t c0, std::size_t chunk, std::size_t n) {
+      const std::int32_t from = fetched;
+      fetched = std::max(fetched, i[std::min(n, c0 + 2 * chunk) - 1] + ahead + 1);
+      return {from, fetched};
+    }
+  };
+  // The filters, in chunks of their own: they read the positions alone, first of all the block's
+  // loops, so their misses are the block's first touch of its j (perf, 2e5 grains: half the
+  // filter's samples on its loads of j's positions).
+  const auto filter = [&](const std::int32_t* in_i, const std::int32_t* in_j, std::size_t count, double gap,
+                          std::int32_t* out_i, std::int32_t* out_j) {
+    if (!prefetch) return kernel::close_pairs<isa, Periodic>(in_i, in_j, count, gap, pos, law.length, out_i, out_j);
+    constexpr std::size_t chunk = 1024;
+    Ahead ahead{blk.own.lo, blk.ahead};
+    std::size_t kept = 0;
+    for (std::size_t c0 = 0; c0 < count; c0 += chunk) {
+      const auto [from, to] = ahead.next(in_i, c0, chunk, count);
+      for (std::int32_t g = from; g < to; g += 2) __builtin_prefetch(pos + g);
+      kept += kernel::close_pairs<isa, Periodic>(in_i + c0, in_j + c0, std::min(chunk, count - c0), gap, pos,
+                                                 law.length, out_i + kept, out_j + kept);
+    }
+    return kept;
+  };
+  if (refresh_near)
+    near_count_[b] = filter(pair_i_.data() + blk.pair_begin, pair_j_.data() + blk.pair_begin,
+                            blk.pair_end - blk.pair_begin, near_skin_, near_i, near_j);
+  std::int32_t* ti = touch_i_.data() + blk.pair_begin;
+  std::int32_t* tj = touch_j_.data() + blk.pair_begin;
+  const std::size_t n = filter(near_i, near_j, near_count_[b], 0.0, ti, tj);
+  double max_overlap = 0;
+  constexpr std::size_t chunk = 256;
+  Ahead ahead{blk.own.lo, blk.ahead};
   for (std::size_t c0 = 0; c0 < n; c0 += chunk) {
     const std::size_t cn = std::min(chunk, n - c0);
     if (prefetch) {
-      for (const std::size_t end = std::min(n, c0 + 2 * chunk); scanned < end; ++scanned)
-        reach = std::max(reach, tj[scanned] + 1);
-      prefetch_lines(pos, mot, slots, oi, fetched, reach);
-      fetched = reach;
+      const auto [from, to] = ahead.next(ti, c0, chunk, n);
+      prefetch_lines(pos, mot, slots, oi, from, to);
     }
     max_overlap = std::max(max_overlap,
                            kernel::pair_forces<isa, Periodic>(law, pos, mot, ti + c0, tj + c0, cn, slots, oi, oj));
@@ -716,12 +757,12 @@ kernel::PairLaw Engine::pair_law() const {
   return law;
 }
 
-double Engine::forces_and_close(Close close, bool set_gravity) {
-  return cfg_.periodic ? forces_and_close<true>(close, set_gravity) : forces_and_close<false>(close, set_gravity);
+double Engine::forces_and_close(Close close) {
+  return cfg_.periodic ? forces_and_close<true>(close) : forces_and_close<false>(close);
 }
 
 template <bool Periodic>
-double Engine::forces_and_close(Close close, bool set_gravity) {
+double Engine::forces_and_close(Close close) {
   const kernel::PairLaw law = pair_law();
   const bool refresh = near_stale_;
   const std::int64_t n = static_cast<std::int64_t>(p_.size());
@@ -761,26 +802,34 @@ double Engine::forces_and_close(Close close, bool set_gravity) {
       return n;
     };
     const std::int64_t r0 = first_grain(t), r1 = t + 1 < nt ? first_grain(t + 1) : n;
-    if (set_gravity) gravity_range(a, w.gravity, r0, r1);
 
     // Closes grains [lo, hi): per grain, gravity, then the blocks in block order, then the walls,
-    // the same order for any number of threads.
-    const kernel::SumColumns sums{a.fx, a.fy, a.fz, a.tx, a.ty, a.tz};
+    // the same order for any number of threads. The sums of a piece of grains at a time, from
+    // `piece`, are in the thread's scratch, which stays in L1: summed in the force columns, they
+    // had cost a trip through the cache hierarchy (or memory) and back per grain and step.
+    alignas(64) double scratch[6][close_piece];
+    const kernel::SumColumns sums{scratch[0], scratch[1], scratch[2], scratch[3], scratch[4], scratch[5]};
+    std::int64_t piece = 0;
     const auto closing = [&](auto kick, auto drift, auto caps, auto cylinder, std::int64_t lo, std::int64_t hi) {
       if (lo >= hi) return;
+      const kernel::SumColumns at = sums.from(lo - piece);
       const Closed c = close_range<decltype(kick)::value, decltype(drift)::value, decltype(caps)::value,
-                                   decltype(cylinder)::value>(
-          a, p_.x.data(), p_.y.data(), p_.z.data(), ref_x_.data(), ref_y_.data(), ref_z_.data(), w, h, dt(), lo, hi);
+                                   decltype(cylinder)::value>(a, {at.fx, at.fy, at.fz, at.tx, at.ty, at.tz}, p_.x.data(),
+                                                              p_.y.data(), p_.z.data(), ref_x_.data(), ref_y_.data(),
+                                                              ref_z_.data(), w, h, dt(), lo, hi);
       contacts += c.walls.contacts;
       max_overlap = std::max(max_overlap, c.walls.max_overlap);
       max_d2 = std::max(max_d2, c.travel.max_d2);
       max_v2 = std::max(max_v2, c.travel.max_v2);
     };
-    const auto close_grains = [&](std::int64_t i0, std::int64_t i1) {
+    const auto close_piece_of = [&](std::int64_t i0, std::int64_t i1) {
+      piece = i0;
+      gravity_sums(a.radius, w, sums, i0, i1);
       const auto drain = [&](const Window& win) {
         const std::int64_t lo = std::max<std::int64_t>(i0, win.lo), hi = std::min<std::int64_t>(i1, win.hi);
+        if (lo >= hi) return;
         const std::ptrdiff_t o = static_cast<std::ptrdiff_t>(win.offset) - win.lo;
-        kernel::drain<kernel::native>(sums, slots_.data(), o, lo, hi);
+        kernel::drain<kernel::native>(sums.from(lo - i0), slots_.data() + (lo + o), hi - lo);
       };
       for (const Block& b : blocks_) {
         drain(b.own);
@@ -808,6 +857,14 @@ double Engine::forces_and_close(Close close, bool set_gravity) {
       if (close == Close::kick_and_drift) {
         by_layers(std::true_type{}, std::true_type{});
         pack_range(i0, i1);
+      }
+    };
+    // Pieces on a fixed grid, so that the interior runs, whole vectors, stay whole.
+    const auto close_grains = [&](std::int64_t i0, std::int64_t i1) {
+      for (std::int64_t lo = i0; lo < i1;) {
+        const std::int64_t hi = std::min(i1, (lo / close_piece + 1) * close_piece);
+        close_piece_of(lo, hi);
+        lo = hi;
       }
     };
 
@@ -928,13 +985,12 @@ void Engine::set_reference(const double* px, const double* py, const double* pz)
 double Engine::kick_and_drift() {
   const std::int64_t n = static_cast<std::int64_t>(p_.size());
   const GrainArrays a = arrays_of(p_);
-  const Vec3 g = cfg_.gravity;
   double max_d2 = 0, max_v2 = 0;
 #pragma omp parallel reduction(max : max_d2, max_v2) if (n >= parallel_threshold)
   {
     const GrainRange r = thread_grains(n);
     const Travel tr = kick_drift_range(a, p_.x.data(), p_.y.data(), p_.z.data(), ref_x_.data(), ref_y_.data(),
-                                       ref_z_.data(), g, 0.5 * dt(), dt(), r.first, r.second);
+                                       ref_z_.data(), 0.5 * dt(), dt(), r.first, r.second);
     pack_range(r.first, r.second);
     max_d2 = tr.max_d2;
     max_v2 = tr.max_v2;
@@ -956,7 +1012,7 @@ void Engine::compute_forces() {
     rebuild();
   else
     pack_all();
-  forces_and_close(Close::none, true);
+  forces_and_close(Close::none);
 }
 
 Engine::Advanced Engine::advance(std::int64_t steps, double max_overlap) {
@@ -967,7 +1023,7 @@ Engine::Advanced Engine::advance(std::int64_t steps, double max_overlap) {
   for (std::int64_t done = 1;; ++done) {
     if (list_due(max_d2)) rebuild();
     const bool last = done >= steps;
-    max_d2 = forces_and_close(last ? Close::kick : Close::kick_and_drift, false);
+    max_d2 = forces_and_close(last ? Close::kick : Close::kick_and_drift);
     ++step_;
     // A NaN (compares false) is kept: it is above any limit.
     if (!std::isnan(out.max_overlap) && !(stats_.max_overlap <= out.max_overlap)) out.max_overlap = stats_.max_overlap;

@@ -116,18 +116,16 @@ private:
   // kick, or that and the next step's opening half kick, drift and records. A grain is so closed
   // while its records and slots are still in cache: at 2e5 grains they were fetched from memory
   // again by a pass of their own. The grains that other threads' blocks read or add to wait for a
-  // barrier. Forces start from gravity (set here if asked). Returns, after a drift, the largest
-  // squared displacement since the last build (else 0).
+  // barrier. Returns, after a drift, the largest squared displacement since the last build (else 0).
   enum class Close { none, kick, kick_and_drift };
-  double forces_and_close(Close close, bool set_gravity);
-  template <bool Periodic> double forces_and_close(Close close, bool set_gravity);
+  double forces_and_close(Close close);
+  template <bool Periodic> double forces_and_close(Close close);
   // One block of the pair list; `chunk_done(i)` after each chunk of its touching pairs but the last,
   // with i the first grain of the rest (none below it is read or added to by the rest).
   template <bool Periodic, class ChunkDone>
   void block_forces(int block, const kernel::PairLaw& law, bool refresh_near, ChunkDone&& chunk_done);
   kernel::PairLaw pair_law() const;
-  // The opening half kick and drift of a step not preceded by one (and forces reset to gravity);
-  // returns as forces_and_close.
+  // The opening half kick and drift of a step not preceded by one; returns as forces_and_close.
   double kick_and_drift();
   // After a drift: whether the list must be rebuilt (and whether the near list is due).
   bool list_due(double max_d2);
@@ -183,6 +181,7 @@ private:
     std::size_t pair_begin = 0, pair_end = 0;
     Window own, other;
     bool split = false;
+    std::int32_t ahead = 0;  // the largest j - i of its pairs
   };
   std::vector<Block> blocks_;
   // The near list: the pairs of each block's range of the list within near_skin of touching,

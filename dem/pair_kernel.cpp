@@ -28,9 +28,9 @@ void pack_portable(const GrainColumns& c, Position* pos, Motion* mot, std::int64
   }
 }
 
-void drain_portable(const SumColumns& f, Slot* slots, std::ptrdiff_t o, std::int64_t lo, std::int64_t hi) {
-  for (std::int64_t g = lo; g < hi; ++g) {
-    Slot& s = slots[g + o];
+void drain_portable(const SumColumns& f, Slot* slots, std::int64_t count) {
+  for (std::int64_t g = 0; g < count; ++g) {
+    Slot& s = slots[g];
     f.fx[g] += s.fx;
     f.fy[g] += s.fy;
     f.fz[g] += s.fz;
@@ -423,12 +423,12 @@ void pack_avx2(const GrainColumns& c, Position* pos, Motion* mot, std::int64_t i
   pack_portable(c, pos, mot, i, i1);
 }
 
-void drain_avx2(const SumColumns& f, Slot* slots, std::ptrdiff_t o, std::int64_t lo, std::int64_t hi) {
+void drain_avx2(const SumColumns& f, Slot* slots, std::int64_t count) {
   double* __restrict s = &slots[0].fx;
   const Y zero = _mm256_setzero_pd();
-  std::int64_t g = lo;
-  for (; g + 4 <= hi; g += 4) {
-    double* at = s + 8 * (g + o);
+  std::int64_t g = 0;
+  for (; g + 4 <= count; g += 4) {
+    double* at = s + 8 * g;
     const Quad a = transpose4(_mm256_load_pd(at), _mm256_load_pd(at + 8), _mm256_load_pd(at + 16), _mm256_load_pd(at + 24));
     const Quad b = transpose4(_mm256_load_pd(at + 4), _mm256_load_pd(at + 12), _mm256_load_pd(at + 20),
                               _mm256_load_pd(at + 28));
@@ -440,7 +440,7 @@ void drain_avx2(const SumColumns& f, Slot* slots, std::ptrdiff_t o, std::int64_t
     _mm256_storeu_pd(f.tz + g, _mm256_add_pd(_mm256_loadu_pd(f.tz + g), b.b));
     for (int q = 0; q < 8; ++q) _mm256_store_pd(at + 4 * q, zero);
   }
-  drain_portable(f, slots, o, g, hi);
+  drain_portable(f.from(g), slots + g, count - g);
 }
 
 }  // namespace
@@ -713,14 +713,14 @@ void pack_avx512(const GrainColumns& c, Position* pos, Motion* mot, std::int64_t
   pack_portable(c, pos, mot, i, i1);
 }
 
-void drain_avx512(const SumColumns& f, Slot* slots, std::ptrdiff_t o, std::int64_t lo, std::int64_t hi) {
+void drain_avx512(const SumColumns& f, Slot* slots, std::int64_t count) {
   double *__restrict fx = f.fx, *__restrict fy = f.fy, *__restrict fz = f.fz;
   double *__restrict tx = f.tx, *__restrict ty = f.ty, *__restrict tz = f.tz;
   double* __restrict s = &slots[0].fx;
   const V zero = _mm512_setzero_pd();
-  std::int64_t g = lo;
-  for (; g + 8 <= hi; g += 8) {
-    double* at = s + 8 * (g + o);
+  std::int64_t g = 0;
+  for (; g + 8 <= count; g += 8) {
+    double* at = s + 8 * g;
     const Eight sums = transpose(_mm512_load_pd(at), _mm512_load_pd(at + 8), _mm512_load_pd(at + 16),
                                  _mm512_load_pd(at + 24), _mm512_load_pd(at + 32), _mm512_load_pd(at + 40),
                                  _mm512_load_pd(at + 48), _mm512_load_pd(at + 56));
@@ -732,7 +732,7 @@ void drain_avx512(const SumColumns& f, Slot* slots, std::ptrdiff_t o, std::int64
     _mm512_storeu_pd(tz + g, _mm512_add_pd(_mm512_loadu_pd(tz + g), sums.v5));
     for (int q = 0; q < 8; ++q) _mm512_store_pd(at + 8 * q, zero);
   }
-  drain_portable(f, slots, o, g, hi);
+  drain_portable(f.from(g), slots + g, count - g);
 }
 
 }  // namespace
@@ -790,14 +790,14 @@ std::size_t append_within(std::int32_t i, double x, double y, double z, double r
 }
 
 template <Isa isa>
-void drain(const SumColumns& f, Slot* slots, std::ptrdiff_t o, std::int64_t lo, std::int64_t hi) {
+void drain(const SumColumns& f, Slot* slots, std::int64_t count) {
 #ifdef __AVX512F__
-  if constexpr (isa == Isa::avx512) return drain_avx512(f, slots, o, lo, hi);
+  if constexpr (isa == Isa::avx512) return drain_avx512(f, slots, count);
 #endif
 #ifdef __AVX2__
-  if constexpr (isa == Isa::avx2) return drain_avx2(f, slots, o, lo, hi);
+  if constexpr (isa == Isa::avx2) return drain_avx2(f, slots, count);
 #endif
-  drain_portable(f, slots, o, lo, hi);
+  drain_portable(f, slots, count);
 }
 
 template void pack<Isa::portable>(const GrainColumns&, Position*, Motion*, std::int64_t, std::int64_t);
@@ -817,7 +817,7 @@ template std::size_t append_within<Isa::portable, false>(std::int32_t, double, d
 template std::size_t append_within<Isa::portable, true>(std::int32_t, double, double, double, double,
                                                         const Candidates&, std::size_t, std::size_t, double,
                                                         std::int32_t*, std::int32_t*, std::size_t);
-template void drain<Isa::portable>(const SumColumns&, Slot*, std::ptrdiff_t, std::int64_t, std::int64_t);
+template void drain<Isa::portable>(const SumColumns&, Slot*, std::int64_t);
 #ifdef __AVX512F__
 template void pack<Isa::avx512>(const GrainColumns&, Position*, Motion*, std::int64_t, std::int64_t);
 template std::size_t close_pairs<Isa::avx512, false>(const std::int32_t*, const std::int32_t*, std::size_t, double,
@@ -836,7 +836,7 @@ template std::size_t append_within<Isa::avx512, false>(std::int32_t, double, dou
 template std::size_t append_within<Isa::avx512, true>(std::int32_t, double, double, double, double,
                                                       const Candidates&, std::size_t, std::size_t, double,
                                                       std::int32_t*, std::int32_t*, std::size_t);
-template void drain<Isa::avx512>(const SumColumns&, Slot*, std::ptrdiff_t, std::int64_t, std::int64_t);
+template void drain<Isa::avx512>(const SumColumns&, Slot*, std::int64_t);
 #endif
 #ifdef __AVX2__
 template void pack<Isa::avx2>(const GrainColumns&, Position*, Motion*, std::int64_t, std::int64_t);
@@ -856,7 +856,7 @@ template std::size_t append_within<Isa::avx2, false>(std::int32_t, double, doubl
 template std::size_t append_within<Isa::avx2, true>(std::int32_t, double, double, double, double,
                                                       const Candidates&, std::size_t, std::size_t, double,
                                                       std::int32_t*, std::int32_t*, std::size_t);
-template void drain<Isa::avx2>(const SumColumns&, Slot*, std::ptrdiff_t, std::int64_t, std::int64_t);
+template void drain<Isa::avx2>(const SumColumns&, Slot*, std::int64_t);
 #endif
 
 }  // namespace drumseg::dem::kernel

@@ -60,6 +60,7 @@ struct GrainColumns {
 };
 struct SumColumns {
   double *fx, *fy, *fz, *tx, *ty, *tz;
+  SumColumns from(std::ptrdiff_t k) const { return {fx + k, fy + k, fz + k, tx + k, ty + k, tz + k}; }
 };
 
 // Grains [i0, i1) from the columns into the records.
@@ -94,8 +95,8 @@ std::size_t append_within(std::int32_t i, double x, double y, double z, double r
                           std::size_t k0, std::size_t k1, double length, std::int32_t* out_i, std::int32_t* out_j,
                           std::size_t n);
 
-// Adds the slots of grains [lo, hi) (grain g at slot g + o) into the sums and leaves them zero.
+// Adds slots [0, count) into the sums [0, count) and leaves them zero.
 template <Isa isa>
-void drain(const SumColumns& f, Slot* slots, std::ptrdiff_t o, std::int64_t lo, std::int64_t hi);
+void drain(const SumColumns& f, Slot* slots, std::int64_t count);
 
 }  // namespace drumseg::dem::kernel
