@@ -555,6 +555,38 @@ struct Sums {
   const double* __restrict tz;
 };
 
+// The cylinder's force on grains [i0, i1), added into their sums s (grain i at i - i0), in a loop of
+// its own: inside the per-grain pass, the chain of its two square roots and three divisions left
+// the core unable to hold the next grains' work while it waited (perf put ~30 % of the pass's
+// samples on the instructions after them). Between the cap layers this is the walls' whole term,
+// so the sums come out as the pass's own (for the cap layers, the pass adds the walls together).
+WallTally add_cylinder(const GrainArrays a, const kernel::SumColumns s, const Walls w, std::int64_t i0,
+                       std::int64_t i1) {
+  std::int64_t contacts = 0;
+  double max_overlap = 0;
+  const double rd = w.radius, om = w.omega;
+  double *__restrict fx = s.fx, *__restrict fy = s.fy, *__restrict fz = s.fz;
+  double *__restrict tx = s.tx, *__restrict ty = s.ty, *__restrict tz = s.tz;
+#pragma omp simd reduction(+ : contacts) reduction(max : max_overlap)
+  for (std::int64_t i = i0; i < i1; ++i) {
+    const double xi = a.x[i], yi = a.y[i], zi = a.z[i], r = a.radius[i];
+    const WallGaps d = wall_gaps(w, xi, yi, zi, r);
+    const double nx = xi / d.rho, ny = yi / d.rho;
+    const WallForce c = wall_force(pick(w.cylinder, r > w.r_split), d.cyl, r, nx, ny, 0.0, a.vx[i], a.vy[i], a.vz[i],
+                                   a.wx[i], a.wy[i], a.wz[i], -om * rd * ny, om * rd * nx);
+    const std::int64_t k = i - i0;
+    fx[k] += c.fx;
+    fy[k] += c.fy;
+    fz[k] += c.fz;
+    tx[k] += c.tx;
+    ty[k] += c.ty;
+    tz[k] += c.tz;
+    contacts += d.cyl > 0;
+    max_overlap = std::max(max_overlap, d.cyl / r);
+  }
+  return {contacts, max_overlap};
+}
+
 struct Travel {
   double max_d2;  // largest squared displacement since the last list build
   double max_v2;  // largest squared speed of the drift
@@ -835,17 +867,25 @@ double Engine::forces_and_close(Close close) {
         drain(b.own);
         if (b.split) drain(b.other);
       }
-      // Between the cap layers, the runs of grains the cylinder cannot reach go without its term.
+      // Between the cap layers the cylinder's term goes into the sums first (add_cylinder), except
+      // for the runs of grains it cannot reach, and the pass then adds no wall.
       const auto middle = [&](auto kick, auto drift, std::int64_t lo, std::int64_t hi) {
         auto run = std::upper_bound(interior_.begin(), interior_.end(), lo,
                                     [](std::int64_t g, const Range& r) { return g < r.hi; });
+        const auto cylinder = [&](std::int64_t from, std::int64_t to) {
+          if (from >= to) return;
+          const WallTally c = add_cylinder(a, sums.from(from - piece), w, from, to);
+          contacts += c.contacts;
+          max_overlap = std::max(max_overlap, c.max_overlap);
+        };
+        const std::int64_t first = lo;
         for (; lo < hi && run != interior_.end() && run->lo < hi; ++run) {
           const std::int64_t from = std::max(lo, run->lo), to = std::min(hi, run->hi);
-          closing(kick, drift, std::false_type{}, std::true_type{}, lo, from);
-          closing(kick, drift, std::false_type{}, std::false_type{}, from, to);
+          cylinder(lo, from);
           lo = std::max(lo, to);
         }
-        closing(kick, drift, std::false_type{}, std::true_type{}, lo, hi);
+        cylinder(lo, hi);
+        closing(kick, drift, std::false_type{}, std::false_type{}, first, hi);
       };
       const auto by_layers = [&](auto kick, auto drift) {
         closing(kick, drift, std::true_type{}, std::true_type{}, i0, std::min(i1, cap_lo));
