@@ -605,8 +605,9 @@ struct Closed {
 // Caps: whether a cap can reach these grains (end layers of the last build); elsewhere the cap
 // terms are left out. A function of its own, everything by value, so that the loop vectorises
 // (inside the parallel region the shared captures defeat the vectoriser).
-// Cylinder: whether the cylinder can reach these grains (false: cells of the last build too far from
-// it for a grain to reach it before the next; the term it would add is an exact zero).
+// Cylinder: whether the cylinder's term is added here (the cap layers); elsewhere add_cylinder has
+// put it into the sums, or the grains' cells of the last build are too far from it for a grain to
+// reach it before the next (the term it would add is an exact zero).
 template <bool Kick, bool Drift, bool Caps, bool Cylinder>
 Closed close_range(const GrainArrays a, const Sums s, double* __restrict x, double* __restrict y, double* __restrict z,
                    const double* __restrict rx, const double* __restrict ry, const double* __restrict rz,

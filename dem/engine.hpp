@@ -71,9 +71,8 @@ public:
   void step() { advance(1); }
   // `steps` steps, or fewer: it stops after the step that follows the first one whose largest
   // overlap (contact_stats) is above `max_overlap` (that step has begun by then). The state is
-  // bitwise that of as many step() calls; between two steps the closing half kick of the one, the
-  // opening half kick and drift of the next and the reset of the forces to gravity are one pass
-  // over the grains, not three.
+  // bitwise that of as many step() calls; between two steps the closing half kick of the one and
+  // the opening half kick and drift of the next are one pass over the grains, not two.
   struct Advanced {
     std::int64_t steps = 0;   // taken
     double max_overlap = 0;   // the largest of those steps' largest overlaps (of a radius)
