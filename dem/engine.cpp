@@ -510,17 +510,6 @@ Walls walls_of(const EngineConfig& cfg, double omega) {
           {weight(small), weight(large)}};
 }
 
-// Overlaps of a grain with the cylinder and the caps (negative: the gap), and its distance
-// from the axis (a grain on the axis has no cylinder normal; it is far from the cylinder).
-struct WallGaps {
-  double cyl, lo, hi, rho;
-};
-
-[[gnu::always_inline]] inline WallGaps wall_gaps(const Walls& w, double x, double y, double z, double r) {
-  const double rho = std::max(std::sqrt(x * x + y * y), 1e-300);
-  return {rho - (w.radius - r), w.cap_lo + r - z, z + r - w.cap_hi, rho};
-}
-
 struct WallTally {
   std::int64_t contacts = 0;
   double max_overlap = 0;
@@ -545,21 +534,10 @@ void gravity_sums(const double* __restrict radius, const Walls& w, const kernel:
   }
 }
 
-// A piece of grains' force sums (gravity and the pairs'), grain i0 + k at k.
-struct Sums {
-  const double* __restrict fx;
-  const double* __restrict fy;
-  const double* __restrict fz;
-  const double* __restrict tx;
-  const double* __restrict ty;
-  const double* __restrict tz;
-};
-
 // The cylinder's force on grains [i0, i1), added into their sums s (grain i at i - i0), in a loop of
 // its own: inside the per-grain pass, the chain of its two square roots and three divisions left
 // the core unable to hold the next grains' work while it waited (perf put ~30 % of the pass's
-// samples on the instructions after them). Between the cap layers this is the walls' whole term,
-// so the sums come out as the pass's own (for the cap layers, the pass adds the walls together).
+// samples on the instructions after them). The caps' terms, in the end layers, follow in the pass.
 WallTally add_cylinder(const GrainArrays a, const kernel::SumColumns s, const Walls w, std::int64_t i0,
                        std::int64_t i1) {
   std::int64_t contacts = 0;
@@ -569,10 +547,11 @@ WallTally add_cylinder(const GrainArrays a, const kernel::SumColumns s, const Wa
   double *__restrict tx = s.tx, *__restrict ty = s.ty, *__restrict tz = s.tz;
 #pragma omp simd reduction(+ : contacts) reduction(max : max_overlap)
   for (std::int64_t i = i0; i < i1; ++i) {
-    const double xi = a.x[i], yi = a.y[i], zi = a.z[i], r = a.radius[i];
-    const WallGaps d = wall_gaps(w, xi, yi, zi, r);
-    const double nx = xi / d.rho, ny = yi / d.rho;
-    const WallForce c = wall_force(pick(w.cylinder, r > w.r_split), d.cyl, r, nx, ny, 0.0, a.vx[i], a.vy[i], a.vz[i],
+    const double xi = a.x[i], yi = a.y[i], r = a.radius[i];
+    // Its distance from the axis; a grain on the axis has no normal, and is far from the cylinder.
+    const double rho = std::max(std::sqrt(xi * xi + yi * yi), 1e-300);
+    const double overlap = rho - (rd - r), nx = xi / rho, ny = yi / rho;
+    const WallForce c = wall_force(pick(w.cylinder, r > w.r_split), overlap, r, nx, ny, 0.0, a.vx[i], a.vy[i], a.vz[i],
                                    a.wx[i], a.wy[i], a.wz[i], -om * rd * ny, om * rd * nx);
     const std::int64_t k = i - i0;
     fx[k] += c.fx;
@@ -581,8 +560,8 @@ WallTally add_cylinder(const GrainArrays a, const kernel::SumColumns s, const Wa
     tx[k] += c.tx;
     ty[k] += c.ty;
     tz[k] += c.tz;
-    contacts += d.cyl > 0;
-    max_overlap = std::max(max_overlap, d.cyl / r);
+    contacts += overlap > 0;
+    max_overlap = std::max(max_overlap, overlap / r);
   }
   return {contacts, max_overlap};
 }
@@ -597,50 +576,37 @@ struct Closed {
   Travel travel;
 };
 
-// Grains [i0, i1) once gravity and the pairs' forces are summed into s (grain i at i - i0): the
-// walls' forces are added, in a pass over every grain (branch-free: away from a wall they are exact
-// zeros) that costs less than one over the few near the walls, whose scattered loads and stores it
-// has to gather. Then Kick applies the closing half kick, and Drift (with Kick) the next step's
-// opening half kick and drift; without Drift the forces are stored in f.
+// Grains [i0, i1) once gravity, the pairs' and the cylinder's forces are summed into s (grain i at
+// i - i0): the caps' forces are added, in a pass over every grain (branch-free: away from a cap they
+// are exact zeros) that costs less than one over the few near the caps, whose scattered loads and
+// stores it has to gather. Then Kick applies the closing half kick, and Drift (with Kick) the next
+// step's opening half kick and drift; without Drift the forces are stored in f.
 // Caps: whether a cap can reach these grains (end layers of the last build); elsewhere the cap
 // terms are left out. A function of its own, everything by value, so that the loop vectorises
 // (inside the parallel region the shared captures defeat the vectoriser).
-// Cylinder: whether the cylinder's term is added here (the cap layers); elsewhere add_cylinder has
-// put it into the sums, or the grains' cells of the last build are too far from it for a grain to
-// reach it before the next (the term it would add is an exact zero).
-template <bool Kick, bool Drift, bool Caps, bool Cylinder>
-Closed close_range(const GrainArrays a, const Sums s, double* __restrict x, double* __restrict y, double* __restrict z,
+template <bool Kick, bool Drift, bool Caps>
+Closed close_range(const GrainArrays a, const kernel::SumColumns s, double* __restrict x, double* __restrict y, double* __restrict z,
                    const double* __restrict rx, const double* __restrict ry, const double* __restrict rz,
                    const Walls w, double h, double step, std::int64_t i0, std::int64_t i1) {
   std::int64_t contacts = 0;
   double max_overlap = 0, max_d2 = 0, max_v2 = 0;
-  const double rd = w.radius, om = w.omega, cap_om = w.cap_omega;
+  const double cap_om = w.cap_omega;
 #pragma omp simd reduction(+ : contacts) reduction(max : max_overlap, max_d2, max_v2)
   for (std::int64_t i = i0; i < i1; ++i) {
     const double xi = x[i], yi = y[i], zi = z[i], r = a.radius[i];
     const double vx = a.vx[i], vy = a.vy[i], vz = a.vz[i], wx = a.wx[i], wy = a.wy[i], wz = a.wz[i];
-    const bool is_large = r > w.r_split;
-    const WallGaps d = wall_gaps(w, xi, yi, zi, r);
     WallForce c{0, 0, 0, 0, 0, 0};
-    double overlap = 0;  // of the walls that can reach the grain (see below)
-    if constexpr (Cylinder) {
-      const double nx = xi / d.rho, ny = yi / d.rho;
-      c = wall_force(pick(w.cylinder, is_large), d.cyl, r, nx, ny, 0.0, vx, vy, vz, wx, wy, wz, -om * rd * ny,
-                     om * rd * nx);
-      contacts += d.cyl > 0;
-      overlap = d.cyl;
-    }
+    // Where no cap can reach the grain there is no overlap, and no division for it.
     if constexpr (Caps) {
-      const PairCoefficients cc = pick(w.cap, is_large);
-      const WallForce lo = wall_force(cc, d.lo, r, 0.0, 0.0, -1.0, vx, vy, vz, wx, wy, wz, -cap_om * yi, cap_om * xi);
-      const WallForce hi = wall_force(cc, d.hi, r, 0.0, 0.0, 1.0, vx, vy, vz, wx, wy, wz, -cap_om * yi, cap_om * xi);
-      c = {(c.fx + lo.fx) + hi.fx, (c.fy + lo.fy) + hi.fy, (c.fz + lo.fz) + hi.fz,
-           (c.tx + lo.tx) + hi.tx, (c.ty + lo.ty) + hi.ty, (c.tz + lo.tz) + hi.tz};
-      contacts += (d.lo > 0) + (d.hi > 0);
-      overlap = std::max(overlap, std::max(d.lo, d.hi));
+      const PairCoefficients cc = pick(w.cap, r > w.r_split);
+      const double gap_lo = w.cap_lo + r - zi, gap_hi = zi + r - w.cap_hi;
+      const WallForce lo = wall_force(cc, gap_lo, r, 0.0, 0.0, -1.0, vx, vy, vz, wx, wy, wz, -cap_om * yi, cap_om * xi);
+      const WallForce hi = wall_force(cc, gap_hi, r, 0.0, 0.0, 1.0, vx, vy, vz, wx, wy, wz, -cap_om * yi, cap_om * xi);
+      c = {lo.fx + hi.fx, lo.fy + hi.fy, lo.fz + hi.fz, lo.tx + hi.tx, lo.ty + hi.ty, lo.tz + hi.tz};
+      contacts += (gap_lo > 0) + (gap_hi > 0);
+      const double overlap = std::max(gap_lo, gap_hi);
+      max_overlap = std::max(max_overlap, (overlap > 0 ? overlap : 0.0) / r);
     }
-    // Where no wall can reach the grain there is no overlap, and no division for it.
-    if constexpr (Cylinder || Caps) max_overlap = std::max(max_overlap, overlap / r);
     const std::int64_t k = i - i0;
     const double fx = s.fx[k] + c.fx, fy = s.fy[k] + c.fy, fz = s.fz[k] + c.fz;
     const double tx = s.tx[k] + c.tx, ty = s.ty[k] + c.ty, tz = s.tz[k] + c.tz;
@@ -843,13 +809,11 @@ double Engine::forces_and_close(Close close) {
     alignas(64) double scratch[6][close_piece];
     const kernel::SumColumns sums{scratch[0], scratch[1], scratch[2], scratch[3], scratch[4], scratch[5]};
     std::int64_t piece = 0;
-    const auto closing = [&](auto kick, auto drift, auto caps, auto cylinder, std::int64_t lo, std::int64_t hi) {
+    const auto closing = [&](auto kick, auto drift, auto caps, std::int64_t lo, std::int64_t hi) {
       if (lo >= hi) return;
-      const kernel::SumColumns at = sums.from(lo - piece);
-      const Closed c = close_range<decltype(kick)::value, decltype(drift)::value, decltype(caps)::value,
-                                   decltype(cylinder)::value>(a, {at.fx, at.fy, at.fz, at.tx, at.ty, at.tz}, p_.x.data(),
-                                                              p_.y.data(), p_.z.data(), ref_x_.data(), ref_y_.data(),
-                                                              ref_z_.data(), w, h, dt(), lo, hi);
+      const Closed c = close_range<decltype(kick)::value, decltype(drift)::value, decltype(caps)::value>(
+          a, sums.from(lo - piece), p_.x.data(), p_.y.data(), p_.z.data(), ref_x_.data(), ref_y_.data(), ref_z_.data(),
+          w, h, dt(), lo, hi);
       contacts += c.walls.contacts;
       max_overlap = std::max(max_overlap, c.walls.max_overlap);
       max_d2 = std::max(max_d2, c.travel.max_d2);
@@ -868,30 +832,26 @@ double Engine::forces_and_close(Close close) {
         drain(b.own);
         if (b.split) drain(b.other);
       }
-      // Between the cap layers the cylinder's term goes into the sums first (add_cylinder), except
-      // for the runs of grains it cannot reach, and the pass then adds no wall.
-      const auto middle = [&](auto kick, auto drift, std::int64_t lo, std::int64_t hi) {
-        auto run = std::upper_bound(interior_.begin(), interior_.end(), lo,
-                                    [](std::int64_t g, const Range& r) { return g < r.hi; });
-        const auto cylinder = [&](std::int64_t from, std::int64_t to) {
-          if (from >= to) return;
-          const WallTally c = add_cylinder(a, sums.from(from - piece), w, from, to);
-          contacts += c.contacts;
-          max_overlap = std::max(max_overlap, c.max_overlap);
-        };
-        const std::int64_t first = lo;
-        for (; lo < hi && run != interior_.end() && run->lo < hi; ++run) {
-          const std::int64_t from = std::max(lo, run->lo), to = std::min(hi, run->hi);
-          cylinder(lo, from);
-          lo = std::max(lo, to);
-        }
-        cylinder(lo, hi);
-        closing(kick, drift, std::false_type{}, std::false_type{}, first, hi);
+      // The cylinder's term goes into the sums first (add_cylinder), except for the runs of grains
+      // it cannot reach; then the pass, with the caps' terms in the end layers.
+      auto run = std::upper_bound(interior_.begin(), interior_.end(), i0,
+                                  [](std::int64_t g, const Range& r) { return g < r.hi; });
+      const auto cylinder = [&](std::int64_t from, std::int64_t to) {
+        if (from >= to) return;
+        const WallTally c = add_cylinder(a, sums.from(from - i0), w, from, to);
+        contacts += c.contacts;
+        max_overlap = std::max(max_overlap, c.max_overlap);
       };
+      std::int64_t lo = i0;
+      for (; lo < i1 && run != interior_.end() && run->lo < i1; ++run) {
+        cylinder(lo, std::max(lo, run->lo));
+        lo = std::max(lo, std::min(i1, run->hi));
+      }
+      cylinder(lo, i1);
       const auto by_layers = [&](auto kick, auto drift) {
-        closing(kick, drift, std::true_type{}, std::true_type{}, i0, std::min(i1, cap_lo));
-        middle(kick, drift, std::max(i0, cap_lo), std::min(i1, cap_hi));
-        closing(kick, drift, std::true_type{}, std::true_type{}, std::max(i0, cap_hi), i1);
+        closing(kick, drift, std::true_type{}, i0, std::min(i1, cap_lo));
+        closing(kick, drift, std::false_type{}, std::max(i0, cap_lo), std::min(i1, cap_hi));
+        closing(kick, drift, std::true_type{}, std::max(i0, cap_hi), i1);
       };
       if (close == Close::none) by_layers(std::false_type{}, std::false_type{});
       if (close == Close::kick) by_layers(std::true_type{}, std::false_type{});
