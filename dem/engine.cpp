@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cmath>
 #include <numbers>
+#include <numeric>
 #include <sstream>
 #include <stdexcept>
 #include <type_traits>
@@ -56,6 +57,9 @@ int block_count_for(int layers) {
 // runs on this noisy host, 0.92x-1.17x), 1.11x-1.12x on 2; 63,000: even; 13,050 (in cache): 0.94x
 // (bench/results/README.md; measured on the structure of arrays the records replaced).
 constexpr std::size_t prefetch_grains = 100000;
+// Bins in x to a row's depth: a grain's candidates in a row are the bins within its reach, instead of
+// the three cells about its own.
+constexpr int x_bins = 8;
 // Grains closed at a time (forces_and_close): their sums, 6 x 8 bytes a grain, stay in L1.
 constexpr std::int64_t close_piece = 256;
 
@@ -81,11 +85,13 @@ void Particles::resize(std::size_t n) {
 }
 
 Engine::Engine(EngineConfig config) : cfg_(std::move(config)) {
-  const double r_max = std::max(cfg_.species.radius[small], cfg_.species.radius[large]);
-  const double reach = 2 * r_max + cfg_.skin;
+  r_max_ = std::max(cfg_.species.radius[small], cfg_.species.radius[large]);
+  const double reach = 2 * r_max_ + cfg_.skin;
   const double width = 2 * cfg_.drum_radius;
-  nx_ = ny_ = std::max(1, static_cast<int>(width / reach));
-  cell_w_ = width / nx_;
+  ny_ = std::max(1, static_cast<int>(width / reach));
+  cell_w_ = width / ny_;
+  nx_ = ny_ * x_bins;
+  bin_w_ = width / nx_;
   nz_ = std::max(1, static_cast<int>(cfg_.drum_length / reach));
   cell_wz_ = cfg_.drum_length / nz_;
   near_skin_ = near_skin_fraction * cfg_.skin;
@@ -113,7 +119,7 @@ void Engine::add(Species s, double x, double y, double z, std::int64_t id) {
 
 int Engine::cell_of(double x, double y, double z) const {
   const auto clampi = [](int v, int n) { return v < 0 ? 0 : (v >= n ? n - 1 : v); };
-  const int ix = clampi(static_cast<int>((x + cfg_.drum_radius) / cell_w_), nx_);
+  const int ix = clampi(static_cast<int>((x + cfg_.drum_radius) / bin_w_), nx_);
   const int iy = clampi(static_cast<int>((y + cfg_.drum_radius) / cell_w_), ny_);
   const int iz = clampi(static_cast<int>(std::floor(z / cell_wz_)), nz_);
   return (iz * ny_ + iy) * nx_ + ix;
@@ -177,65 +183,62 @@ void Engine::sort_by_cell() {
   p_.label.swap(label);
 }
 
-// The pairs of the cell layers [z0, z1) in serial order.
+// The pairs of the cell layers [z0, z1) in serial order. A grain's candidates are the later grains
+// of its own row and the grains of the row above and of the three rows of the next layer (the half
+// stencil of 13 cells of a row's depth), each row's within the grain's reach in x: one contiguous
+// run of the sorted grains. A row or layer beyond that reach in y or z is left out. Against a
+// gathered stencil of whole cells (their 3 x 3 x 3 cells about the grain's), run B's grains test
+// 44 candidates a grain at every build instead of 94, in 3.7 runs.
 template <bool Periodic>
 void Engine::layer_pairs(int z0, int z1, const double* px, const double* py, const double* pz,
                          PairBuffer& out) const {
   std::size_t n = 0;
-  // Sorted grains make every row of neighbour cells (x - 1 .. x + 1) one contiguous run, so the
-  // 13 forward cells of the half stencil are at most five runs: the grain's own cell and the
-  // next one in x, the row above in y, and three rows of the next layer in z. They are gathered
-  // once per cell, own cell first, so that grain i's candidates are one contiguous stretch.
-  const auto row = [&](int cy, int cz, int cx) -> std::pair<std::int32_t, std::int32_t> {
-    if (cy < 0 || cy >= ny_) return {0, 0};
-    const int first = (cz * ny_ + cy) * nx_;
-    return {cell_start_[first + std::max(cx - 1, 0)], cell_start_[first + std::min(cx + 1, nx_ - 1) + 1]};
-  };
   const double* rad = p_.radius.data();
-  out.i.resize(out.i.capacity());
-  out.j.resize(out.j.capacity());
+  const double r0 = cfg_.drum_radius, skin = cfg_.skin;
+  // The reach beyond a grain's radius, with a margin for the rounding of the cells' bounds.
+  const double beyond = skin + r_max_ + 1e-9 * cell_w_;
+  if (out.within.size() < p_.size()) out.within.resize(p_.size());
+  const kernel::Candidates cand{px, py, pz, rad, grain_index_.data(), out.within.data()};
+  const auto bin = [&](double x) {
+    const int b = static_cast<int>((x + r0) / bin_w_);
+    return b < 0 ? 0 : (b >= nx_ ? nx_ - 1 : b);
+  };
   for (int cz = z0; cz < z1; ++cz) {
     int up = cz + 1;
     if (up >= nz_) up = Periodic ? up - nz_ : -1;
-    for (int cy = 0; cy < ny_; ++cy)
-      for (int cx = 0; cx < nx_; ++cx) {
-        const int c = (cz * ny_ + cy) * nx_ + cx;
-        const std::int32_t own = cell_start_[c], own_grains = cell_start_[c + 1] - own;
-        if (own_grains == 0) continue;
-        std::pair<std::int32_t, std::int32_t> runs[5] = {
-            {own, cell_start_[c + (cx + 1 < nx_ ? 2 : 1)]}, row(cy + 1, cz, cx), {0, 0}, {0, 0}, {0, 0}};
-        if (up >= 0)
-          for (int dy = -1; dy <= 1; ++dy) runs[3 + dy] = row(cy + dy, up, cx);
-        std::size_t span = 0;
-        for (const auto& [a, b] : runs) span += static_cast<std::size_t>(b - a);
-        if (span > out.hj.size()) {
-          for (auto* v : {&out.hx, &out.hy, &out.hz, &out.hr}) v->resize(2 * span);
-          out.hj.resize(2 * span);
-          out.within.resize(2 * span);
-        }
-        std::size_t k = 0;
-        for (const auto& [a, b] : runs)
-          for (std::int32_t j = a; j < b; ++j, ++k) {
-            out.hx[k] = px[j];
-            out.hy[k] = py[j];
-            out.hz[k] = pz[j];
-            out.hr[k] = rad[j];
-            out.hj[k] = j;
+    const double top = (cz + 1) * cell_wz_;  // of the layer, at which the next begins
+    for (int cy = 0; cy < ny_; ++cy) {
+      const int row = (cz * ny_ + cy) * nx_;
+      const std::int32_t first = cell_start_[row], last = cell_start_[row + nx_];
+      if (first == last) continue;
+      const double below = -r0 + cy * cell_w_, above = below + cell_w_;  // the row's bounds in y
+      for (std::int32_t i = first; i < last; ++i) {
+        const double x = px[i], y = py[i], z = pz[i], reach = rad[i] + beyond;
+        const int lo = bin(x - reach), hi = bin(x + reach) + 1;
+        std::pair<std::int32_t, std::int32_t> runs[5];
+        int nr = 0;
+        runs[nr++] = {i + 1, cell_start_[row + hi]};
+        const bool reach_up = y + reach >= above, reach_down = y - reach < below;
+        if (cy + 1 < ny_ && reach_up) runs[nr++] = {cell_start_[row + nx_ + lo], cell_start_[row + nx_ + hi]};
+        if (up >= 0 && z + reach >= top)
+          for (int dy = -1; dy <= 1; ++dy) {
+            if (cy + dy < 0 || cy + dy >= ny_ || (dy < 0 && !reach_down) || (dy > 0 && !reach_up)) continue;
+            const int r = (up * ny_ + cy + dy) * nx_;
+            runs[nr++] = {cell_start_[r + lo], cell_start_[r + hi]};
           }
-        const std::size_t need = static_cast<std::size_t>(own_grains) * span;
-        if (n + need > out.i.size()) {
-          out.i.resize(2 * (n + need));
-          out.j.resize(2 * (n + need));
+        std::size_t span = 0;
+        for (int k = 0; k < nr; ++k) span += static_cast<std::size_t>(std::max(0, runs[k].second - runs[k].first));
+        if (n + span + 4 > out.i.size()) {
+          out.i.resize(2 * (n + span + 4));
+          out.j.resize(out.i.size());
         }
-        const kernel::Candidates cand{out.hx.data(), out.hy.data(), out.hz.data(), out.hr.data(), out.hj.data(),
-                                      out.within.data()};
-        for (std::int32_t g = 0; g < own_grains; ++g) {
-          const std::int32_t i = own + g;
-          n = kernel::append_within<kernel::native, Periodic>(i, px[i], py[i], pz[i], rad[i] + cfg_.skin, cand,
-                                                              static_cast<std::size_t>(g) + 1, span,
-                                                              cfg_.drum_length, out.i.data(), out.j.data(), n);
-        }
+        for (int k = 0; k < nr; ++k)
+          if (runs[k].first < runs[k].second)
+            n = kernel::append_within<kernel::native, Periodic>(
+                i, x, y, z, rad[i] + skin, cand, static_cast<std::size_t>(runs[k].first),
+                static_cast<std::size_t>(runs[k].second), cfg_.drum_length, out.i.data(), out.j.data(), n);
       }
+    }
   }
   out.count = n;
 }
@@ -245,6 +248,10 @@ void Engine::build_pairs(const double* px, const double* py, const double* pz) {
   // is the serial one for any number of threads.
   const int parts = std::min(nz_, force_blocks);
   layer_buffers_.resize(parts);
+  if (grain_index_.size() != p_.size()) {
+    grain_index_.resize(p_.size());
+    std::iota(grain_index_.begin(), grain_index_.end(), 0);
+  }
 #pragma omp parallel for schedule(static) if (static_cast<std::int64_t>(p_.size()) >= parallel_threshold)
   for (int part = 0; part < parts; ++part) {
     const int z0 = nz_ * part / parts, z1 = nz_ * (part + 1) / parts;
@@ -345,43 +352,19 @@ void Engine::plan_blocks() {
   near_stale_ = true;
   block_contacts_.assign(block_count, 0);
   block_overlap_.assign(block_count, 0.0);
-  plan_interior();
+  plan_rim();
 }
 
-void Engine::plan_interior() {
-  // A grain of a cell moves less than half a skin before the next build; it cannot reach the
-  // cylinder if the cell's farthest corner from the axis, plus that and the largest radius, is
-  // inside it (with a margin for the cell's rounding). Such cells of a row are one interval, so
-  // their grains are one run; runs shorter than `min_run` are not worth a call of their own.
-  constexpr std::int32_t min_run = 16;
-  const double r_max = std::max(cfg_.species.radius[small], cfg_.species.radius[large]);
-  const double limit = cfg_.drum_radius * (1 - 1e-9) - r_max - 0.5 * cfg_.skin;
-  const auto far = [&](int c) {
-    const double x0 = -cfg_.drum_radius + c * cell_w_;
-    return std::max(std::abs(x0), std::abs(x0 + cell_w_));
-  };
-  constexpr std::int32_t lanes = kernel::native == kernel::Isa::avx512 ? 8 : 4;
-  const auto round_up = [](std::int32_t g) { return (g + lanes - 1) / lanes * lanes; };
-  const auto round_down = [](std::int32_t g) { return g / lanes * lanes; };
-  // The cells [a, b) of each row in y, the same in every layer.
-  std::vector<std::pair<int, int>> inside(static_cast<std::size_t>(ny_));
-  for (int cy = 0; cy < ny_; ++cy) {
-    int a = 0;
-    while (a < nx_ && std::hypot(far(a), far(cy)) >= limit) ++a;
-    int b = a;
-    while (b < nx_ && std::hypot(far(b), far(cy)) < limit) ++b;
-    inside[static_cast<std::size_t>(cy)] = {a, b};
-  }
-  interior_.clear();
-  for (int cz = 0; cz < nz_; ++cz)
-    for (int cy = 0; cy < ny_; ++cy) {
-      const auto [a, b] = inside[static_cast<std::size_t>(cy)];
-      const int row = (cz * ny_ + cy) * nx_;
-      // Whole vectors of the per-grain loop: a run's ends cut the loops on either side of it, and
-      // a loop's last few grains go one by one (a fifth of the wall loop's time went to those).
-      const std::int32_t lo = round_up(cell_start_[row + a]), hi = round_down(cell_start_[row + b]);
-      if (hi - lo >= min_run) interior_.push_back({lo, hi});
-    }
+void Engine::plan_rim() {
+  // A grain moves less than half a skin before the next build: it cannot reach the cylinder if its
+  // distance from the axis at this build, plus that and its radius, is inside it (with a margin for
+  // the rounding).
+  const double limit = cfg_.drum_radius * (1 - 1e-9) - 0.5 * cfg_.skin;
+  const std::int32_t n = static_cast<std::int32_t>(p_.size());
+  const double *x = ref_x_.data(), *y = ref_y_.data(), *r = p_.radius.data();
+  rim_.clear();
+  for (std::int32_t g = 0; g < n; ++g)
+    if (std::hypot(x[g], y[g]) + r[g] >= limit) rim_.push_back(g);
 }
 
 void Engine::rebuild() {
@@ -390,8 +373,8 @@ void Engine::rebuild() {
   sort_by_cell();
   pack_all();
   build_pairs(p_.x.data(), p_.y.data(), p_.z.data());
-  plan_blocks();
   set_reference(p_.x.data(), p_.y.data(), p_.z.data());
+  plan_blocks();
   force_rebuild_ = false;
   ++rebuilds_;
   rebuild_time_.wall += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -413,8 +396,8 @@ void Engine::restore(Particles p, std::vector<double> ref_x, std::vector<double>
     throw std::invalid_argument("checkpoint: particles are not in the order of their last list build");
   pack_all();
   build_pairs(ref_x_.data(), ref_y_.data(), ref_z_.data());
-  plan_blocks();
   set_reference(ref_x_.data(), ref_y_.data(), ref_z_.data());
+  plan_blocks();
   step_ = step;
   force_rebuild_ = false;
 }
@@ -534,36 +517,72 @@ void gravity_sums(const double* __restrict radius, const Walls& w, const kernel:
   }
 }
 
-// The cylinder's force on grains [i0, i1), added into their sums s (grain i at i - i0), in a loop of
-// its own: inside the per-grain pass, the chain of its two square roots and three divisions left
-// the core unable to hold the next grains' work while it waited (perf put ~30 % of the pass's
-// samples on the instructions after them). The caps' terms, in the end layers, follow in the pass.
-WallTally add_cylinder(const GrainArrays a, const kernel::SumColumns s, const Walls w, std::int64_t i0,
-                       std::int64_t i1) {
+// A piece's grains at the rim (Engine::plan_rim), gathered: positions, radii and motions in, the
+// cylinder's force and torque out.
+struct Rim {
+  alignas(64) double x[close_piece], y[close_piece], r[close_piece];
+  alignas(64) double vx[close_piece], vy[close_piece], vz[close_piece];
+  alignas(64) double wx[close_piece], wy[close_piece], wz[close_piece];
+  alignas(64) double fx[close_piece], fy[close_piece], fz[close_piece];
+  alignas(64) double tx[close_piece], ty[close_piece], tz[close_piece];
+};
+
+// The cylinder's force on the rim's grains [0, count), in a loop of its own over them alone: inside
+// the per-grain pass, the chain of its two square roots and three divisions left the core unable to
+// hold the next grains' work while it waited (perf put ~30 % of the pass's samples on the
+// instructions after them). Gathered, so that the loop vectorises: over the grains' indices it ran
+// scalar. The caps' terms follow in the pass.
+WallTally add_cylinder(Rim& q, const Walls w, std::int64_t count) {
   std::int64_t contacts = 0;
   double max_overlap = 0;
   const double rd = w.radius, om = w.omega;
-  double *__restrict fx = s.fx, *__restrict fy = s.fy, *__restrict fz = s.fz;
-  double *__restrict tx = s.tx, *__restrict ty = s.ty, *__restrict tz = s.tz;
 #pragma omp simd reduction(+ : contacts) reduction(max : max_overlap)
-  for (std::int64_t i = i0; i < i1; ++i) {
-    const double xi = a.x[i], yi = a.y[i], r = a.radius[i];
+  for (std::int64_t m = 0; m < count; ++m) {
+    const double xi = q.x[m], yi = q.y[m], r = q.r[m];
     // Its distance from the axis; a grain on the axis has no normal, and is far from the cylinder.
     const double rho = std::max(std::sqrt(xi * xi + yi * yi), 1e-300);
     const double overlap = rho - (rd - r), nx = xi / rho, ny = yi / rho;
-    const WallForce c = wall_force(pick(w.cylinder, r > w.r_split), overlap, r, nx, ny, 0.0, a.vx[i], a.vy[i], a.vz[i],
-                                   a.wx[i], a.wy[i], a.wz[i], -om * rd * ny, om * rd * nx);
-    const std::int64_t k = i - i0;
-    fx[k] += c.fx;
-    fy[k] += c.fy;
-    fz[k] += c.fz;
-    tx[k] += c.tx;
-    ty[k] += c.ty;
-    tz[k] += c.tz;
+    const WallForce c = wall_force(pick(w.cylinder, r > w.r_split), overlap, r, nx, ny, 0.0, q.vx[m], q.vy[m], q.vz[m],
+                                   q.wx[m], q.wy[m], q.wz[m], -om * rd * ny, om * rd * nx);
+    q.fx[m] = c.fx;
+    q.fy[m] = c.fy;
+    q.fz[m] = c.fz;
+    q.tx[m] = c.tx;
+    q.ty[m] = c.ty;
+    q.tz[m] = c.tz;
     contacts += overlap > 0;
     max_overlap = std::max(max_overlap, overlap / r);
   }
   return {contacts, max_overlap};
+}
+
+// The cylinder's force on grains g[0, count), all in [i0, i0 + close_piece), added into their sums s
+// (grain i at i - i0).
+WallTally add_cylinder(const GrainArrays a, const kernel::SumColumns s, const Walls w, const std::int32_t* g,
+                       std::int64_t count, std::int64_t i0, Rim& q) {
+  for (std::int64_t m = 0; m < count; ++m) {
+    const std::int64_t i = g[m];
+    q.x[m] = a.x[i];
+    q.y[m] = a.y[i];
+    q.r[m] = a.radius[i];
+    q.vx[m] = a.vx[i];
+    q.vy[m] = a.vy[i];
+    q.vz[m] = a.vz[i];
+    q.wx[m] = a.wx[i];
+    q.wy[m] = a.wy[i];
+    q.wz[m] = a.wz[i];
+  }
+  const WallTally t = add_cylinder(q, w, count);
+  for (std::int64_t m = 0; m < count; ++m) {
+    const std::int64_t k = g[m] - i0;
+    s.fx[k] += q.fx[m];
+    s.fy[k] += q.fy[m];
+    s.fz[k] += q.fz[m];
+    s.tx[k] += q.tx[m];
+    s.ty[k] += q.ty[m];
+    s.tz[k] += q.tz[m];
+  }
+  return t;
 }
 
 struct Travel {
@@ -807,6 +826,7 @@ double Engine::forces_and_close(Close close) {
     // `piece`, are in the thread's scratch, which stays in L1: summed in the force columns, they
     // had cost a trip through the cache hierarchy (or memory) and back per grain and step.
     alignas(64) double scratch[6][close_piece];
+    Rim rim;
     const kernel::SumColumns sums{scratch[0], scratch[1], scratch[2], scratch[3], scratch[4], scratch[5]};
     std::int64_t piece = 0;
     const auto closing = [&](auto kick, auto drift, auto caps, std::int64_t lo, std::int64_t hi) {
@@ -832,22 +852,13 @@ double Engine::forces_and_close(Close close) {
         drain(b.own);
         if (b.split) drain(b.other);
       }
-      // The cylinder's term goes into the sums first (add_cylinder), except for the runs of grains
-      // it cannot reach; then the pass, with the caps' terms in the end layers.
-      auto run = std::upper_bound(interior_.begin(), interior_.end(), i0,
-                                  [](std::int64_t g, const Range& r) { return g < r.hi; });
-      const auto cylinder = [&](std::int64_t from, std::int64_t to) {
-        if (from >= to) return;
-        const WallTally c = add_cylinder(a, sums.from(from - i0), w, from, to);
-        contacts += c.contacts;
-        max_overlap = std::max(max_overlap, c.max_overlap);
-      };
-      std::int64_t lo = i0;
-      for (; lo < i1 && run != interior_.end() && run->lo < i1; ++run) {
-        cylinder(lo, std::max(lo, run->lo));
-        lo = std::max(lo, std::min(i1, run->hi));
-      }
-      cylinder(lo, i1);
+      // The cylinder's term goes into the sums of the rim's grains first (add_cylinder); then the
+      // pass, with the caps' terms in the end layers.
+      const auto rim_lo = std::lower_bound(rim_.begin(), rim_.end(), i0);
+      const auto rim_hi = std::lower_bound(rim_lo, rim_.end(), i1);
+      const WallTally c = add_cylinder(a, sums, w, rim_.data() + (rim_lo - rim_.begin()), rim_hi - rim_lo, i0, rim);
+      contacts += c.contacts;
+      max_overlap = std::max(max_overlap, c.max_overlap);
       const auto by_layers = [&](auto kick, auto drift) {
         closing(kick, drift, std::true_type{}, i0, std::min(i1, cap_lo));
         closing(kick, drift, std::false_type{}, std::max(i0, cap_lo), std::min(i1, cap_hi));
@@ -860,7 +871,7 @@ double Engine::forces_and_close(Close close) {
         pack_range(i0, i1);
       }
     };
-    // Pieces on a fixed grid, so that the interior runs, whole vectors, stay whole.
+    // Pieces on a fixed grid, so that the pass's loops run in whole vectors.
     const auto close_grains = [&](std::int64_t i0, std::int64_t i1) {
       for (std::int64_t lo = i0; lo < i1;) {
         const std::int64_t hi = std::min(i1, (lo / close_piece + 1) * close_piece);

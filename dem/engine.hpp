@@ -133,11 +133,7 @@ private:
   struct PairBuffer {
     std::vector<std::int32_t> i, j;
     std::size_t count = 0;
-    // The candidates of one cell's grains, gathered: positions, radii and indices, then per
-    // candidate of one grain whether it is within reach.
-    std::vector<double> hx, hy, hz, hr;
-    std::vector<std::int32_t> hj;
-    std::vector<unsigned char> within;
+    std::vector<unsigned char> within;  // per grain, the portable list search's flags
   };
   template <bool Periodic>
   void layer_pairs(int z0, int z1, const double* x, const double* y, const double* z, PairBuffer& out) const;
@@ -145,8 +141,8 @@ private:
   // The positions of a build, copied as the reference positions (unless they are those).
   void set_reference(const double* x, const double* y, const double* z);
   void plan_blocks();
-  // The runs of grains, in the order of the last build, that the cylinder cannot reach before the next.
-  void plan_interior();
+  // The grains, in the order of the last build, that the cylinder can reach before the next.
+  void plan_rim();
   // The records of grains [i0, i1) from the arrays (inside a parallel region), or of all of them.
   void pack_range(std::int64_t i0, std::int64_t i1);
   void pack_all();
@@ -161,10 +157,14 @@ private:
   Elapsed rebuild_time_;
   ContactStats stats_;
 
-  // Cell grid (z slowest, so sorted particles form axial slabs).
+  // Cell grid: layers in z, rows in y, each as deep as the widest pair's reach (two large radii and
+  // the skin), and bins in x a fraction of that (z slowest, so sorted particles form axial slabs;
+  // a row's grains are sorted by x to the bin).
   int nx_ = 1, ny_ = 1, nz_ = 1;
-  double cell_w_ = 0, cell_wz_ = 0;
-  std::vector<int> cell_start_;  // CSR over sorted particles
+  double bin_w_ = 0, cell_w_ = 0, cell_wz_ = 0;
+  double r_max_ = 0;
+  std::vector<int> cell_start_;  // CSR over sorted particles, by bin
+  std::vector<std::int32_t> grain_index_;  // 0, 1, ..., n - 1: the list search's candidates' indices
   std::vector<double> ref_x_, ref_y_, ref_z_;
 
   std::vector<std::int32_t> pair_i_, pair_j_;
@@ -205,7 +205,7 @@ private:
     std::int64_t lo, hi;
   };
   std::vector<std::vector<Range>> deferred_;
-  std::vector<Range> interior_;  // plan_interior()
+  std::vector<std::int32_t> rim_;  // plan_rim(), from the reference positions
   std::vector<std::int32_t> scratch_index_;
   std::vector<std::vector<double>> scratch_d_;  // one per permuted array
 };

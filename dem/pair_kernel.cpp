@@ -270,28 +270,41 @@ std::size_t close_pairs_avx2(const std::int32_t* pi, const std::int32_t* pj, std
   return n + close_pairs_portable<Periodic>(pi + k, pj + k, count - k, gap, pos, length, out_i + n, out_j + n);
 }
 
-// Four candidates at a time, compressed as in close_pairs_avx2; the short tail goes one by one.
+// Four candidates at a time, compressed as in close_pairs_avx2; the short tail in one masked group
+// (a build calls this for a few short runs of each grain, and their tails one by one, each ending
+// in a mispredicted branch, cost as much as the rest).
 template <bool Periodic>
 std::size_t append_within_avx2(std::int32_t i, double x, double y, double z, double reach, const Candidates& c,
                                std::size_t k0, std::size_t k1, double length, std::int32_t* out_i,
                                std::int32_t* out_j, std::size_t n) {
   const Y xi = splat4(x), yi = splat4(y), zi = splat4(z), ri = splat4(reach);
   const __m128i own = _mm_set1_epi32(i);
-  std::size_t k = k0;
-  for (; k + 4 <= k1; k += 4) {
-    const Y dx = _mm256_sub_pd(_mm256_loadu_pd(c.x + k), xi);
-    const Y dy = _mm256_sub_pd(_mm256_loadu_pd(c.y + k), yi);
-    Y dz = _mm256_sub_pd(_mm256_loadu_pd(c.z + k), zi);
+  const auto group = [&](std::size_t k, int valid, auto load, auto load_j) {
+    const Y dx = _mm256_sub_pd(load(c.x + k), xi);
+    const Y dy = _mm256_sub_pd(load(c.y + k), yi);
+    Y dz = _mm256_sub_pd(load(c.z + k), zi);
     if constexpr (Periodic) dz = periodic_image4(dz, length);
-    const Y r = _mm256_add_pd(ri, _mm256_loadu_pd(c.r + k));
+    const Y r = _mm256_add_pd(ri, load(c.r + k));
     const Y d2 = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)), _mm256_mul_pd(dz, dz));
-    const int in = _mm256_movemask_pd(_mm256_cmp_pd(d2, _mm256_mul_pd(r, r), _CMP_LT_OQ));
-    const __m128i j = _mm_loadu_si128(reinterpret_cast<const __m128i*>(c.j + k));
-    _mm_storeu_si128(reinterpret_cast<__m128i*>(out_j + n), compress4(j, in));
+    const int in = _mm256_movemask_pd(_mm256_cmp_pd(d2, _mm256_mul_pd(r, r), _CMP_LT_OQ)) & valid;
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(out_j + n), compress4(load_j(c.j + k), in));
     _mm_storeu_si128(reinterpret_cast<__m128i*>(out_i + n), own);
     n += static_cast<std::size_t>(__builtin_popcount(static_cast<unsigned>(in)));
+  };
+  std::size_t k = k0;
+  for (; k + 4 <= k1; k += 4)
+    group(
+        k, 0xF, [](const double* v) { return _mm256_loadu_pd(v); },
+        [](const std::int32_t* v) { return _mm_loadu_si128(reinterpret_cast<const __m128i*>(v)); });
+  if (k < k1) {
+    const int left = static_cast<int>(k1 - k);
+    const __m256i lanes = _mm256_cmpgt_epi64(_mm256_set1_epi64x(left), _mm256_setr_epi64x(0, 1, 2, 3));
+    const __m128i lanes_j = _mm_cmpgt_epi32(_mm_set1_epi32(left), _mm_setr_epi32(0, 1, 2, 3));
+    group(
+        k, (1 << left) - 1, [&](const double* v) { return _mm256_maskload_pd(v, lanes); },
+        [&](const std::int32_t* v) { return _mm_maskload_epi32(v, lanes_j); });
   }
-  return append_within_portable<Periodic>(i, x, y, z, reach, c, k, k1, length, out_i, out_j, n);
+  return n;
 }
 
 // Four pairs at a time, as pair_forces_avx512 does eight, in three passes over 64 pairs that meet

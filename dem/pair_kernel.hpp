@@ -89,7 +89,7 @@ struct Candidates {
 
 // The candidates [k0, k1) within reach of grain i at (x, y, z) (reach: its radius and the skin,
 // plus the candidate's radius), appended in order as pairs (i, j) to out_i/out_j from n (which
-// have room for all of them); returns the new count.
+// have room for all of them and 3 more); returns the new count.
 template <Isa isa, bool Periodic>
 std::size_t append_within(std::int32_t i, double x, double y, double z, double reach, const Candidates& c,
                           std::size_t k0, std::size_t k1, double length, std::int32_t* out_i, std::int32_t* out_j,

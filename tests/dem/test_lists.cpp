@@ -161,8 +161,9 @@ void expect_same_state(const Engine& a, const Engine& b) {
 
 // 2,520 grains (above the engine's threshold for threads) in a drum spun at 3 rev/s: rebuilds,
 // near-list refreshes and wall contacts every few steps.
-Engine poured_fast_drum() {
+Engine poured_fast_drum(bool periodic = false) {
   Scene s = load_scene(DRUMSEG_SOURCE_DIR "/tests/scenes/threads.toml", {});
+  if (periodic) s.drum.axis = Axis::periodic;
   s.drum.rotation_rate = 3.0;
   Engine e(engine_config(s));
   insert_grains(e, s);
@@ -177,6 +178,42 @@ Engine poured_fast_drum() {
   e.set_omega(2 * std::numbers::pi * s.drum.rotation_rate);
   e.compute_forces();
   return e;
+}
+
+// The number of pairs closer than the skin to touching, by a plain double loop in the list search's
+// own arithmetic ((r_i + skin) + r_j against the distance squared), so that a pair at the bound
+// counts the same in both.
+std::size_t pairs_within_skin(const Engine& e) {
+  const Particles& p = e.particles();
+  const EngineConfig& cfg = e.config();
+  std::size_t count = 0;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    for (std::size_t j = i + 1; j < p.size(); ++j) {
+      const double dx = p.x[j] - p.x[i], dy = p.y[j] - p.y[i];
+      double dz = p.z[j] - p.z[i];
+      if (cfg.periodic) dz = kernel::axial_image(dz, cfg.drum_length);
+      const double reach = p.radius[i] + cfg.skin + p.radius[j];
+      count += dx * dx + dy * dy + dz * dz < reach * reach;
+    }
+  return count;
+}
+
+TEST(List, HoldsEveryPairWithinTheSkinOnce) {
+  // Grains thrown about a drum spun fast, with and without caps: at each of a few builds the list
+  // has as many pairs as the double loop finds (a pair missed and none doubled, or both equally
+  // often, which a build of hundreds of pairs at random places does not do). One thread, so that
+  // the part boundaries of the build do not hide a pair either way.
+  omp_set_num_threads(1);
+  for (const bool periodic : {false, true}) {
+    Engine e = poured_fast_drum(periodic);
+    for (int build = 0; build < 4; ++build) {
+      for (int k = 0; k < 60; ++k) e.step();
+      e.rebuild();
+      const std::size_t want = pairs_within_skin(e);
+      ASSERT_GT(want, e.particles().size());
+      EXPECT_EQ(e.pair_count(), want) << (periodic ? "periodic" : "caps") << ", build " << build;
+    }
+  }
 }
 
 TEST(Advance, IsBitwiseAsManySingleStepsOnAnyThreads) {
