@@ -381,7 +381,7 @@ void Engine::rebuild() {
   rebuild_time_.cpu += process_cpu_seconds() - c0;
 }
 
-void Engine::restore(Particles p, std::vector<double> ref_x, std::vector<double> ref_y,
+bool Engine::restore(Particles p, std::vector<double> ref_x, std::vector<double> ref_y,
                      std::vector<double> ref_z, std::int64_t step) {
   const std::size_t n = p.size();
   if (ref_x.size() != n || ref_y.size() != n || ref_z.size() != n)
@@ -392,14 +392,17 @@ void Engine::restore(Particles p, std::vector<double> ref_x, std::vector<double>
   ref_z_ = std::move(ref_z);
   std::vector<std::int32_t> cell_id;
   fill_cells(ref_x_.data(), ref_y_.data(), ref_z_.data(), cell_id);
-  if (!std::is_sorted(cell_id.begin(), cell_id.end()))
-    throw std::invalid_argument("checkpoint: particles are not in the order of their last list build");
+  step_ = step;
+  if (!std::is_sorted(cell_id.begin(), cell_id.end())) {
+    rebuild();
+    return false;
+  }
   pack_all();
   build_pairs(ref_x_.data(), ref_y_.data(), ref_z_.data());
   set_reference(ref_x_.data(), ref_y_.data(), ref_z_.data());
   plan_blocks();
-  step_ = step;
   force_rebuild_ = false;
+  return true;
 }
 
 namespace {

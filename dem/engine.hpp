@@ -86,8 +86,11 @@ public:
   void rebuild();
   // A checkpointed state: particles in the order of their last list build and the positions
   // of that build. The list is rebuilt from those positions, exactly as it was, so the run
-  // continues bitwise as if never stopped. Forces are taken as stored.
-  void restore(Particles p, std::vector<double> ref_x, std::vector<double> ref_y,
+  // continues bitwise as if never stopped. Forces are taken as stored. Returns false where the
+  // particles are not in this engine's order of those positions (a checkpoint of an engine that
+  // sorted otherwise): they are then sorted and the list built from where they are now, and the
+  // run goes on, no longer bitwise as if never stopped.
+  bool restore(Particles p, std::vector<double> ref_x, std::vector<double> ref_y,
                std::vector<double> ref_z, std::int64_t step);
   const std::vector<double>& reference_x() const { return ref_x_; }
   const std::vector<double>& reference_y() const { return ref_y_; }

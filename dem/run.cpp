@@ -336,7 +336,8 @@ h5::File create_run_file(const RunOptions& opt, const Scene& scene, const Engine
 
 // Opens a run file and its checkpoint, restores the engine and cuts the run file back to the
 // frames and snapshots the checkpoint knew.
-h5::File resume_run_file(const std::string& run_file, const Scene& scene, Engine& engine, Progress& pr) {
+h5::File resume_run_file(const std::string& run_file, const Scene& scene, Engine& engine, Progress& pr,
+                         std::ostream& log) {
   const std::string ck = checkpoint_path(run_file);
   if (!std::filesystem::exists(ck)) throw RunError(ck + ": no checkpoint to resume from", exit_bad_input);
   if (!h5_readable(run_file) && std::filesystem::exists(safe_copy_path(run_file)))
@@ -350,8 +351,11 @@ h5::File resume_run_file(const std::string& run_file, const Scene& scene, Engine
   pr.snapshots = c.attr_int("/state", "snapshots");
   pr.labelled = c.attr_int("/state", "labelled") != 0;
   pr.settling = c.attr_int("/state", "settling") != 0;
-  engine.restore(load_particles(c, engine), c.read<double>("/state/ref_x"), c.read<double>("/state/ref_y"),
-                 c.read<double>("/state/ref_z"), c.attr_int("/state", "step"));
+  if (!engine.restore(load_particles(c, engine), c.read<double>("/state/ref_x"), c.read<double>("/state/ref_y"),
+                      c.read<double>("/state/ref_z"), c.attr_int("/state", "step")))
+    log << "drumseg run: " << ck
+        << ": its grains are not in this version's list order (another version wrote it): sorted again, the run "
+           "goes on, but not bitwise as if never stopped\n";
   for (const std::string& path : appendable_paths()) file.truncate_rows(path, static_cast<hsize_t>(pr.frames));
   if (file.exists("/snapshots"))
     for (const std::string& name : file.children("/snapshots"))
@@ -469,7 +473,7 @@ RunSummary run(const RunOptions& opt, std::ostream& log) {
   std::unique_ptr<h5::File> file;
   try {
     if (opt.resume) {
-      file = std::make_unique<h5::File>(resume_run_file(opt.output, scene, *engine, pr));
+      file = std::make_unique<h5::File>(resume_run_file(opt.output, scene, *engine, pr, log));
       log << "drumseg run: resuming " << opt.output << (pr.settling ? " while settling" : "") << " at rotation "
           << sched.rotations(engine->step_count()) << " (step " << engine->step_count() << ")\n";
     } else {

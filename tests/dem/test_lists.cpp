@@ -216,6 +216,55 @@ TEST(List, HoldsEveryPairWithinTheSkinOnce) {
   }
 }
 
+TEST(Restore, SortsAgainAStateOfAnotherOrder) {
+  // A checkpoint in this engine's order is restored as it was; one in another order (here
+  // reversed, as an engine that sorted otherwise could have written it) is sorted again and goes
+  // on from the same grains. Tolerance: the two runs add the same forces in other orders, ~1e-16
+  // of each, for 50 steps of a drum whose grains collide at ~1 m/s; a grain lost, doubled or
+  // left with another's state is off by its whole displacement.
+  omp_set_num_threads(1);
+  Engine e = poured_fast_drum();
+  for (int k = 0; k < 30; ++k) e.step();
+  Engine same(e.config());
+  EXPECT_TRUE(same.restore(e.particles(), e.reference_x(), e.reference_y(), e.reference_z(), e.step_count()));
+  Particles p = e.particles();
+  const std::size_t n = p.size();
+  Particles q = p;
+  std::vector<double> rx(n), ry(n), rz(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::size_t from = n - 1 - k;
+    for (auto a : {&Particles::x, &Particles::y, &Particles::z, &Particles::vx, &Particles::vy, &Particles::vz,
+                   &Particles::wx, &Particles::wy, &Particles::wz, &Particles::fx, &Particles::fy, &Particles::fz,
+                   &Particles::tx, &Particles::ty, &Particles::tz, &Particles::radius, &Particles::inv_mass,
+                   &Particles::inv_inertia})
+      (q.*a)[k] = (p.*a)[from];
+    q.species[k] = p.species[from];
+    q.id[k] = p.id[from];
+    q.label[k] = p.label[from];
+    rx[k] = e.reference_x()[from];
+    ry[k] = e.reference_y()[from];
+    rz[k] = e.reference_z()[from];
+  }
+  Engine other(e.config());
+  other.set_omega(e.omega());
+  ASSERT_FALSE(other.restore(q, rx, ry, rz, e.step_count()));
+  EXPECT_EQ(other.step_count(), e.step_count());
+  for (int k = 0; k < 50; ++k) {
+    e.step();
+    other.step();
+  }
+  std::vector<std::size_t> at(n);
+  for (std::size_t k = 0; k < n; ++k) at[static_cast<std::size_t>(other.particles().id[k])] = k;
+  double worst = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::size_t o = at[static_cast<std::size_t>(e.particles().id[k])];
+    worst = std::max({worst, std::abs(e.particles().x[k] - other.particles().x[o]),
+                      std::abs(e.particles().y[k] - other.particles().y[o]),
+                      std::abs(e.particles().z[k] - other.particles().z[o])});
+  }
+  EXPECT_LT(worst, 1e-12);
+}
+
 TEST(Advance, IsBitwiseAsManySingleStepsOnAnyThreads) {
   // advance() fuses each step's closing half kick with the next one's opening half kick and
   // drift, and keeps the near walls per thread: neither may change a bit, also when the number
