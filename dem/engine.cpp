@@ -363,8 +363,10 @@ void Engine::plan_rim() {
   const std::int32_t n = static_cast<std::int32_t>(p_.size());
   const double *x = ref_x_.data(), *y = ref_y_.data(), *r = p_.radius.data();
   rim_.clear();
-  for (std::int32_t g = 0; g < n; ++g)
-    if (std::hypot(x[g], y[g]) + r[g] >= limit) rim_.push_back(g);
+  for (std::int32_t g = 0; g < n; ++g) {
+    const double inside = limit - r[g];  // the largest distance from the axis not at the rim
+    if (inside <= 0 || x[g] * x[g] + y[g] * y[g] >= inside * inside) rim_.push_back(g);
+  }
 }
 
 void Engine::rebuild() {
