@@ -74,9 +74,16 @@ void write_data_file(const std::string& path, const Particles& p, const Scene& s
   std::fprintf(out, "%.17g %.17g xlo xhi\n%.17g %.17g ylo yhi\n%.17g %.17g zlo zhi\n\nAtoms # sphere\n\n", -r, r, -r, r,
                0.0, l);
   const double density = scene.grains.density;
+  // A periodic drum's grains move past its ends between list builds; the box holds them wrapped
+  // (a z that rounds to l is the same point as 0).
+  const auto box_z = [&](double z) {
+    if (scene.drum.axis != Axis::periodic) return z;
+    const double w = z - l * std::floor(z / l);
+    return w < l ? w : 0.0;
+  };
   for (std::size_t i : order)
     std::fprintf(out, "%lld %d %.17g %.17g %.17g %.17g %.17g\n", static_cast<long long>(p.id[i] + 1),
-                 p.species[i] == small ? 1 : 2, 2 * p.radius[i], density, p.x[i], p.y[i], p.z[i]);
+                 p.species[i] == small ? 1 : 2, 2 * p.radius[i], density, p.x[i], p.y[i], box_z(p.z[i]));
   std::fprintf(out, "\nVelocities\n\n");
   for (std::size_t i : order)
     std::fprintf(out, "%lld %.17g %.17g %.17g %.17g %.17g %.17g\n", static_cast<long long>(p.id[i] + 1), p.vx[i],

@@ -1,6 +1,7 @@
 #include "dem/data_file.hpp"
 #include "dem/fill.hpp"
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -81,6 +82,34 @@ TEST(DataFile, RoundTripIsBitwise) {
     for (auto m : {&Particles::x, &Particles::y, &Particles::z, &Particles::vx, &Particles::vy, &Particles::vz,
                    &Particles::wx, &Particles::wy, &Particles::wz})
       EXPECT_EQ((q.*m)[j], (p.*m)[i]) << "grain " << q.id[j];
+  }
+}
+
+TEST(DataFile, PeriodicDrumWritesItsGrainsInsideTheBox) {
+  // Between list builds a periodic drum's grains pass its ends (z < 0, z >= l): the file holds them
+  // wrapped into [0, l), where reading it back accepts them, the same points of the drum.
+  Scene scene = parse_scene(kScene, {}, "s.toml");
+  scene.drum.axis = Axis::periodic;
+  Engine a(engine_config(scene));
+  insert_grains(a, scene);
+  Particles& p = a.particles();
+  const double l = scene.drum.length;
+  p.z[0] = l + 1e-4;
+  p.z[1] = -1e-4;
+  const std::string path = temp_path("periodic.data");
+  write_data_file(path, p, scene, 2, "periodic");
+  Engine b(engine_config(scene));
+  load_data_grains(b, read_data_file(path), path, scene);
+  std::filesystem::remove(path);
+  const Particles& q = b.particles();
+  ASSERT_EQ(q.size(), p.size());
+  for (std::size_t j = 0; j < q.size(); ++j) {
+    std::size_t i = 0;
+    while (p.id[i] != q.id[j]) ++i;
+    EXPECT_GE(q.z[j], 0.0);
+    EXPECT_LT(q.z[j], l);
+    // The wrap subtracts l once at most: exact to the rounding of that subtraction.
+    EXPECT_NEAR(std::remainder(q.z[j] - p.z[i], l), 0.0, 1e-15) << "grain " << q.id[j];
   }
 }
 
