@@ -197,7 +197,7 @@ void Engine::layer_pairs(int z0, int z1, const double* px, const double* py, con
   const double r0 = cfg_.drum_radius, skin = cfg_.skin;
   // The reach beyond a grain's radius, with a margin for the rounding of the cells' bounds.
   const double beyond = skin + r_max_ + 1e-9 * cell_w_;
-  if (out.within.size() < p_.size()) out.within.resize(p_.size());
+  if (kernel::native == kernel::Isa::portable && out.within.size() < p_.size()) out.within.resize(p_.size());
   const kernel::Candidates cand{px, py, pz, rad, grain_index_.data(), out.within.data()};
   const auto bin = [&](double x) {
     const int b = static_cast<int>((x + r0) / bin_w_);

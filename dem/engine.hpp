@@ -136,7 +136,7 @@ private:
   struct PairBuffer {
     std::vector<std::int32_t> i, j;
     std::size_t count = 0;
-    std::vector<unsigned char> within;  // per grain, the portable list search's flags
+    std::vector<unsigned char> within;  // per grain, the portable list search's flags (that build only)
   };
   template <bool Periodic>
   void layer_pairs(int z0, int z1, const double* x, const double* y, const double* z, PairBuffer& out) const;
