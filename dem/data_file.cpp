@@ -75,9 +75,10 @@ void write_data_file(const std::string& path, const Particles& p, const Scene& s
                0.0, l);
   const double density = scene.grains.density;
   // A periodic drum's grains move past its ends between list builds; the box holds them wrapped
-  // (a z that rounds to l is the same point as 0).
+  // (a z that rounds to l is the same point as 0). A z that is not finite is written as it is, so
+  // that reading the file refuses it.
   const auto box_z = [&](double z) {
-    if (scene.drum.axis != Axis::periodic) return z;
+    if (scene.drum.axis != Axis::periodic || !std::isfinite(z)) return z;
     const double w = z - l * std::floor(z / l);
     return w < l ? w : 0.0;
   };

@@ -98,6 +98,18 @@ TEST(DataFile, PeriodicDrumWritesItsGrainsInsideTheBox) {
   p.z[1] = -1e-4;
   const std::string path = temp_path("periodic.data");
   write_data_file(path, p, scene, 2, "periodic");
+  // A broken state stays broken in the file: not wrapped onto a finite z.
+  const std::string broken = temp_path("broken.data");
+  Particles nan_z = p;
+  nan_z.z[2] = std::nan("");
+  write_data_file(broken, nan_z, scene, 2, "broken");
+  try {
+    read_data_file(broken);
+    ADD_FAILURE() << "a grain with a NaN z was read back";
+  } catch (const DataFileError& e) {
+    EXPECT_NE(std::string(e.what()).find("z: not a finite number"), std::string::npos) << e.what();
+  }
+  std::filesystem::remove(broken);
   Engine b(engine_config(scene));
   load_data_grains(b, read_data_file(path), path, scene);
   std::filesystem::remove(path);
