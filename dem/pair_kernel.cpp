@@ -624,12 +624,23 @@ std::size_t append_within_avx512(std::int32_t i, double x, double y, double z, d
   return n;
 }
 
-// Eight pairs at a time: the records are loaded and turned into fields, the law runs over the
-// lanes, and each pair's two contributions are turned back into records and added into its
-// grains' slots, pair by pair in list order.
+// Eight pairs at a time, in three passes over 64 pairs that meet in an L1-resident scratch, as
+// pair_forces_avx2 does: the geometry (to the first square root and division), the sliding velocity
+// (to the second square root), then the forces, turned back into records and added into the grains'
+// slots pair by pair in list order. The first pass fetches the j's motions and slots into L1 for
+// the others.
 template <bool Periodic>
 double pair_forces_avx512(const PairLaw& law, const Position* pos, const Motion* mot, const std::int32_t* ti,
                           const std::int32_t* tj, std::size_t n, Slot* slots, std::ptrdiff_t oi, std::ptrdiff_t oj) {
+  constexpr std::size_t groups = 8;
+  struct Geometry {
+    V nx, ny, nz, ri, rj, delta;
+  };
+  struct Sliding {
+    V vtx, vty, vtz, vt, fn, coulomb, gamma_t;
+  };
+  Geometry geo[groups];
+  Sliding sl[groups];
   const double* p = &pos[0].x;
   const double* u = &mot[0].vx;
   double* s = &slots[0].fx;
@@ -639,78 +650,99 @@ double pair_forces_avx512(const PairLaw& law, const Position* pos, const Motion*
     return _mm512_mask_blend_pd(both_large, _mm512_mask_blend_pd(one_large, splat(c[0]), splat(c[1])), splat(c[2]));
   };
   V max_overlap = zero;
-  for (std::size_t m = 0; m < n; m += 8) {
-    const Group g(ti + m, tj + m, n - m);
-    const Four a = load_fields(p, 4, g.i), b = load_fields(p, 4, g.j);
-    const Four ua = load_fields(u, 8, g.i), ub = load_fields(u, 8, g.j);
-    const Four wa = load_fields(u + 4, 8, g.i), wb = load_fields(u + 4, 8, g.j);
-    const V dx = _mm512_sub_pd(b.a, a.a), dy = _mm512_sub_pd(b.b, a.b);
-    V dz = _mm512_sub_pd(b.c, a.c);
-    if constexpr (Periodic) dz = periodic_image(dz, law.length);
-    const V ri = a.d, rj = b.d;
-    const V r = _mm512_sqrt_pd(
-        _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)), _mm512_mul_pd(dz, dz)));
-    const V delta = _mm512_sub_pd(_mm512_add_pd(ri, rj), r);
-    const V inv_r = _mm512_div_pd(one, r);
-    const V nx = _mm512_mul_pd(dx, inv_r), ny = _mm512_mul_pd(dy, inv_r), nz = _mm512_mul_pd(dz, inv_r);
-    // Spins: wx is the fourth field of the first half of Motion, wy and wz the first two of the second.
-    const V ax = _mm512_add_pd(_mm512_mul_pd(ri, ua.d), _mm512_mul_pd(rj, ub.d));
-    const V ay = _mm512_add_pd(_mm512_mul_pd(ri, wa.a), _mm512_mul_pd(rj, wb.a));
-    const V az = _mm512_add_pd(_mm512_mul_pd(ri, wa.b), _mm512_mul_pd(rj, wb.b));
-    const V rvx = _mm512_add_pd(_mm512_sub_pd(ua.a, ub.a), _mm512_sub_pd(_mm512_mul_pd(ay, nz), _mm512_mul_pd(az, ny)));
-    const V rvy = _mm512_add_pd(_mm512_sub_pd(ua.b, ub.b), _mm512_sub_pd(_mm512_mul_pd(az, nx), _mm512_mul_pd(ax, nz)));
-    const V rvz = _mm512_add_pd(_mm512_sub_pd(ua.c, ub.c), _mm512_sub_pd(_mm512_mul_pd(ax, ny), _mm512_mul_pd(ay, nx)));
-    const __mmask8 large_i = _mm512_cmp_pd_mask(ri, r_split, _CMP_GT_OQ);
-    const __mmask8 large_j = _mm512_cmp_pd_mask(rj, r_split, _CMP_GT_OQ);
-    const __mmask8 one_large = large_i ^ large_j, both_large = large_i & large_j;
-    const V k = pick(one_large, both_large, law.k), gamma = pick(one_large, both_large, law.gamma);
-    const V mu = pick(one_large, both_large, law.mu), gamma_t = pick(one_large, both_large, law.gamma_t);
-    // contact_force (dem/contact.hpp), operation for operation.
-    const V vn = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(rvx, nx), _mm512_mul_pd(rvy, ny)), _mm512_mul_pd(rvz, nz));
-    const V fn = _mm512_add_pd(_mm512_mul_pd(k, delta), _mm512_mul_pd(gamma, vn));
-    const V vtx = _mm512_sub_pd(rvx, _mm512_mul_pd(vn, nx));
-    const V vty = _mm512_sub_pd(rvy, _mm512_mul_pd(vn, ny));
-    const V vtz = _mm512_sub_pd(rvz, _mm512_mul_pd(vn, nz));
-    const V vt = _mm512_sqrt_pd(
-        _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(vtx, vtx), _mm512_mul_pd(vty, vty)), _mm512_mul_pd(vtz, vtz)));
-    const V coulomb = _mm512_mul_pd(mu, _mm512_maskz_mov_pd(_mm512_cmp_pd_mask(fn, zero, _CMP_GT_OQ), fn));
-    const V viscous = _mm512_mul_pd(gamma_t, vt);
-    const V scale = _mm512_mask_blend_pd(_mm512_cmp_pd_mask(viscous, coulomb, _CMP_LE_OQ),
-                                         _mm512_div_pd(neg(coulomb), vt), neg(gamma_t));
-    const V ftx = _mm512_mul_pd(scale, vtx), fty = _mm512_mul_pd(scale, vty), ftz = _mm512_mul_pd(scale, vtz);
-    const V nfn = neg(fn);
-    const V fx = _mm512_add_pd(_mm512_mul_pd(nfn, nx), ftx);
-    const V fy = _mm512_add_pd(_mm512_mul_pd(nfn, ny), fty);
-    const V fz = _mm512_add_pd(_mm512_mul_pd(nfn, nz), ftz);
-    const V tx = _mm512_sub_pd(_mm512_mul_pd(ny, ftz), _mm512_mul_pd(nz, fty));
-    const V ty = _mm512_sub_pd(_mm512_mul_pd(nz, ftx), _mm512_mul_pd(nx, ftz));
-    const V tz = _mm512_sub_pd(_mm512_mul_pd(nx, fty), _mm512_mul_pd(ny, ftx));
-    // std::max(max, x) keeps max where x is NaN; so does max_pd(x, max).
-    max_overlap = _mm512_mask_max_pd(max_overlap, g.valid, _mm512_div_pd(delta, _mm512_min_pd(rj, ri)), max_overlap);
-    const Eight to_i = transpose(fx, fy, fz, _mm512_mul_pd(ri, tx), _mm512_mul_pd(ri, ty), _mm512_mul_pd(ri, tz),
-                                 zero, zero);
-    const Eight to_j = transpose(neg(fx), neg(fy), neg(fz), _mm512_mul_pd(rj, tx), _mm512_mul_pd(rj, ty),
-                                 _mm512_mul_pd(rj, tz), zero, zero);
-    // x - y and x + (-y) round alike: the sums are those of the portable kernel.
-    const auto add = [&](std::size_t q, V on_i, V on_j) {
-      double* at = s + 8 * (g.i[q] + oi);
-      _mm512_store_pd(at, _mm512_add_pd(_mm512_load_pd(at), on_i));
-      at = s + 8 * (g.j[q] + oj);
-      _mm512_store_pd(at, _mm512_add_pd(_mm512_load_pd(at), on_j));
-    };
-    if (g.count == 8) {
-      add(0, to_i.v0, to_j.v0);
-      add(1, to_i.v1, to_j.v1);
-      add(2, to_i.v2, to_j.v2);
-      add(3, to_i.v3, to_j.v3);
-      add(4, to_i.v4, to_j.v4);
-      add(5, to_i.v5, to_j.v5);
-      add(6, to_i.v6, to_j.v6);
-      add(7, to_i.v7, to_j.v7);
-    } else {
-      const V on_i[8] = {to_i.v0, to_i.v1, to_i.v2, to_i.v3, to_i.v4, to_i.v5, to_i.v6, to_i.v7};
-      const V on_j[8] = {to_j.v0, to_j.v1, to_j.v2, to_j.v3, to_j.v4, to_j.v5, to_j.v6, to_j.v7};
-      for (std::size_t q = 0; q < g.count; ++q) add(q, on_i[q], on_j[q]);
+  for (std::size_t c0 = 0; c0 < n; c0 += 8 * groups) {
+    const std::size_t cn = std::min(8 * groups, n - c0), ng = (cn + 7) / 8;
+    for (std::size_t q = 0; q < ng; ++q) {
+      const Group g(ti + c0 + 8 * q, tj + c0 + 8 * q, cn - 8 * q);
+      for (std::size_t k = 0; k < 8; ++k) {
+        _mm_prefetch(reinterpret_cast<const char*>(u + 8 * g.j[k]), _MM_HINT_T0);
+        _mm_prefetch(reinterpret_cast<const char*>(s + 8 * (g.j[k] + oj)), _MM_HINT_T0);
+      }
+      const Four a = load_fields(p, 4, g.i), b = load_fields(p, 4, g.j);
+      const V dx = _mm512_sub_pd(b.a, a.a), dy = _mm512_sub_pd(b.b, a.b);
+      V dz = _mm512_sub_pd(b.c, a.c);
+      if constexpr (Periodic) dz = periodic_image(dz, law.length);
+      const V ri = a.d, rj = b.d;
+      const V r = _mm512_sqrt_pd(
+          _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)), _mm512_mul_pd(dz, dz)));
+      const V delta = _mm512_sub_pd(_mm512_add_pd(ri, rj), r);
+      const V inv_r = _mm512_div_pd(one, r);
+      geo[q] = {_mm512_mul_pd(dx, inv_r), _mm512_mul_pd(dy, inv_r), _mm512_mul_pd(dz, inv_r), ri, rj, delta};
+      // std::max(max, x) keeps max where x is NaN; so does max_pd(x, max).
+      max_overlap = _mm512_mask_max_pd(max_overlap, g.valid, _mm512_div_pd(delta, _mm512_min_pd(rj, ri)), max_overlap);
+    }
+    for (std::size_t q = 0; q < ng; ++q) {
+      const Group g(ti + c0 + 8 * q, tj + c0 + 8 * q, cn - 8 * q);
+      const Four ua = load_fields(u, 8, g.i), ub = load_fields(u, 8, g.j);
+      const Four wa = load_fields(u + 4, 8, g.i), wb = load_fields(u + 4, 8, g.j);
+      const Geometry& e = geo[q];
+      // Spins: wx is the fourth field of the first half of Motion, wy and wz the first two of the second.
+      const V ax = _mm512_add_pd(_mm512_mul_pd(e.ri, ua.d), _mm512_mul_pd(e.rj, ub.d));
+      const V ay = _mm512_add_pd(_mm512_mul_pd(e.ri, wa.a), _mm512_mul_pd(e.rj, wb.a));
+      const V az = _mm512_add_pd(_mm512_mul_pd(e.ri, wa.b), _mm512_mul_pd(e.rj, wb.b));
+      const V rvx =
+          _mm512_add_pd(_mm512_sub_pd(ua.a, ub.a), _mm512_sub_pd(_mm512_mul_pd(ay, e.nz), _mm512_mul_pd(az, e.ny)));
+      const V rvy =
+          _mm512_add_pd(_mm512_sub_pd(ua.b, ub.b), _mm512_sub_pd(_mm512_mul_pd(az, e.nx), _mm512_mul_pd(ax, e.nz)));
+      const V rvz =
+          _mm512_add_pd(_mm512_sub_pd(ua.c, ub.c), _mm512_sub_pd(_mm512_mul_pd(ax, e.ny), _mm512_mul_pd(ay, e.nx)));
+      const __mmask8 large_i = _mm512_cmp_pd_mask(e.ri, r_split, _CMP_GT_OQ);
+      const __mmask8 large_j = _mm512_cmp_pd_mask(e.rj, r_split, _CMP_GT_OQ);
+      const __mmask8 one_large = large_i ^ large_j, both_large = large_i & large_j;
+      const V k = pick(one_large, both_large, law.k), gamma = pick(one_large, both_large, law.gamma);
+      const V mu = pick(one_large, both_large, law.mu), gamma_t = pick(one_large, both_large, law.gamma_t);
+      // contact_force (dem/contact.hpp), operation for operation, over this pass and the next.
+      const V vn =
+          _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(rvx, e.nx), _mm512_mul_pd(rvy, e.ny)), _mm512_mul_pd(rvz, e.nz));
+      const V fn = _mm512_add_pd(_mm512_mul_pd(k, e.delta), _mm512_mul_pd(gamma, vn));
+      const V vtx = _mm512_sub_pd(rvx, _mm512_mul_pd(vn, e.nx));
+      const V vty = _mm512_sub_pd(rvy, _mm512_mul_pd(vn, e.ny));
+      const V vtz = _mm512_sub_pd(rvz, _mm512_mul_pd(vn, e.nz));
+      const V vt = _mm512_sqrt_pd(
+          _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(vtx, vtx), _mm512_mul_pd(vty, vty)), _mm512_mul_pd(vtz, vtz)));
+      const V coulomb = _mm512_mul_pd(mu, _mm512_maskz_mov_pd(_mm512_cmp_pd_mask(fn, zero, _CMP_GT_OQ), fn));
+      sl[q] = {vtx, vty, vtz, vt, fn, coulomb, gamma_t};
+    }
+    for (std::size_t q = 0; q < ng; ++q) {
+      const Group g(ti + c0 + 8 * q, tj + c0 + 8 * q, cn - 8 * q);
+      const Geometry& e = geo[q];
+      const Sliding& v = sl[q];
+      const V viscous = _mm512_mul_pd(v.gamma_t, v.vt);
+      const V scale = _mm512_mask_blend_pd(_mm512_cmp_pd_mask(viscous, v.coulomb, _CMP_LE_OQ),
+                                           _mm512_div_pd(neg(v.coulomb), v.vt), neg(v.gamma_t));
+      const V ftx = _mm512_mul_pd(scale, v.vtx), fty = _mm512_mul_pd(scale, v.vty), ftz = _mm512_mul_pd(scale, v.vtz);
+      const V nfn = neg(v.fn);
+      const V fx = _mm512_add_pd(_mm512_mul_pd(nfn, e.nx), ftx);
+      const V fy = _mm512_add_pd(_mm512_mul_pd(nfn, e.ny), fty);
+      const V fz = _mm512_add_pd(_mm512_mul_pd(nfn, e.nz), ftz);
+      const V tx = _mm512_sub_pd(_mm512_mul_pd(e.ny, ftz), _mm512_mul_pd(e.nz, fty));
+      const V ty = _mm512_sub_pd(_mm512_mul_pd(e.nz, ftx), _mm512_mul_pd(e.nx, ftz));
+      const V tz = _mm512_sub_pd(_mm512_mul_pd(e.nx, fty), _mm512_mul_pd(e.ny, ftx));
+      const Eight to_i = transpose(fx, fy, fz, _mm512_mul_pd(e.ri, tx), _mm512_mul_pd(e.ri, ty),
+                                   _mm512_mul_pd(e.ri, tz), zero, zero);
+      const Eight to_j = transpose(neg(fx), neg(fy), neg(fz), _mm512_mul_pd(e.rj, tx), _mm512_mul_pd(e.rj, ty),
+                                   _mm512_mul_pd(e.rj, tz), zero, zero);
+      // x - y and x + (-y) round alike: the sums are those of the portable kernel.
+      const auto add = [&](std::size_t m, V on_i, V on_j) {
+        double* at = s + 8 * (g.i[m] + oi);
+        _mm512_store_pd(at, _mm512_add_pd(_mm512_load_pd(at), on_i));
+        at = s + 8 * (g.j[m] + oj);
+        _mm512_store_pd(at, _mm512_add_pd(_mm512_load_pd(at), on_j));
+      };
+      if (g.count == 8) {
+        add(0, to_i.v0, to_j.v0);
+        add(1, to_i.v1, to_j.v1);
+        add(2, to_i.v2, to_j.v2);
+        add(3, to_i.v3, to_j.v3);
+        add(4, to_i.v4, to_j.v4);
+        add(5, to_i.v5, to_j.v5);
+        add(6, to_i.v6, to_j.v6);
+        add(7, to_i.v7, to_j.v7);
+      } else {
+        const V on_i[8] = {to_i.v0, to_i.v1, to_i.v2, to_i.v3, to_i.v4, to_i.v5, to_i.v6, to_i.v7};
+        const V on_j[8] = {to_j.v0, to_j.v1, to_j.v2, to_j.v3, to_j.v4, to_j.v5, to_j.v6, to_j.v7};
+        for (std::size_t m = 0; m < g.count; ++m) add(m, on_i[m], on_j[m]);
+      }
     }
   }
   return _mm512_reduce_max_pd(max_overlap);

@@ -189,7 +189,7 @@ void expect_kernels_equal_portable(bool periodic) {
 
   std::vector<std::int32_t> tj;
   const std::vector<std::int32_t> ti = periodic ? touching<true>(b, tj) : touching<false>(b, tj);
-  // More than two of the AVX2 kernel's 64-pair passes, so that the last one runs short.
+  // More than two of the vector kernels' 64-pair chunks, so that the last one runs short.
   ASSERT_GT(ti.size(), 2 * 64 + 17);
   for (std::size_t count = ti.size() - 17; count <= ti.size(); ++count) {
     // The j in a window of their own, as in a block of wrapping pairs.
