@@ -503,16 +503,15 @@ struct WallTally {
   double max_overlap = 0;
 };
 
-// Gravity alone, the start of every force sum, for grains [i0, i1) into the sums [0, i1 - i0); a
-// grain's species told by its radius, as in the walls' coefficients.
-void gravity_sums(const double* __restrict radius, const Walls& w, const kernel::SumColumns s, std::int64_t i0,
-                  std::int64_t i1) {
+// Gravity alone, the start of every force sum, for grains [0, count) of radii `radius` into the sums;
+// a grain's species told by its radius, as in the walls' coefficients.
+void gravity_sums(const double* __restrict radius, const Walls& w, const kernel::SumColumns s, std::int64_t count) {
   double *__restrict fx = s.fx, *__restrict fy = s.fy, *__restrict fz = s.fz;
   double *__restrict tx = s.tx, *__restrict ty = s.ty, *__restrict tz = s.tz;
   const Vec3 ws = w.weight[small], wl = w.weight[large];
 #pragma omp simd
-  for (std::int64_t k = 0; k < i1 - i0; ++k) {
-    const bool is_large = radius[i0 + k] > w.r_split;
+  for (std::int64_t k = 0; k < count; ++k) {
+    const bool is_large = radius[k] > w.r_split;
     fx[k] = is_large ? wl.x : ws.x;
     fy[k] = is_large ? wl.y : ws.y;
     fz[k] = is_large ? wl.z : ws.z;
@@ -521,6 +520,17 @@ void gravity_sums(const double* __restrict radius, const Walls& w, const kernel:
     tz[k] = 0;
   }
 }
+
+// A piece of grains unpacked from the records, the per-grain pass's columns: it reads and writes
+// them in L1, and the records are written back from them after a drift. The structure of arrays
+// had been a second copy of the state, streamed in and out at every step (2e5 grains: from memory).
+struct Piece {
+  alignas(64) double x[close_piece], y[close_piece], z[close_piece], r[close_piece];
+  alignas(64) double vx[close_piece], vy[close_piece], vz[close_piece];
+  alignas(64) double wx[close_piece], wy[close_piece], wz[close_piece];
+  kernel::FieldColumns columns() { return {x, y, z, r, vx, vy, vz, wx, wy, wz}; }
+  kernel::GrainColumns grains() const { return {x, y, z, r, vx, vy, vz, wx, wy, wz}; }
+};
 
 // A piece's grains at the rim (Engine::plan_rim), gathered: positions, radii and motions in, the
 // cylinder's force and torque out.
@@ -561,21 +571,21 @@ WallTally add_cylinder(Rim& q, const Walls w, std::int64_t count) {
   return {contacts, max_overlap};
 }
 
-// The cylinder's force on grains g[0, count), all in [i0, i0 + close_piece), added into their sums s
-// (grain i at i - i0).
-WallTally add_cylinder(const GrainArrays a, const kernel::SumColumns s, const Walls w, const std::int32_t* g,
+// The cylinder's force on grains g[0, count), all in the piece that starts at grain i0, added into
+// their sums s (grain i at i - i0).
+WallTally add_cylinder(const Piece& c, const kernel::SumColumns s, const Walls w, const std::int32_t* g,
                        std::int64_t count, std::int64_t i0, Rim& q) {
   for (std::int64_t m = 0; m < count; ++m) {
-    const std::int64_t i = g[m];
-    q.x[m] = a.x[i];
-    q.y[m] = a.y[i];
-    q.r[m] = a.radius[i];
-    q.vx[m] = a.vx[i];
-    q.vy[m] = a.vy[i];
-    q.vz[m] = a.vz[i];
-    q.wx[m] = a.wx[i];
-    q.wy[m] = a.wy[i];
-    q.wz[m] = a.wz[i];
+    const std::int64_t k = g[m] - i0;
+    q.x[m] = c.x[k];
+    q.y[m] = c.y[k];
+    q.r[m] = c.r[k];
+    q.vx[m] = c.vx[k];
+    q.vy[m] = c.vy[k];
+    q.vz[m] = c.vz[k];
+    q.wx[m] = c.wx[k];
+    q.wy[m] = c.wy[k];
+    q.wz[m] = c.wz[k];
   }
   const WallTally t = add_cylinder(q, w, count);
   for (std::int64_t m = 0; m < count; ++m) {
@@ -600,43 +610,60 @@ struct Closed {
   Travel travel;
 };
 
-// Grains [i0, i1) once gravity, the pairs' and the cylinder's forces are summed into s (grain i at
-// i - i0): the caps' forces are added, in a pass over every grain (branch-free: away from a cap they
-// are exact zeros) that costs less than one over the few near the caps, whose scattered loads and
+// The per-grain constants and reference positions of a piece's grains, and where its forces go
+// (grain i0 + k at k).
+struct PieceGrains {
+  const double* __restrict inv_mass;
+  const double* __restrict inv_inertia;
+  const double* __restrict rx;
+  const double* __restrict ry;
+  const double* __restrict rz;
+  kernel::SumColumns f;
+};
+
+// Grains [k0, k1) of a piece once gravity, the pairs' and the cylinder's forces are summed into s:
+// the caps' forces are added, in a pass over every grain (branch-free: away from a cap they are
+// exact zeros) that costs less than one over the few near the caps, whose scattered loads and
 // stores it has to gather. Then Kick applies the closing half kick, and Drift (with Kick) the next
-// step's opening half kick and drift; without Drift the forces are stored in f.
-// Caps: whether a cap can reach these grains (end layers of the last build); elsewhere the cap
-// terms are left out. A function of its own, everything by value, so that the loop vectorises
+// step's opening half kick and drift, in the piece's columns; without Drift the forces are stored
+// in g.f. Caps: whether a cap can reach these grains (end layers of the last build); elsewhere the
+// cap terms are left out. A function of its own, everything by value, so that the loop vectorises
 // (inside the parallel region the shared captures defeat the vectoriser).
 template <bool Kick, bool Drift, bool Caps>
-Closed close_range(const GrainArrays a, const kernel::SumColumns s, double* __restrict x, double* __restrict y, double* __restrict z,
-                   const double* __restrict rx, const double* __restrict ry, const double* __restrict rz,
-                   const Walls w, double h, double step, std::int64_t i0, std::int64_t i1) {
+Closed close_range(const kernel::FieldColumns c, const kernel::SumColumns s, const PieceGrains g, const Walls w,
+                   double h, double step, std::int64_t k0, std::int64_t k1) {
+  double *__restrict x = c.x, *__restrict y = c.y, *__restrict z = c.z;
+  const double* __restrict rad = c.r;
+  double *__restrict cvx = c.vx, *__restrict cvy = c.vy, *__restrict cvz = c.vz;
+  double *__restrict cwx = c.wx, *__restrict cwy = c.wy, *__restrict cwz = c.wz;
+  const double *__restrict sfx = s.fx, *__restrict sfy = s.fy, *__restrict sfz = s.fz;
+  const double *__restrict stx = s.tx, *__restrict sty = s.ty, *__restrict stz = s.tz;
+  double *__restrict ofx = g.f.fx, *__restrict ofy = g.f.fy, *__restrict ofz = g.f.fz;
+  double *__restrict otx = g.f.tx, *__restrict oty = g.f.ty, *__restrict otz = g.f.tz;
   std::int64_t contacts = 0;
   double max_overlap = 0, max_d2 = 0, max_v2 = 0;
   const double cap_om = w.cap_omega;
 #pragma omp simd reduction(+ : contacts) reduction(max : max_overlap, max_d2, max_v2)
-  for (std::int64_t i = i0; i < i1; ++i) {
-    const double xi = x[i], yi = y[i], zi = z[i], r = a.radius[i];
-    const double vx = a.vx[i], vy = a.vy[i], vz = a.vz[i], wx = a.wx[i], wy = a.wy[i], wz = a.wz[i];
-    WallForce c{0, 0, 0, 0, 0, 0};
+  for (std::int64_t k = k0; k < k1; ++k) {
+    const double xi = x[k], yi = y[k], zi = z[k], r = rad[k];
+    const double vx = cvx[k], vy = cvy[k], vz = cvz[k], wx = cwx[k], wy = cwy[k], wz = cwz[k];
+    WallForce cf{0, 0, 0, 0, 0, 0};
     // Where no cap can reach the grain there is no overlap, and no division for it.
     if constexpr (Caps) {
       const PairCoefficients cc = pick(w.cap, r > w.r_split);
       const double gap_lo = w.cap_lo + r - zi, gap_hi = zi + r - w.cap_hi;
       const WallForce lo = wall_force(cc, gap_lo, r, 0.0, 0.0, -1.0, vx, vy, vz, wx, wy, wz, -cap_om * yi, cap_om * xi);
       const WallForce hi = wall_force(cc, gap_hi, r, 0.0, 0.0, 1.0, vx, vy, vz, wx, wy, wz, -cap_om * yi, cap_om * xi);
-      c = {lo.fx + hi.fx, lo.fy + hi.fy, lo.fz + hi.fz, lo.tx + hi.tx, lo.ty + hi.ty, lo.tz + hi.tz};
+      cf = {lo.fx + hi.fx, lo.fy + hi.fy, lo.fz + hi.fz, lo.tx + hi.tx, lo.ty + hi.ty, lo.tz + hi.tz};
       contacts += (gap_lo > 0) + (gap_hi > 0);
       const double overlap = std::max(gap_lo, gap_hi);
       max_overlap = std::max(max_overlap, (overlap > 0 ? overlap : 0.0) / r);
     }
-    const std::int64_t k = i - i0;
-    const double fx = s.fx[k] + c.fx, fy = s.fy[k] + c.fy, fz = s.fz[k] + c.fz;
-    const double tx = s.tx[k] + c.tx, ty = s.ty[k] + c.ty, tz = s.tz[k] + c.tz;
+    const double fx = sfx[k] + cf.fx, fy = sfy[k] + cf.fy, fz = sfz[k] + cf.fz;
+    const double tx = stx[k] + cf.tx, ty = sty[k] + cf.ty, tz = stz[k] + cf.tz;
     double ux = vx, uy = vy, uz = vz, sx = wx, sy = wy, sz = wz;
     if constexpr (Kick) {
-      const double im = a.inv_mass[i], ii = a.inv_inertia[i];
+      const double im = g.inv_mass[k], ii = g.inv_inertia[k];
       ux += h * im * fx;
       uy += h * im * fy;
       uz += h * im * fz;
@@ -651,27 +678,28 @@ Closed close_range(const GrainArrays a, const kernel::SumColumns s, double* __re
         sy += h * ii * ty;
         sz += h * ii * tz;
       }
-      a.vx[i] = ux;
-      a.vy[i] = uy;
-      a.vz[i] = uz;
-      a.wx[i] = sx;
-      a.wy[i] = sy;
-      a.wz[i] = sz;
+      cvx[k] = ux;
+      cvy[k] = uy;
+      cvz[k] = uz;
+      cwx[k] = sx;
+      cwy[k] = sy;
+      cwz[k] = sz;
     }
     if constexpr (Drift) {
-      x[i] = xi + step * ux;
-      y[i] = yi + step * uy;
-      z[i] = zi + step * uz;
-      const double dx = x[i] - rx[i], dy = y[i] - ry[i], dz = z[i] - rz[i];
+      const double nx = xi + step * ux, ny = yi + step * uy, nz = zi + step * uz;
+      x[k] = nx;
+      y[k] = ny;
+      z[k] = nz;
+      const double dx = nx - g.rx[k], dy = ny - g.ry[k], dz = nz - g.rz[k];
       max_d2 = std::max(max_d2, dx * dx + dy * dy + dz * dz);
       max_v2 = std::max(max_v2, ux * ux + uy * uy + uz * uz);
     } else {
-      a.fx[i] = fx;
-      a.fy[i] = fy;
-      a.fz[i] = fz;
-      a.tx[i] = tx;
-      a.ty[i] = ty;
-      a.tz[i] = tz;
+      ofx[k] = fx;
+      ofy[k] = fy;
+      ofz[k] = fz;
+      otx[k] = tx;
+      oty[k] = ty;
+      otz[k] = tz;
     }
   }
   return {{contacts, max_overlap}, {max_d2, max_v2}};
@@ -832,21 +860,12 @@ double Engine::forces_and_close(Close close) {
     // had cost a trip through the cache hierarchy (or memory) and back per grain and step.
     alignas(64) double scratch[6][close_piece];
     Rim rim;
+    Piece columns;
     const kernel::SumColumns sums{scratch[0], scratch[1], scratch[2], scratch[3], scratch[4], scratch[5]};
-    std::int64_t piece = 0;
-    const auto closing = [&](auto kick, auto drift, auto caps, std::int64_t lo, std::int64_t hi) {
-      if (lo >= hi) return;
-      const Closed c = close_range<decltype(kick)::value, decltype(drift)::value, decltype(caps)::value>(
-          a, sums.from(lo - piece), p_.x.data(), p_.y.data(), p_.z.data(), ref_x_.data(), ref_y_.data(), ref_z_.data(),
-          w, h, dt(), lo, hi);
-      contacts += c.walls.contacts;
-      max_overlap = std::max(max_overlap, c.walls.max_overlap);
-      max_d2 = std::max(max_d2, c.travel.max_d2);
-      max_v2 = std::max(max_v2, c.travel.max_v2);
-    };
     const auto close_piece_of = [&](std::int64_t i0, std::int64_t i1) {
-      piece = i0;
-      gravity_sums(a.radius, w, sums, i0, i1);
+      const std::int64_t count = i1 - i0;
+      kernel::unpack<kernel::native>(pos_.data() + i0, mot_.data() + i0, columns.columns(), count);
+      gravity_sums(columns.r, w, sums, count);
       const auto drain = [&](const Window& win) {
         const std::int64_t lo = std::max<std::int64_t>(i0, win.lo), hi = std::min<std::int64_t>(i1, win.hi);
         if (lo >= hi) return;
@@ -861,19 +880,34 @@ double Engine::forces_and_close(Close close) {
       // pass, with the caps' terms in the end layers.
       const auto rim_lo = std::lower_bound(rim_.begin(), rim_.end(), i0);
       const auto rim_hi = std::lower_bound(rim_lo, rim_.end(), i1);
-      const WallTally c = add_cylinder(a, sums, w, rim_.data() + (rim_lo - rim_.begin()), rim_hi - rim_lo, i0, rim);
+      const WallTally c = add_cylinder(columns, sums, w, rim_.data() + (rim_lo - rim_.begin()), rim_hi - rim_lo, i0, rim);
       contacts += c.contacts;
       max_overlap = std::max(max_overlap, c.max_overlap);
+      const PieceGrains g{p_.inv_mass.data() + i0, p_.inv_inertia.data() + i0,
+                          ref_x_.data() + i0,      ref_y_.data() + i0,
+                          ref_z_.data() + i0,      kernel::SumColumns{a.fx, a.fy, a.fz, a.tx, a.ty, a.tz}.from(i0)};
+      const auto closing = [&](auto kick, auto drift, auto caps, std::int64_t lo, std::int64_t hi) {
+        if (lo >= hi) return;
+        const Closed cl = close_range<decltype(kick)::value, decltype(drift)::value, decltype(caps)::value>(
+            columns.columns(), sums, g, w, h, dt(), lo - i0, hi - i0);
+        contacts += cl.walls.contacts;
+        max_overlap = std::max(max_overlap, cl.walls.max_overlap);
+        max_d2 = std::max(max_d2, cl.travel.max_d2);
+        max_v2 = std::max(max_v2, cl.travel.max_v2);
+      };
       const auto by_layers = [&](auto kick, auto drift) {
         closing(kick, drift, std::true_type{}, i0, std::min(i1, cap_lo));
         closing(kick, drift, std::false_type{}, std::max(i0, cap_lo), std::min(i1, cap_hi));
         closing(kick, drift, std::true_type{}, std::max(i0, cap_hi), i1);
       };
       if (close == Close::none) by_layers(std::false_type{}, std::false_type{});
-      if (close == Close::kick) by_layers(std::true_type{}, std::false_type{});
+      if (close == Close::kick) {
+        by_layers(std::true_type{}, std::false_type{});
+        store_columns(columns.grains(), i0, count);
+      }
       if (close == Close::kick_and_drift) {
         by_layers(std::true_type{}, std::true_type{});
-        pack_range(i0, i1);
+        kernel::pack<kernel::native>(columns.grains(), pos_.data() + i0, mot_.data() + i0, 0, count);
       }
     };
     // Pieces on a fixed grid, so that the pass's loops run in whole vectors.
@@ -975,6 +1009,26 @@ void Engine::pack_range(std::int64_t i0, std::int64_t i1) {
   kernel::pack<kernel::native>(c, pos_.data(), mot_.data(), i0, i1);
 }
 
+void Engine::store_columns(const kernel::GrainColumns& c, std::int64_t i0, std::int64_t count) {
+  const std::pair<const double*, std::vector<double>*> fields[] = {
+      {c.x, &p_.x}, {c.y, &p_.y}, {c.z, &p_.z}, {c.vx, &p_.vx}, {c.vy, &p_.vy},
+      {c.vz, &p_.vz}, {c.wx, &p_.wx}, {c.wy, &p_.wy}, {c.wz, &p_.wz}};
+  for (const auto& [from, to] : fields) std::copy_n(from, count, to->data() + i0);
+}
+
+void Engine::unpack_all() {
+  const std::int64_t n = static_cast<std::int64_t>(p_.size());
+#pragma omp parallel if (n >= parallel_threshold)
+  {
+    const GrainRange r = thread_grains(n);
+    const std::int64_t i = r.first;
+    const kernel::FieldColumns c{p_.x.data() + i,  p_.y.data() + i,  p_.z.data() + i,  p_.radius.data() + i,
+                                 p_.vx.data() + i, p_.vy.data() + i, p_.vz.data() + i, p_.wx.data() + i,
+                                 p_.wy.data() + i, p_.wz.data() + i};
+    kernel::unpack<kernel::native>(pos_.data() + i, mot_.data() + i, c, r.second - i);
+  }
+}
+
 void Engine::pack_all() {
   const std::int64_t n = static_cast<std::int64_t>(p_.size());
   pos_.resize(p_.size());
@@ -1038,7 +1092,11 @@ Engine::Advanced Engine::advance(std::int64_t steps, double max_overlap) {
   if (ref_x_.size() != p_.size()) rebuild();
   double max_d2 = kick_and_drift();
   for (std::int64_t done = 1;; ++done) {
-    if (list_due(max_d2)) rebuild();
+    // The drifts since the last step() wrote the records alone; the rebuild sorts the arrays.
+    if (list_due(max_d2)) {
+      unpack_all();
+      rebuild();
+    }
     const bool last = done >= steps;
     max_d2 = forces_and_close(last ? Close::kick : Close::kick_and_drift);
     ++step_;

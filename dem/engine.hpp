@@ -149,6 +149,11 @@ private:
   // The records of grains [i0, i1) from the arrays (inside a parallel region), or of all of them.
   void pack_range(std::int64_t i0, std::int64_t i1);
   void pack_all();
+  // Inside advance() the records are the grains' positions and motions: the drifts write them
+  // alone, and the arrays are brought up to date from them before a rebuild, and by the last step's
+  // closing kick (store_columns: a piece's columns, at grain i0).
+  void unpack_all();
+  void store_columns(const kernel::GrainColumns& c, std::int64_t i0, std::int64_t count);
   int cell_of(double x, double y, double z) const;
 
   EngineConfig cfg_;

@@ -28,6 +28,21 @@ void pack_portable(const GrainColumns& c, Position* pos, Motion* mot, std::int64
   }
 }
 
+void unpack_portable(const Position* pos, const Motion* mot, const FieldColumns& c, std::int64_t count) {
+  for (std::int64_t k = 0; k < count; ++k) {
+    c.x[k] = pos[k].x;
+    c.y[k] = pos[k].y;
+    c.z[k] = pos[k].z;
+    c.r[k] = pos[k].r;
+    c.vx[k] = mot[k].vx;
+    c.vy[k] = mot[k].vy;
+    c.vz[k] = mot[k].vz;
+    c.wx[k] = mot[k].wx;
+    c.wy[k] = mot[k].wy;
+    c.wz[k] = mot[k].wz;
+  }
+}
+
 void drain_portable(const SumColumns& f, Slot* slots, std::int64_t count) {
   for (std::int64_t g = 0; g < count; ++g) {
     Slot& s = slots[g];
@@ -455,6 +470,31 @@ void pack_avx2(const GrainColumns& c, Position* pos, Motion* mot, std::int64_t i
   pack_portable(c, pos, mot, i, i1);
 }
 
+// The indices of consecutive records, for the loaders above.
+constexpr std::int32_t identity4[4] = {0, 1, 2, 3};
+
+void unpack_avx2(const Position* pos, const Motion* mot, const FieldColumns& c, std::int64_t count) {
+  const double* p = &pos[0].x;
+  const double* u = &mot[0].vx;
+  std::int64_t k = 0;
+  for (; k + 4 <= count; k += 4) {
+    const Quad at = load_fields4(p + 4 * k, 4, identity4);
+    const Quad lo = load_fields4(u + 8 * k, 8, identity4);
+    const Pair hi = load_tail4(u + 8 * k, 8, identity4);
+    _mm256_storeu_pd(c.x + k, at.a);
+    _mm256_storeu_pd(c.y + k, at.b);
+    _mm256_storeu_pd(c.z + k, at.c);
+    _mm256_storeu_pd(c.r + k, at.d);
+    _mm256_storeu_pd(c.vx + k, lo.a);
+    _mm256_storeu_pd(c.vy + k, lo.b);
+    _mm256_storeu_pd(c.vz + k, lo.c);
+    _mm256_storeu_pd(c.wx + k, lo.d);
+    _mm256_storeu_pd(c.wy + k, hi.a);
+    _mm256_storeu_pd(c.wz + k, hi.b);
+  }
+  unpack_portable(pos + k, mot + k, c.from(k), count - k);
+}
+
 void drain_avx2(const SumColumns& f, Slot* slots, std::int64_t count) {
   double* __restrict s = &slots[0].fx;
   const Y zero = _mm256_setzero_pd();
@@ -777,6 +817,32 @@ void pack_avx512(const GrainColumns& c, Position* pos, Motion* mot, std::int64_t
   pack_portable(c, pos, mot, i, i1);
 }
 
+constexpr std::int32_t identity8[8] = {0, 1, 2, 3, 4, 5, 6, 7};
+
+void unpack_avx512(const Position* pos, const Motion* mot, const FieldColumns& c, std::int64_t count) {
+  const double* p = &pos[0].x;
+  const double* u = &mot[0].vx;
+  std::int64_t k = 0;
+  for (; k + 8 <= count; k += 8) {
+    const Four at = load_fields(p + 4 * k, 4, identity8);
+    _mm512_storeu_pd(c.x + k, at.a);
+    _mm512_storeu_pd(c.y + k, at.b);
+    _mm512_storeu_pd(c.z + k, at.c);
+    _mm512_storeu_pd(c.r + k, at.d);
+    const double* m = u + 8 * k;
+    const Eight f = transpose(_mm512_load_pd(m), _mm512_load_pd(m + 8), _mm512_load_pd(m + 16), _mm512_load_pd(m + 24),
+                              _mm512_load_pd(m + 32), _mm512_load_pd(m + 40), _mm512_load_pd(m + 48),
+                              _mm512_load_pd(m + 56));
+    _mm512_storeu_pd(c.vx + k, f.v0);
+    _mm512_storeu_pd(c.vy + k, f.v1);
+    _mm512_storeu_pd(c.vz + k, f.v2);
+    _mm512_storeu_pd(c.wx + k, f.v3);
+    _mm512_storeu_pd(c.wy + k, f.v4);
+    _mm512_storeu_pd(c.wz + k, f.v5);
+  }
+  unpack_portable(pos + k, mot + k, c.from(k), count - k);
+}
+
 void drain_avx512(const SumColumns& f, Slot* slots, std::int64_t count) {
   double *__restrict fx = f.fx, *__restrict fy = f.fy, *__restrict fz = f.fz;
   double *__restrict tx = f.tx, *__restrict ty = f.ty, *__restrict tz = f.tz;
@@ -812,6 +878,17 @@ void pack(const GrainColumns& c, Position* pos, Motion* mot, std::int64_t i0, st
   if constexpr (isa == Isa::avx2) return pack_avx2(c, pos, mot, i0, i1);
 #endif
   pack_portable(c, pos, mot, i0, i1);
+}
+
+template <Isa isa>
+void unpack(const Position* pos, const Motion* mot, const FieldColumns& c, std::int64_t count) {
+#ifdef __AVX512F__
+  if constexpr (isa == Isa::avx512) return unpack_avx512(pos, mot, c, count);
+#endif
+#ifdef __AVX2__
+  if constexpr (isa == Isa::avx2) return unpack_avx2(pos, mot, c, count);
+#endif
+  unpack_portable(pos, mot, c, count);
 }
 
 template <Isa isa, bool Periodic>
@@ -865,6 +942,7 @@ void drain(const SumColumns& f, Slot* slots, std::int64_t count) {
 }
 
 template void pack<Isa::portable>(const GrainColumns&, Position*, Motion*, std::int64_t, std::int64_t);
+template void unpack<Isa::portable>(const Position*, const Motion*, const FieldColumns&, std::int64_t);
 template std::size_t close_pairs<Isa::portable, false>(const std::int32_t*, const std::int32_t*, std::size_t, double,
                                                        const Position*, double, std::int32_t*, std::int32_t*);
 template std::size_t close_pairs<Isa::portable, true>(const std::int32_t*, const std::int32_t*, std::size_t, double,
@@ -884,6 +962,7 @@ template std::size_t append_within<Isa::portable, true>(std::int32_t, double, do
 template void drain<Isa::portable>(const SumColumns&, Slot*, std::int64_t);
 #ifdef __AVX512F__
 template void pack<Isa::avx512>(const GrainColumns&, Position*, Motion*, std::int64_t, std::int64_t);
+template void unpack<Isa::avx512>(const Position*, const Motion*, const FieldColumns&, std::int64_t);
 template std::size_t close_pairs<Isa::avx512, false>(const std::int32_t*, const std::int32_t*, std::size_t, double,
                                                      const Position*, double, std::int32_t*, std::int32_t*);
 template std::size_t close_pairs<Isa::avx512, true>(const std::int32_t*, const std::int32_t*, std::size_t, double,
@@ -904,6 +983,7 @@ template void drain<Isa::avx512>(const SumColumns&, Slot*, std::int64_t);
 #endif
 #ifdef __AVX2__
 template void pack<Isa::avx2>(const GrainColumns&, Position*, Motion*, std::int64_t, std::int64_t);
+template void unpack<Isa::avx2>(const Position*, const Motion*, const FieldColumns&, std::int64_t);
 template std::size_t close_pairs<Isa::avx2, false>(const std::int32_t*, const std::int32_t*, std::size_t, double,
                                                      const Position*, double, std::int32_t*, std::int32_t*);
 template std::size_t close_pairs<Isa::avx2, true>(const std::int32_t*, const std::int32_t*, std::size_t, double,

@@ -58,6 +58,13 @@ inline double axial_image(double dz, double l) {
 struct GrainColumns {
   const double *x, *y, *z, *r, *vx, *vy, *vz, *wx, *wy, *wz;
 };
+// The same fields as writable columns: a piece of grains unpacked from the records.
+struct FieldColumns {
+  double *x, *y, *z, *r, *vx, *vy, *vz, *wx, *wy, *wz;
+  FieldColumns from(std::ptrdiff_t k) const {
+    return {x + k, y + k, z + k, r + k, vx + k, vy + k, vz + k, wx + k, wy + k, wz + k};
+  }
+};
 struct SumColumns {
   double *fx, *fy, *fz, *tx, *ty, *tz;
   SumColumns from(std::ptrdiff_t k) const { return {fx + k, fy + k, fz + k, tx + k, ty + k, tz + k}; }
@@ -66,6 +73,10 @@ struct SumColumns {
 // Grains [i0, i1) from the columns into the records.
 template <Isa isa>
 void pack(const GrainColumns& c, Position* pos, Motion* mot, std::int64_t i0, std::int64_t i1);
+
+// Records [0, count) into the columns [0, count): pack's inverse.
+template <Isa isa>
+void unpack(const Position* pos, const Motion* mot, const FieldColumns& c, std::int64_t count);
 
 // The pairs pi/pj[0, count) closer than `gap` to touching, in order, into out_i/out_j (which hold
 // `count`); returns their number.
