@@ -63,14 +63,15 @@ constexpr int x_bins = 8;
 // Grains closed at a time (forces_and_close): their sums, 6 x 8 bytes a grain, stay in L1.
 constexpr std::int64_t close_piece = 256;
 
-// The cache lines of grains [from, to) in the pair loop's records, and in its slots (grain g at
-// g + o), fetched ahead of the loop: two positions to a line, one motion, one slot.
-void prefetch_lines(const kernel::Position* pos, const kernel::Motion* mot, const kernel::Slot* slots,
-                    std::ptrdiff_t o, std::int32_t from, std::int32_t to) {
+// The cache lines of grains [from, to) in the pair loop's motions and in its slots (grain g at
+// g + o), fetched into L2 ahead of the loop, whose first pass fetches a group's into L1. Not their
+// positions: the filter read those just before. Inlined: as a function of its own, GCC found it
+// free of effects (prefetches are) and dropped its calls.
+[[gnu::always_inline]] inline void prefetch_lines(const kernel::Motion* mot, const kernel::Slot* slots, std::ptrdiff_t o,
+                                                  std::int32_t from, std::int32_t to) {
   for (std::int32_t g = from; g < to; ++g) {
-    if (g % 2 == 0) __builtin_prefetch(pos + g);
-    __builtin_prefetch(mot + g);
-    __builtin_prefetch(slots + g + o);
+    __builtin_prefetch(mot + g, 0, 2);
+    __builtin_prefetch(slots + g + o, 0, 2);
   }
 }
 }  // namespace
@@ -783,7 +784,7 @@ void Engine::block_forces(int b, const kernel::PairLaw& law, bool refresh_near, 
     const std::size_t cn = std::min(chunk, n - c0);
     if (prefetch) {
       const auto [from, to] = ahead.next(ti, c0, chunk, n);
-      prefetch_lines(pos, mot, slots, oi, from, to);
+      prefetch_lines(mot, slots, oi, from, to);
     }
     max_overlap = std::max(max_overlap,
                            kernel::pair_forces<isa, Periodic>(law, pos, mot, ti + c0, tj + c0, cn, slots, oi, oj));
