@@ -278,19 +278,30 @@ void Engine::plan_blocks() {
   // Pairs that wrap around a periodic axis touch both ends of the particle order; they go to
   // a last block of their own so the other blocks keep compact buffer ranges.
   const std::size_t np = pair_i_.size();
-  std::vector<std::int32_t> wrap_i, wrap_j, keep_i, keep_j;
+  std::size_t regular = np;
   if (cfg_.periodic) {
-    for (std::size_t k = 0; k < np; ++k) {
-      const bool wraps = pair_j_[k] < pair_i_[k];  // j sits in a layer wrapped to z = 0
-      (wraps ? wrap_i : keep_i).push_back(pair_i_[k]);
-      (wraps ? wrap_j : keep_j).push_back(pair_j_[k]);
+    // Only the last layer's grains reach a layer wrapped to z = 0 (their j then sit before them):
+    // the list's tail from its first such i is split, the rest of it left where it is (a pass
+    // over the whole list, serial, had been 2 % of a step at 2e5 grains).
+    const std::int32_t last_layer = cell_start_[static_cast<std::size_t>((nz_ - 1) * nx_ * ny_)];
+    const std::size_t tail =
+        static_cast<std::size_t>(std::lower_bound(pair_i_.begin(), pair_i_.end(), last_layer) - pair_i_.begin());
+    std::vector<std::int32_t> wrap_i, wrap_j;
+    std::size_t kept = tail;
+    for (std::size_t k = tail; k < np; ++k) {
+      if (pair_j_[k] < pair_i_[k]) {
+        wrap_i.push_back(pair_i_[k]);
+        wrap_j.push_back(pair_j_[k]);
+      } else {
+        pair_i_[kept] = pair_i_[k];
+        pair_j_[kept] = pair_j_[k];
+        ++kept;
+      }
     }
-    keep_i.insert(keep_i.end(), wrap_i.begin(), wrap_i.end());
-    keep_j.insert(keep_j.end(), wrap_j.begin(), wrap_j.end());
-    pair_i_.swap(keep_i);
-    pair_j_.swap(keep_j);
+    std::copy(wrap_i.begin(), wrap_i.end(), pair_i_.begin() + static_cast<std::ptrdiff_t>(kept));
+    std::copy(wrap_j.begin(), wrap_j.end(), pair_j_.begin() + static_cast<std::ptrdiff_t>(kept));
+    regular = kept;
   }
-  const std::size_t regular = np - wrap_i.size();
   const int block_count = block_count_for(nz_);
   const int nblocks = block_count - (cfg_.periodic ? 1 : 0);
   blocks_.assign(block_count, Block{});
