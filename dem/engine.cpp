@@ -126,29 +126,72 @@ int Engine::cell_of(double x, double y, double z) const {
   return (iz * ny_ + iy) * nx_ + ix;
 }
 
-void Engine::fill_cells(const double* x, const double* y, const double* z,
-                        std::vector<std::int32_t>& cell_id) {
-  const std::size_t n = p_.size();
-  const int cells = nx_ * ny_ * nz_;
-  cell_start_.assign(cells + 1, 0);  // counts first, then starts
-  cell_id.resize(n);
-#pragma omp parallel for schedule(static) if (static_cast<std::int64_t>(n) >= parallel_threshold)
-  for (std::size_t i = 0; i < n; ++i) cell_id[i] = cell_of(x[i], y[i], z[i]);
-  for (std::size_t i = 0; i < n; ++i) ++cell_start_[cell_id[i] + 1];
-  for (int c = 0; c < cells; ++c) cell_start_[c + 1] += cell_start_[c];
+void Engine::order_by_cell(const double* x, const double* y, const double* z, std::vector<std::int32_t>& cell_id) {
+  const std::int64_t n = static_cast<std::int64_t>(p_.size());
+  const int layer = nx_ * ny_;
+  cell_start_.resize(static_cast<std::size_t>(layer) * nz_ + 1);
+  cell_id.resize(p_.size());
+  scratch_index_.resize(p_.size());
+  by_layer_.resize(p_.size());
+  std::vector<std::int64_t> at;           // per thread and layer: counts, then where its grains go
+  std::vector<std::int64_t> layer_start(static_cast<std::size_t>(nz_) + 1);
+#pragma omp parallel if (n >= parallel_threshold)
+  {
+    const int t = omp_get_thread_num(), nt = omp_get_num_threads();
+#pragma omp single
+    at.assign(static_cast<std::size_t>(nt) * nz_, 0);
+    const GrainRange r = thread_grains(n);
+    std::int64_t* mine = at.data() + static_cast<std::ptrdiff_t>(t) * nz_;
+    for (std::int64_t i = r.first; i < r.second; ++i) {
+      cell_id[i] = cell_of(x[i], y[i], z[i]);
+      ++mine[cell_id[i] / layer];
+    }
+#pragma omp barrier
+#pragma omp single
+    {
+      std::int64_t sum = 0;
+      for (int l = 0; l < nz_; ++l) {
+        layer_start[l] = sum;
+        for (int u = 0; u < nt; ++u) {
+          const std::int64_t c = at[static_cast<std::size_t>(u) * nz_ + l];
+          at[static_cast<std::size_t>(u) * nz_ + l] = sum;
+          sum += c;
+        }
+      }
+      layer_start[nz_] = sum;
+    }
+    // Stable by layer: a thread's grains of a layer follow those of the threads before it.
+    for (std::int64_t i = r.first; i < r.second; ++i) by_layer_[mine[cell_id[i] / layer]++] = static_cast<std::int32_t>(i);
+#pragma omp barrier
+    // Then each layer by cell, stably, and the layer's part of the cells' starts.
+    std::vector<std::int32_t> count(static_cast<std::size_t>(layer) + 1);
+#pragma omp for schedule(static)
+    for (int l = 0; l < nz_; ++l) {
+      std::fill(count.begin(), count.end(), 0);
+      const std::int64_t lo = layer_start[l], hi = layer_start[l + 1];
+      const int base = l * layer;
+      for (std::int64_t k = lo; k < hi; ++k) ++count[cell_id[by_layer_[k]] - base + 1];
+      for (int c = 0; c < layer; ++c) count[c + 1] += count[c];
+      for (int c = 0; c < layer; ++c) cell_start_[base + c] = static_cast<int>(lo + count[c]);
+      for (std::int64_t k = lo; k < hi; ++k) {
+        const std::int32_t i = by_layer_[k];
+        scratch_index_[lo + count[cell_id[i] - base]++] = i;
+      }
+    }
+  }
+  cell_start_.back() = static_cast<int>(n);
 }
 
 void Engine::sort_by_cell() {
   const std::size_t n = p_.size();
   if (cfg_.periodic) {
     const double l = cfg_.drum_length;
-    for (double& z : p_.z) z -= l * std::floor(z / l);
+    double* z = p_.z.data();
+#pragma omp parallel for schedule(static) if (static_cast<std::int64_t>(n) >= parallel_threshold)
+    for (std::size_t i = 0; i < n; ++i) z[i] -= l * std::floor(z[i] / l);
   }
   std::vector<std::int32_t> cell_id;
-  fill_cells(p_.x.data(), p_.y.data(), p_.z.data(), cell_id);
-  scratch_index_.resize(n);
-  std::vector<int> fill(cell_start_.begin(), cell_start_.end() - 1);
-  for (std::size_t i = 0; i < n; ++i) scratch_index_[fill[cell_id[i]]++] = static_cast<std::int32_t>(i);
+  order_by_cell(p_.x.data(), p_.y.data(), p_.z.data(), cell_id);
 
   // Counting sort is stable: an already sorted state maps to itself (resume relies on it).
   // Each array is gathered into its own scratch array and swapped, so capacity is reused.
@@ -405,7 +448,7 @@ bool Engine::restore(Particles p, std::vector<double> ref_x, std::vector<double>
   ref_y_ = std::move(ref_y);
   ref_z_ = std::move(ref_z);
   std::vector<std::int32_t> cell_id;
-  fill_cells(ref_x_.data(), ref_y_.data(), ref_z_.data(), cell_id);
+  order_by_cell(ref_x_.data(), ref_y_.data(), ref_z_.data(), cell_id);
   step_ = step;
   if (!std::is_sorted(cell_id.begin(), cell_id.end())) {
     rebuild();

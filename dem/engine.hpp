@@ -140,7 +140,10 @@ private:
   };
   template <bool Periodic>
   void layer_pairs(int z0, int z1, const double* x, const double* y, const double* z, PairBuffer& out) const;
-  void fill_cells(const double* x, const double* y, const double* z, std::vector<std::int32_t>& cell_id);
+  // The grains' cells (cell_id), the order that sorts them by cell, stably (scratch_index_), and the
+  // cells' starts in it (cell_start_): by layer, then within each layer, in parallel, the result
+  // that of one counting sort for any number of threads.
+  void order_by_cell(const double* x, const double* y, const double* z, std::vector<std::int32_t>& cell_id);
   // The positions of a build, copied as the reference positions (unless they are those).
   void set_reference(const double* x, const double* y, const double* z);
   void plan_blocks();
@@ -214,7 +217,7 @@ private:
   };
   std::vector<std::vector<Range>> deferred_;
   std::vector<std::int32_t> rim_;  // plan_rim(), from the reference positions
-  std::vector<std::int32_t> scratch_index_;
+  std::vector<std::int32_t> scratch_index_, by_layer_;
   std::vector<std::vector<double>> scratch_d_;  // one per permuted array
 };
 
