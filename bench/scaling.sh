@@ -4,8 +4,11 @@
 # R = 96 mm, 8 small per large at equal volume, 13,050 grains per 0.40 m) with a periodic axis
 # whose length grows with N, so the bed's depth and every grain's surroundings stay the same.
 # Per N: pour, settle for 0.2 s (the fall over one diameter; the bed's contacts are made) and
-# rotate a quarter turn (spin-up, its wall time recorded; every size then rotates steadily, so the
-# timed windows, short for large N and long for small, see the same flow), then REPS resumed runs of max(2000, 5e7/N)
+# rotate three quarters of a turn (spin-up, its wall time recorded). After a quarter turn the bed was
+# still compacting: timed from there, 2e5 grains (0.02 turn) had 0.94 contacts a grain and a list
+# rebuild every 20 steps, 2e3 grains (0.5 turn) 1.63 and 37, so the sizes were timed in different
+# flows. From 0.75 turn on every size rotates steadily (each timed run's contacts per grain and
+# steps per rebuild are recorded, to show it). Then REPS resumed runs of max(2000, 5e7/N)
 # steps on 1 and 2 threads from that checkpoint, each under /usr/bin/time -v (peak RSS),
 # interleaved over sizes and thread counts so that the machine's slow periods spread evenly.
 # In the same repetitions, bench/floor runs on each checkpoint: the floor of the design at that
@@ -37,7 +40,7 @@ commit=$(bench_commit)
 machine=$(bench_machine)
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-echo "kind,grains,threads,rep,steps,wall_s,psteps_per_s,max_rss_kb,drum_length_m,omp_wait_policy,commit,date,machine" > "$out"
+echo "kind,grains,threads,rep,steps,wall_s,psteps_per_s,max_rss_kb,contacts_per_grain,steps_per_rebuild,drum_length_m,omp_wait_policy,commit,date,machine" > "$out"
 # OpenMP's spinning barrier collapses when the cores are shared (10x slower on 2 threads with
 # other work running): OMP_WAIT_POLICY=passive is then the meaningful setting; it is recorded.
 policy=${OMP_WAIT_POLICY:-default}
@@ -45,7 +48,7 @@ policy=${OMP_WAIT_POLICY:-default}
 # Samples every 0.01 rotation (~500 steps): the frame's cost is timed, as a run pays it.
 common=(--set drum.axis=periodic --set fill.max_settle_time=0.2 --set output.sample_interval=0.01
         --set output.snapshot_interval=1000 --set output.checkpoint_interval=1000)
-spinup=0.25
+spinup=0.75
 declare -A size until length fsteps
 for n in "${grains[@]}"; do
   nl=$(( (n + 4) / 9 )); ns=$(( 8 * nl )); total=$(( ns + nl ))
@@ -56,7 +59,7 @@ for n in "${grains[@]}"; do
     --set time.rotations=$spinup "${common[@]}" ${size[$total]} 2>"$work/spin.log" >/dev/null
   wall=$(awk '/Elapsed \(wall clock\)/{n=split($NF,a,":"); s=0; for(i=1;i<=n;i++) s=s*60+a[i]; print s}' "$work/spin.time")
   rss=$(awk '/Maximum resident set size/{print $NF}' "$work/spin.time")
-  echo "spinup,$total,2,1,,$wall,,$rss,${length[$total]},$policy,$commit,$(date -u +%FT%TZ),$machine" | tee -a "$out"
+  echo "spinup,$total,2,1,,$wall,,$rss,,,${length[$total]},$policy,$commit,$(date -u +%FT%TZ),$machine" | tee -a "$out"
   spr=$(awk '/dt = /{for(i=1;i<=NF;i++) if($i=="dt") {print 1/(0.5*$(i+2)); exit}}' "$work/spin.log")
   steps=$(( 50000000 / total )); [ "$steps" -ge 2000 ] || steps=2000
   # The floor rebuilds its list before every step (untimed, but not free): fewer steps.
@@ -76,13 +79,15 @@ for rep in $(seq "$reps"); do
       # "drumseg run: N grains, S steps in W s: R p-steps/s; wrote ..."
       read -r g nsteps w rate < <(echo "$line" | sed -E 's/.*: ([0-9]+) grains, ([0-9]+) steps in ([0-9.e+-]+) s: ([0-9.e+-]+) p-steps.*/\1 \2 \3 \4/')
       rss=$(awk '/Maximum resident set size/{print $NF}' "$work/r.time")
-      echo "timed,$g,$t,$rep,$nsteps,$w,$rate,$rss,${length[$total]},$policy,$commit,$(date -u +%FT%TZ),$machine" | tee -a "$out"
+      # "drumseg run: neighbour list P pairs per grain, rebuilt every S steps (F % of the time); C contacts per grain"
+      read -r every contacts < <(sed -nE 's/.*rebuilt every ([0-9.e+-]+) steps.*; ([0-9.e+-]+) contacts per grain.*/\1 \2/p' "$work/r.log" | tail -n 1)
+      echo "timed,$g,$t,$rep,$nsteps,$w,$rate,$rss,$contacts,$every,${length[$total]},$policy,$commit,$(date -u +%FT%TZ),$machine" | tee -a "$out"
     done
     # bench/floor's rows: kernel,threads,grains,steps,wall_s,psteps_per_s,cpu_s,commit
     build/bench/floor "$work/s$total.h5.ckpt" "${fsteps[$total]}" 1 1,2 2>"$work/f.csv" >/dev/null
     tail -n +2 "$work/f.csv" | while IFS=, read -r kernel t g nsteps w rate _; do
       kind=floor; [ "$kernel" = engine ] && kind=floor_engine
-      echo "$kind,$g,$t,$rep,$nsteps,$w,$rate,,${length[$total]},$policy,$commit,$(date -u +%FT%TZ),$machine"
+      echo "$kind,$g,$t,$rep,$nsteps,$w,$rate,,,,${length[$total]},$policy,$commit,$(date -u +%FT%TZ),$machine"
     done | tee -a "$out"
   done
 done
@@ -94,15 +99,17 @@ import collections, csv, statistics, sys
 rows = list(csv.DictReader(open(sys.argv[1])))
 rates = collections.defaultdict(list)
 rss = collections.defaultdict(list)
+flow = collections.defaultdict(list)
 for r in rows:
     if r["kind"] in ("timed", "floor", "floor_engine"):
         key = (r["kind"], int(r["threads"]), int(r["grains"]))
         rates[key].append(float(r["psteps_per_s"]))
         if r["kind"] == "timed":
             rss[key[1:]].append(float(r["max_rss_kb"]))
+            flow[key[1:]].append((float(r["contacts_per_grain"]), float(r["steps_per_rebuild"])))
 with open(sys.argv[2], "w") as f:
     f.write("grains,threads,runs,median_psteps_per_s,median_ns_per_pstep,median_max_rss_kb,"
-            "bytes_per_grain_from_previous,floor_ns_per_pstep,engine_over_floor\n")
+            "bytes_per_grain_from_previous,floor_ns_per_pstep,engine_over_floor,contacts_per_grain,steps_per_rebuild\n")
     for t in (1, 2):
         previous = None
         for g in sorted(k[2] for k in rates if k[0] == "timed" and k[1] == t):
@@ -113,8 +120,10 @@ with open(sys.argv[2], "w") as f:
             engine = rates.get(("floor_engine", t, g))
             floor_ns = "%.4g" % (1e9 / statistics.median(floor)) if floor else ""
             ratio = "%.3f" % (statistics.median(engine) / statistics.median(floor)) if floor and engine else ""
-            f.write("%d,%d,%d,%.4g,%.4g,%d,%s,%s,%s\n" % (g, t, len(rates[("timed", t, g)]), rate, 1e9 / rate, mem,
-                                                       per, floor_ns, ratio))
+            contacts = statistics.median(c for c, _ in flow[(t, g)])
+            every = statistics.median(e for _, e in flow[(t, g)])
+            f.write("%d,%d,%d,%.4g,%.4g,%d,%s,%s,%s,%.3g,%.3g\n" % (g, t, len(rates[("timed", t, g)]), rate, 1e9 / rate,
+                                                                 mem, per, floor_ns, ratio, contacts, every))
             previous = (g, mem)
 EOF
 cat "$summary"
