@@ -25,6 +25,11 @@ double process_cpu_seconds() {
 
 // Below this many grains a parallel region costs more than it saves.
 constexpr std::int64_t parallel_threshold = 1024;
+// Nor in a drum of fewer cell layers: there the layers the threads' blocks share (and a periodic
+// drum's two end layers) are most of the grains, closed after the barrier by either thread, and their
+// records and slots cross between the cores at every step (1,998 grains in 5 layers, periodic: 2
+// threads ran 0.85x of 1; 6,300 grains in 16 layers, 1.25x).
+constexpr int parallel_layers = 8;
 
 // The grains [first, second) of the calling thread inside a parallel region. The per-grain passes
 // of the rebuild and the first drift split the grains this way (the step's own pass closes those
@@ -103,6 +108,10 @@ Engine::Engine(EngineConfig config) : cfg_(std::move(config)) {
 
 int Engine::threads() const { return omp_get_max_threads(); }
 
+bool Engine::parallel() const {
+  return static_cast<std::int64_t>(p_.size()) >= parallel_threshold && nz_ >= parallel_layers;
+}
+
 void Engine::add(Species s, double x, double y, double z, std::int64_t id) {
   const std::size_t i = p_.size();
   p_.resize(i + 1);
@@ -135,7 +144,7 @@ void Engine::order_by_cell(const double* x, const double* y, const double* z, st
   by_layer_.resize(p_.size());
   std::vector<std::int64_t> at;           // per thread and layer: counts, then where its grains go
   std::vector<std::int64_t> layer_start(static_cast<std::size_t>(nz_) + 1);
-#pragma omp parallel if (n >= parallel_threshold)
+#pragma omp parallel if (parallel())
   {
     const int t = omp_get_thread_num(), nt = omp_get_num_threads();
 #pragma omp single
@@ -187,7 +196,7 @@ void Engine::sort_by_cell() {
   if (cfg_.periodic) {
     const double l = cfg_.drum_length;
     double* z = p_.z.data();
-#pragma omp parallel for schedule(static) if (static_cast<std::int64_t>(n) >= parallel_threshold)
+#pragma omp parallel for schedule(static) if (parallel())
     for (std::size_t i = 0; i < n; ++i) z[i] -= l * std::floor(z[i] / l);
   }
   std::vector<std::int32_t> cell_id;
@@ -207,7 +216,7 @@ void Engine::sort_by_cell() {
   std::vector<std::int32_t> label(n);
   // By grain range (thread_grains), not by array: split by array, half of every thread's
   // grains would sit in the other core's cache after every rebuild.
-#pragma omp parallel if (static_cast<std::int64_t>(n) >= parallel_threshold)
+#pragma omp parallel if (parallel())
   {
     const GrainRange r = thread_grains(static_cast<std::int64_t>(n));
     for (int a = 0; a < count; ++a) {
@@ -296,7 +305,7 @@ void Engine::build_pairs(const double* px, const double* py, const double* pz) {
     grain_index_.resize(p_.size());
     std::iota(grain_index_.begin(), grain_index_.end(), 0);
   }
-#pragma omp parallel for schedule(static) if (static_cast<std::int64_t>(p_.size()) >= parallel_threshold)
+#pragma omp parallel for schedule(static) if (parallel())
   for (int part = 0; part < parts; ++part) {
     const int z0 = nz_ * part / parts, z1 = nz_ * (part + 1) / parts;
     if (cfg_.periodic)
@@ -309,7 +318,7 @@ void Engine::build_pairs(const double* px, const double* py, const double* pz) {
   pair_i_.resize(at[parts]);
   pair_j_.resize(at[parts]);
   // Joined by the thread that found them, which is about the one whose blocks use them.
-#pragma omp parallel for schedule(static) if (static_cast<std::int64_t>(p_.size()) >= parallel_threshold)
+#pragma omp parallel for schedule(static) if (parallel())
   for (int part = 0; part < parts; ++part) {
     const PairBuffer& b = layer_buffers_[part];
     std::copy_n(b.i.begin(), b.count, pair_i_.begin() + static_cast<std::ptrdiff_t>(at[part]));
@@ -369,7 +378,7 @@ void Engine::plan_blocks() {
     std::int32_t lo_i, hi_i, lo_j, hi_j, ahead;
   };
   std::vector<Span> spans(block_count);
-#pragma omp parallel for schedule(static) if (static_cast<std::int64_t>(p_.size()) >= parallel_threshold)
+#pragma omp parallel for schedule(static) if (parallel())
   for (int b = 0; b < block_count; ++b) {
     const std::int32_t n = static_cast<std::int32_t>(p_.size());
     Span sp{n, 0, n, 0, 0};
@@ -885,7 +894,7 @@ double Engine::forces_and_close(Close close) {
   deferred_.resize(static_cast<std::size_t>(std::max(threads(), 1)));
   std::int64_t contacts = 0;
   double max_overlap = 0, max_d2 = 0, max_v2 = 0;
-#pragma omp parallel reduction(+ : contacts) reduction(max : max_overlap, max_d2, max_v2) if (n >= parallel_threshold)
+#pragma omp parallel reduction(+ : contacts) reduction(max : max_overlap, max_d2, max_v2) if (parallel())
   {
     const int t = omp_get_thread_num(), nt = omp_get_num_threads();
     // Contiguous blocks per thread: a block goes to the thread whose even share of the list holds
@@ -1073,7 +1082,7 @@ void Engine::store_columns(const kernel::GrainColumns& c, std::int64_t i0, std::
 
 void Engine::unpack_all() {
   const std::int64_t n = static_cast<std::int64_t>(p_.size());
-#pragma omp parallel if (n >= parallel_threshold)
+#pragma omp parallel if (parallel())
   {
     const GrainRange r = thread_grains(n);
     const std::int64_t i = r.first;
@@ -1088,7 +1097,7 @@ void Engine::pack_all() {
   const std::int64_t n = static_cast<std::int64_t>(p_.size());
   pos_.resize(p_.size());
   mot_.resize(p_.size());
-#pragma omp parallel if (n >= parallel_threshold)
+#pragma omp parallel if (parallel())
   {
     const GrainRange r = thread_grains(n);
     pack_range(r.first, r.second);
@@ -1099,7 +1108,7 @@ void Engine::set_reference(const double* px, const double* py, const double* pz)
   const std::int64_t n = static_cast<std::int64_t>(p_.size());
   if (px == ref_x_.data()) return;
   for (auto* v : {&ref_x_, &ref_y_, &ref_z_}) v->resize(p_.size());
-#pragma omp parallel if (n >= parallel_threshold)
+#pragma omp parallel if (parallel())
   {
     const GrainRange r = thread_grains(n);
     std::copy(px + r.first, px + r.second, ref_x_.data() + r.first);
@@ -1112,7 +1121,7 @@ double Engine::kick_and_drift() {
   const std::int64_t n = static_cast<std::int64_t>(p_.size());
   const GrainArrays a = arrays_of(p_);
   double max_d2 = 0, max_v2 = 0;
-#pragma omp parallel reduction(max : max_d2, max_v2) if (n >= parallel_threshold)
+#pragma omp parallel reduction(max : max_d2, max_v2) if (parallel())
   {
     const GrainRange r = thread_grains(n);
     const Travel tr = kick_drift_range(a, p_.x.data(), p_.y.data(), p_.z.data(), ref_x_.data(), ref_y_.data(),

@@ -108,6 +108,9 @@ public:
   Elapsed rebuild_time() const { return rebuild_time_; }
   std::size_t pair_count() const { return pair_i_.size(); }
   int threads() const;
+  // Whether the passes run on all threads (else on one): drums of 1,024 grains or more and at
+  // least 8 cell layers.
+  bool parallel() const;
 
 private:
   // A step's forces and the pass that closes it, in one parallel region. Each thread runs its
