@@ -447,6 +447,15 @@ void Engine::rebuild() {
   rebuild_time_.cpu += process_cpu_seconds() - c0;
 }
 
+void Engine::rebuild_from_records() {
+  const auto t0 = std::chrono::steady_clock::now();
+  const double c0 = process_cpu_seconds();
+  unpack_all();
+  rebuild_time_.wall += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  rebuild_time_.cpu += process_cpu_seconds() - c0;
+  rebuild();
+}
+
 bool Engine::restore(Particles p, std::vector<double> ref_x, std::vector<double> ref_y,
                      std::vector<double> ref_z, std::int64_t step) {
   const std::size_t n = p.size();
@@ -1156,11 +1165,7 @@ Engine::Advanced Engine::advance(std::int64_t steps, double max_overlap) {
   if (ref_x_.size() != p_.size()) rebuild();
   double max_d2 = kick_and_drift();
   for (std::int64_t done = 1;; ++done) {
-    // The drifts since the last step() wrote the records alone; the rebuild sorts the arrays.
-    if (list_due(max_d2)) {
-      unpack_all();
-      rebuild();
-    }
+    if (list_due(max_d2)) rebuild_from_records();
     const bool last = done >= steps;
     max_d2 = forces_and_close(last ? Close::kick : Close::kick_and_drift);
     ++step_;

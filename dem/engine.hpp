@@ -160,6 +160,10 @@ private:
   // closing kick (store_columns: a piece's columns, at grain i0).
   void unpack_all();
   void store_columns(const kernel::GrainColumns& c, std::int64_t i0, std::int64_t count);
+  // A rebuild inside advance(): the drifts since its start wrote the records alone, so the arrays
+  // are brought up to date first, and that pass is timed with the rebuild (rebuild_time()), as the
+  // list's upkeep it is.
+  void rebuild_from_records();
   int cell_of(double x, double y, double z) const;
 
   EngineConfig cfg_;
