@@ -2,8 +2,10 @@
 // end caps at z = 0 and z = l or a periodic axis), velocity Verlet, half neighbour list.
 //
 // Layout: structure of arrays, re-sorted by neighbour cell at every list rebuild so that the
-// pair loop walks memory in order; the pair loop reads a packed copy of the positions and motions,
-// one record per grain (dem/pair_kernel.hpp), written by the per-grain passes. Forces are summed
+// pair loop walks memory in order; the pair loop reads packed records of the positions and motions,
+// one per grain (dem/pair_kernel.hpp), which inside advance() are the state: the per-grain pass
+// kicks and drifts them, and the arrays are brought up to date before a rebuild and at the end of a
+// run of steps. Forces are summed
 // deterministically for any thread count:
 // the pair list is cut into a number of blocks fixed by the drum, each with its own force buffer
 // over the particle range it touches, and the buffers are added in block order.
