@@ -602,7 +602,6 @@ struct Piece {
   alignas(64) double vx[close_piece], vy[close_piece], vz[close_piece];
   alignas(64) double wx[close_piece], wy[close_piece], wz[close_piece];
   kernel::FieldColumns columns() { return {x, y, z, r, vx, vy, vz, wx, wy, wz}; }
-  kernel::GrainColumns grains() const { return {x, y, z, r, vx, vy, vz, wx, wy, wz}; }
 };
 
 // A piece's grains at the rim (Engine::plan_rim), gathered: positions, radii and motions in, the
@@ -976,11 +975,11 @@ double Engine::forces_and_close(Close close) {
       if (close == Close::none) by_layers(std::false_type{}, std::false_type{});
       if (close == Close::kick) {
         by_layers(std::true_type{}, std::false_type{});
-        store_columns(columns.grains(), i0, count);
+        store_columns(columns.columns(), i0, count);
       }
       if (close == Close::kick_and_drift) {
         by_layers(std::true_type{}, std::true_type{});
-        kernel::pack<kernel::native>(columns.grains(), pos_.data() + i0, mot_.data() + i0, 0, count);
+        kernel::pack<kernel::native>(columns.columns(), pos_.data() + i0, mot_.data() + i0, 0, count);
       }
     };
     // Pieces on a fixed grid, so that the pass's loops run in whole vectors.

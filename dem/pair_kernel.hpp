@@ -64,6 +64,7 @@ struct FieldColumns {
   FieldColumns from(std::ptrdiff_t k) const {
     return {x + k, y + k, z + k, r + k, vx + k, vy + k, vz + k, wx + k, wy + k, wz + k};
   }
+  operator GrainColumns() const { return {x, y, z, r, vx, vy, vz, wx, wy, wz}; }
 };
 struct SumColumns {
   double *fx, *fy, *fz, *tx, *ty, *tz;
