@@ -68,13 +68,15 @@ constexpr int x_bins = 8;
 // Grains closed at a time (forces_and_close): their sums, 6 x 8 bytes a grain, stay in L1.
 constexpr std::int64_t close_piece = 256;
 
-// The cache lines of grains [from, to) in the pair loop's motions and in its slots (grain g at
-// g + o), fetched into L2 ahead of the loop, whose first pass fetches a group's into L1. Not their
-// positions: the filter read those just before. Inlined: as a function of its own, GCC found it
-// free of effects (prefetches are) and dropped its calls.
-[[gnu::always_inline]] inline void prefetch_lines(const kernel::Motion* mot, const kernel::Slot* slots, std::ptrdiff_t o,
-                                                  std::int32_t from, std::int32_t to) {
+// The cache lines of grains [from, to) in the pair loop's positions, motions and slots (grain g at
+// g + o), fetched into L2 ahead of the filter and the force kernel, whose first pass fetches a
+// group's motions and slots into L1. Inlined: as a function of its own, GCC found it free of
+// effects (prefetches are) and dropped its calls.
+[[gnu::always_inline]] inline void prefetch_lines(const kernel::Position* pos, const kernel::Motion* mot,
+                                                  const kernel::Slot* slots, std::ptrdiff_t o, std::int32_t from,
+                                                  std::int32_t to) {
   for (std::int32_t g = from; g < to; ++g) {
+    if (g % 2 == 0) __builtin_prefetch(pos + g, 0, 2);
     __builtin_prefetch(mot + g, 0, 2);
     __builtin_prefetch(slots + g + o, 0, 2);
   }
@@ -408,8 +410,6 @@ void Engine::plan_blocks() {
   // Every drain leaves the slots zero, so only slots new to the vector need zeroing (resize does
   // that); zeroing all of them here was a serial pass over ~1.5 slots per grain at every rebuild.
   slots_.resize(offset);
-  touch_i_.resize(np);
-  touch_j_.resize(np);
   near_i_.resize(np);
   near_j_.resize(np);
   near_count_.assign(block_count, 0);
@@ -825,41 +825,44 @@ void Engine::block_forces(int b, const kernel::PairLaw& law, bool refresh_near, 
       return {from, fetched};
     }
   };
-  // The filters, in chunks of their own: they read the positions alone, first of all the block's
-  // loops, so their misses are the block's first touch of its j (perf, 2e5 grains: half the
-  // filter's samples on its loads of j's positions).
-  const auto filter = [&](const std::int32_t* in_i, const std::int32_t* in_j, std::size_t count, double gap,
-                          std::int32_t* out_i, std::int32_t* out_j) {
-    if (!prefetch) return kernel::close_pairs<isa, Periodic>(in_i, in_j, count, gap, pos, law.length, out_i, out_j);
+  // The near list's refresh (every few steps): the list in chunks, its positions prefetched.
+  if (refresh_near) {
+    const std::int32_t* in_i = pair_i_.data() + blk.pair_begin;
+    const std::int32_t* in_j = pair_j_.data() + blk.pair_begin;
+    const std::size_t count = blk.pair_end - blk.pair_begin;
     constexpr std::size_t chunk = 1024;
     Ahead ahead{blk.own.lo, blk.ahead};
     std::size_t kept = 0;
     for (std::size_t c0 = 0; c0 < count; c0 += chunk) {
-      const auto [from, to] = ahead.next(in_i, c0, chunk, count);
-      for (std::int32_t g = from; g < to; g += 2) __builtin_prefetch(pos + g);
-      kept += kernel::close_pairs<isa, Periodic>(in_i + c0, in_j + c0, std::min(chunk, count - c0), gap, pos,
-                                                 law.length, out_i + kept, out_j + kept);
+      if (prefetch) {
+        const auto [from, to] = ahead.next(in_i, c0, chunk, count);
+        for (std::int32_t g = from; g < to; g += 2) __builtin_prefetch(pos + g);
+      }
+      kept += kernel::close_pairs<isa, Periodic>(in_i + c0, in_j + c0, std::min(chunk, count - c0), near_skin_, pos,
+                                                 law.length, near_i + kept, near_j + kept);
     }
-    return kept;
-  };
-  if (refresh_near)
-    near_count_[b] = filter(pair_i_.data() + blk.pair_begin, pair_j_.data() + blk.pair_begin,
-                            blk.pair_end - blk.pair_begin, near_skin_, near_i, near_j);
-  std::int32_t* ti = touch_i_.data() + blk.pair_begin;
-  std::int32_t* tj = touch_j_.data() + blk.pair_begin;
-  const std::size_t n = filter(near_i, near_j, near_count_[b], 0.0, ti, tj);
+    near_count_[b] = kept;
+  }
+  // The near pairs in chunks, each filtered to its touching pairs, whose forces follow at once: the
+  // chunk's grains are still in L1, and its touching pairs never leave it (filtered for the whole
+  // block first, they had been read back from L2 and the block's positions fetched twice).
+  const std::size_t m = near_count_[b];
+  constexpr std::size_t chunk = 512;
+  // Room for the AVX2 filter's whole-vector stores past the last kept pair.
+  alignas(64) std::int32_t ti[chunk + 8], tj[chunk + 8];
+  std::size_t n = 0;
   double max_overlap = 0;
-  constexpr std::size_t chunk = 256;
   Ahead ahead{blk.own.lo, blk.ahead};
-  for (std::size_t c0 = 0; c0 < n; c0 += chunk) {
-    const std::size_t cn = std::min(chunk, n - c0);
+  for (std::size_t c0 = 0; c0 < m; c0 += chunk) {
+    const std::size_t cn = std::min(chunk, m - c0);
     if (prefetch) {
-      const auto [from, to] = ahead.next(ti, c0, chunk, n);
-      prefetch_lines(mot, slots, oi, from, to);
+      const auto [from, to] = ahead.next(near_i, c0, chunk, m);
+      prefetch_lines(pos, mot, slots, oi, from, to);
     }
-    max_overlap = std::max(max_overlap,
-                           kernel::pair_forces<isa, Periodic>(law, pos, mot, ti + c0, tj + c0, cn, slots, oi, oj));
-    if (!blk.split && c0 + cn < n) chunk_done(ti[c0 + cn]);
+    const std::size_t k = kernel::close_pairs<isa, Periodic>(near_i + c0, near_j + c0, cn, 0.0, pos, law.length, ti, tj);
+    n += k;
+    max_overlap = std::max(max_overlap, kernel::pair_forces<isa, Periodic>(law, pos, mot, ti, tj, k, slots, oi, oj));
+    if (!blk.split && c0 + cn < m) chunk_done(near_i[c0 + cn]);
   }
   block_contacts_[b] = static_cast<std::int64_t>(n);
   block_overlap_[b] = max_overlap;

@@ -216,8 +216,6 @@ private:
   // the sort, compute_forces), read only by the pair loop.
   std::vector<kernel::Position> pos_;
   std::vector<kernel::Motion> mot_;
-  // Per list pair scratch of the force loop: the touching pairs.
-  std::vector<std::int32_t> touch_i_, touch_j_;
   std::vector<std::int64_t> block_contacts_;
   std::vector<double> block_overlap_;
   // Per thread, the grain ranges its sweep left for after the barrier (forces_and_close).
