@@ -5,13 +5,18 @@
 # whose length grows with N, so the bed's depth and every grain's surroundings stay the same.
 # Per N: pour, settle for 0.2 s (the fall over one diameter; the bed's contacts are made) and
 # rotate three quarters of a turn (spin-up, its wall time recorded). After a quarter turn the bed was
-# still compacting: timed from there, 2e5 grains (0.02 turn) had 0.94 contacts a grain and a list
-# rebuild every 20 steps, 2e3 grains (0.5 turn) 1.63 and 37, so the sizes were timed in different
-# flows. From 0.75 turn on every size rotates steadily (each timed run's contacts per grain and
-# steps per rebuild are recorded, to show it). Then REPS resumed runs of max(2000, 5e7/N)
-# steps on 1 and 2 threads from that checkpoint, each under /usr/bin/time -v (peak RSS),
+# still compacting. From 0.75 turn on the flow is periodic: the bed slumps and refills with a period
+# of 0.30 turn, in phase for every drum length, and the contacts per grain swing from 0.84 to 1.49
+# over it (0.04-turn windows of the 6,300- and 63,000-grain drums agree within 5 %). A grain's force
+# cost goes with its contacts, so every size is timed over the same window, one period from 0.75
+# turn: timed over max(2000, 5e7/N) steps instead, 2e5 grains (0.04 turn) had had 1.21 contacts a
+# grain and 6,300 grains (0.16 turn) 0.90, and the sizes had been compared in different flows. Each
+# timed run's contacts per grain and steps per rebuild are recorded, to show the flows agree. Then
+# REPS resumed runs over that window on 1 and 2 threads from that checkpoint, each under
+# /usr/bin/time -v (peak RSS),
 # interleaved over sizes and thread counts so that the machine's slow periods spread evenly.
-# In the same repetitions, bench/floor runs on each checkpoint: the floor of the design at that
+# In the same repetitions, bench/floor runs on each checkpoint, 1,000 steps from it at every size
+# (repeated from the checkpoint on small drums, to 2e8 particle-steps): the floor of the design at that
 # size (the force, wall and integration code over exactly the touching pairs) and the engine beside
 # it in one process, so that what grows with N in the floor itself is told from what grows in the
 # list upkeep. Writes bench/results/scaling.csv (one row per run: kind "timed" for drumseg run,
@@ -49,7 +54,8 @@ policy=${OMP_WAIT_POLICY:-default}
 common=(--set drum.axis=periodic --set fill.max_settle_time=0.2 --set output.sample_interval=0.01
         --set output.snapshot_interval=1000 --set output.checkpoint_interval=1000)
 spinup=0.75
-declare -A size until length fsteps
+window=0.30
+declare -A size length freps
 for n in "${grains[@]}"; do
   nl=$(( (n + 4) / 9 )); ns=$(( 8 * nl )); total=$(( ns + nl ))
   length[$total]=$(awk -v t="$total" 'BEGIN{printf "%.6g", 0.40 * t / 13050}')
@@ -60,11 +66,7 @@ for n in "${grains[@]}"; do
   wall=$(awk '/Elapsed \(wall clock\)/{n=split($NF,a,":"); s=0; for(i=1;i<=n;i++) s=s*60+a[i]; print s}' "$work/spin.time")
   rss=$(awk '/Maximum resident set size/{print $NF}' "$work/spin.time")
   echo "spinup,$total,2,1,,$wall,,$rss,,,${length[$total]},$policy,$commit,$(date -u +%FT%TZ),$machine" | tee -a "$out"
-  spr=$(awk '/dt = /{for(i=1;i<=NF;i++) if($i=="dt") {print 1/(0.5*$(i+2)); exit}}' "$work/spin.log")
-  steps=$(( 50000000 / total )); [ "$steps" -ge 2000 ] || steps=2000
-  # The floor rebuilds its list before every step (untimed, but not free): fewer steps.
-  fsteps[$total]=$(( 10000000 / total )); [ "${fsteps[$total]}" -ge 500 ] || fsteps[$total]=500
-  until[$total]=$(awk -v s="$steps" -v spr="$spr" -v u="$spinup" 'BEGIN{r=int(s/spr/0.01+0.5); if(r<1) r=1; printf "%.2f", u+0.01*r}')
+  freps[$total]=$(( 200000000 / (1000 * total) )); [ "${freps[$total]}" -ge 1 ] || freps[$total]=1
 done
 # Interleaved: every size and thread count once per repetition.
 for rep in $(seq "$reps"); do
@@ -74,7 +76,7 @@ for rep in $(seq "$reps"); do
       cp "$work/s$total.h5.ckpt" "$work/r.h5.ckpt"
       # shellcheck disable=SC2086
       /usr/bin/time -v -o "$work/r.time" "$drumseg" run "$scene" -o "$work/r.h5" --resume --threads "$t" \
-        --set time.rotations="${until[$total]}" "${common[@]}" ${size[$total]} 2>"$work/r.log" >/dev/null
+        --set time.rotations="$(awk -v u=$spinup -v w=$window 'BEGIN{print u + w}')" "${common[@]}" ${size[$total]} 2>"$work/r.log" >/dev/null
       line=$(grep 'p-steps/s; wrote' "$work/r.log" | tail -n 1)
       # "drumseg run: N grains, S steps in W s: R p-steps/s; wrote ..."
       read -r g nsteps w rate < <(echo "$line" | sed -E 's/.*: ([0-9]+) grains, ([0-9]+) steps in ([0-9.e+-]+) s: ([0-9.e+-]+) p-steps.*/\1 \2 \3 \4/')
@@ -84,7 +86,7 @@ for rep in $(seq "$reps"); do
       echo "timed,$g,$t,$rep,$nsteps,$w,$rate,$rss,$contacts,$every,${length[$total]},$policy,$commit,$(date -u +%FT%TZ),$machine" | tee -a "$out"
     done
     # bench/floor's rows: kernel,threads,grains,steps,wall_s,psteps_per_s,cpu_s,commit
-    build/bench/floor "$work/s$total.h5.ckpt" "${fsteps[$total]}" 1 1,2 2>"$work/f.csv" >/dev/null
+    build/bench/floor "$work/s$total.h5.ckpt" 1000 "${freps[$total]}" 1,2 2>"$work/f.csv" >/dev/null
     tail -n +2 "$work/f.csv" | while IFS=, read -r kernel t g nsteps w rate _; do
       kind=floor; [ "$kernel" = engine ] && kind=floor_engine
       echo "$kind,$g,$t,$rep,$nsteps,$w,$rate,,,,${length[$total]},$policy,$commit,$(date -u +%FT%TZ),$machine"
