@@ -844,10 +844,11 @@ void Engine::block_forces(int b, const kernel::PairLaw& law, bool refresh_near, 
     near_count_[b] = kept;
   }
   // The near pairs in chunks, each filtered to its touching pairs, whose forces follow at once: the
-  // chunk's grains are still in L1, and its touching pairs never leave it (filtered for the whole
-  // block first, they had been read back from L2 and the block's positions fetched twice).
+  // chunk's grains are still in cache, and its touching pairs (16 kB) in L1 (filtered for the whole
+  // block first, they had been read back from L2 and the block's positions fetched twice). Chunks of
+  // 512 near pairs cost 2 % in run B (13,050 grains) and gave 2 % less at 2e5 grains.
   const std::size_t m = near_count_[b];
-  constexpr std::size_t chunk = 512;
+  constexpr std::size_t chunk = 2048;
   // Room for the AVX2 filter's whole-vector stores past the last kept pair.
   alignas(64) std::int32_t ti[chunk + 8], tj[chunk + 8];
   std::size_t n = 0;
