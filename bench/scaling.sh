@@ -6,7 +6,7 @@
 # Per N: pour, settle for 0.2 s (the fall over one diameter; the bed's contacts are made) and
 # rotate three quarters of a turn (spin-up, its wall time recorded). After a quarter turn the bed was
 # still compacting. From 0.75 turn on the flow is periodic: the bed slumps and refills with a period
-# of 0.30 turn, in phase for every drum length, and the contacts per grain swing from 0.84 to 1.49
+# of 0.30 turn, in phase for every drum length, and the contacts per grain swing from 0.84 to 1.61
 # over it (0.04-turn windows of the 6,300- and 63,000-grain drums agree within 5 %). A grain's force
 # cost goes with its contacts, so every size is timed over the same window, one period from 0.75
 # turn: timed over max(2000, 5e7/N) steps instead, 2e5 grains (0.04 turn) had had 1.21 contacts a
@@ -55,6 +55,7 @@ common=(--set drum.axis=periodic --set fill.max_settle_time=0.2 --set output.sam
         --set output.snapshot_interval=1000 --set output.checkpoint_interval=1000)
 spinup=0.75
 window=0.30
+until=$(awk -v u=$spinup -v w=$window 'BEGIN{print u + w}')
 declare -A size length freps
 for n in "${grains[@]}"; do
   nl=$(( (n + 4) / 9 )); ns=$(( 8 * nl )); total=$(( ns + nl ))
@@ -76,7 +77,7 @@ for rep in $(seq "$reps"); do
       cp "$work/s$total.h5.ckpt" "$work/r.h5.ckpt"
       # shellcheck disable=SC2086
       /usr/bin/time -v -o "$work/r.time" "$drumseg" run "$scene" -o "$work/r.h5" --resume --threads "$t" \
-        --set time.rotations="$(awk -v u=$spinup -v w=$window 'BEGIN{print u + w}')" "${common[@]}" ${size[$total]} 2>"$work/r.log" >/dev/null
+        --set time.rotations="$until" "${common[@]}" ${size[$total]} 2>"$work/r.log" >/dev/null
       line=$(grep 'p-steps/s; wrote' "$work/r.log" | tail -n 1)
       # "drumseg run: N grains, S steps in W s: R p-steps/s; wrote ..."
       read -r g nsteps w rate < <(echo "$line" | sed -E 's/.*: ([0-9]+) grains, ([0-9]+) steps in ([0-9.e+-]+) s: ([0-9.e+-]+) p-steps.*/\1 \2 \3 \4/')

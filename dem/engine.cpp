@@ -849,8 +849,7 @@ void Engine::block_forces(int b, const kernel::PairLaw& law, bool refresh_near, 
   // 512 near pairs cost 2 % in run B (13,050 grains) and gave 2 % less at 2e5 grains.
   const std::size_t m = near_count_[b];
   constexpr std::size_t chunk = 2048;
-  // Room for the AVX2 filter's whole-vector stores past the last kept pair.
-  alignas(64) std::int32_t ti[chunk + 8], tj[chunk + 8];
+  alignas(64) std::int32_t ti[chunk], tj[chunk];
   std::size_t n = 0;
   double max_overlap = 0;
   Ahead ahead{blk.own.lo, blk.ahead};

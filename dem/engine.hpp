@@ -127,7 +127,7 @@ private:
   enum class Close { none, kick, kick_and_drift };
   double forces_and_close(Close close);
   template <bool Periodic> double forces_and_close(Close close);
-  // One block of the pair list; `chunk_done(i)` after each chunk of its touching pairs but the last,
+  // One block of the pair list; `chunk_done(i)` after each chunk of its near pairs but the last,
   // with i the first grain of the rest (none below it is read or added to by the rest).
   template <bool Periodic, class ChunkDone>
   void block_forces(int block, const kernel::PairLaw& law, bool refresh_near, ChunkDone&& chunk_done);
