@@ -5,12 +5,14 @@
 #include <time.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <numbers>
 #include <numeric>
 #include <sstream>
 #include <stdexcept>
+#include <thread>
 #include <type_traits>
 
 namespace drumseg::dem {
@@ -31,6 +33,36 @@ constexpr std::int64_t parallel_threshold = 1024;
 // threads ran 0.85x of 1; 6,300 grains in 16 layers, 1.25x).
 constexpr int parallel_layers = 8;
 
+// A barrier for the threads of a parallel region, which spins (and yields the core after a while,
+// should there be more threads than cores). libgomp's barrier makes a futex system call each time,
+// 1.3-2.2 us on this VM, against 0.18 us for a cache line to cross between its two cores.
+class SpinBarrier {
+public:
+  void wait(int threads) {
+    const int generation = generation_.load(std::memory_order_acquire);
+    if (arrived_.fetch_add(1, std::memory_order_acq_rel) == threads - 1) {
+      arrived_.store(0, std::memory_order_relaxed);
+      generation_.store(generation + 1, std::memory_order_release);
+      return;
+    }
+    for (int spins = 0; generation_.load(std::memory_order_acquire) == generation; ++spins) {
+      if (spins < 1024)
+        relax();
+      else
+        std::this_thread::yield();
+    }
+  }
+
+private:
+  static void relax() {
+#if defined(__x86_64__) || defined(__i386__)
+    __builtin_ia32_pause();
+#endif
+  }
+  alignas(64) std::atomic<int> arrived_{0};
+  alignas(64) std::atomic<int> generation_{0};
+};
+
 // The grains [first, second) of the calling thread inside a parallel region. The per-grain passes
 // of the rebuild and the first drift split the grains this way (the step's own pass closes those
 // its thread's blocks reach, about the same), so each thread keeps working the grains it last
@@ -48,12 +80,15 @@ inline GrainRange thread_grains(std::int64_t n) {
 // about minimises the sum in the run B/C drum (bench/results/README.md).
 constexpr double near_skin_fraction = 0.2;
 
-int block_count_for(int layers) {
+int block_count_for(int layers, bool periodic) {
   // A block's buffer spans its pairs' grains and about one cell layer beyond (their forward
   // neighbours): below two layers a block, the buffers overlap so much that adding them up costs
   // more than the blocks save (2,000 grains in 5 layers: 16 blocks' buffers held 4.1 slots per
-  // grain, 4 blocks' 1.8). At least 4, so that two threads still get even shares.
-  return std::max(4, std::min(force_blocks, layers / 2));
+  // grain, 4 blocks' 1.8). An even number of at least 4 blocks of pairs between neighbours, so that
+  // two threads get even shares, and for a periodic axis one more of the pairs that wrap: with 3
+  // and that one, 2,000 grains in 5 layers had 1.6 of the list's pairs on one thread for 1 on the
+  // other, and the first thread's sweep took 2.5x the second's.
+  return std::max(4, std::min(force_blocks - 1, layers / 2) / 2 * 2) + (periodic ? 1 : 0);
 }
 
 // From this many grains on, the pair loop prefetches. Its records then outgrow the last-level cache
@@ -356,7 +391,7 @@ void Engine::plan_blocks() {
     std::copy(wrap_j.begin(), wrap_j.end(), pair_j_.begin() + static_cast<std::ptrdiff_t>(kept));
     regular = kept;
   }
-  const int block_count = block_count_for(nz_);
+  const int block_count = block_count_for(nz_, cfg_.periodic);
   const int nblocks = block_count - (cfg_.periodic ? 1 : 0);
   blocks_.assign(block_count, Block{});
   std::size_t offset = 0;
@@ -905,6 +940,7 @@ double Engine::forces_and_close(Close close) {
   deferred_.resize(static_cast<std::size_t>(std::max(threads(), 1)));
   std::int64_t contacts = 0;
   double max_overlap = 0, max_d2 = 0, max_v2 = 0;
+  SpinBarrier barrier;
 #pragma omp parallel reduction(+ : contacts) reduction(max : max_overlap, max_d2, max_v2) if (parallel())
   {
     const int t = omp_get_thread_num(), nt = omp_get_num_threads();
@@ -1048,7 +1084,7 @@ double Engine::forces_and_close(Close close) {
     }
     current = nb;
     settle(r1);
-#pragma omp barrier
+    barrier.wait(nt);
     // The grains the sweeps left, in even shares whichever sweep left them: most are the start of a
     // thread's range, which the previous thread's last block reaches, so the first thread had
     // none on a drum with caps and waited for the others here.

@@ -228,8 +228,9 @@ private:
   std::vector<std::vector<double>> scratch_d_;  // one per permuted array
 };
 
-// Number of pair blocks at most. A drum's count depends on its cell layers alone, so the summation
-// order never depends on the thread count.
-inline constexpr int force_blocks = 16;
+// Number of pair blocks at most (16 of pairs between neighbours and one of pairs wrapping a periodic
+// axis). A drum's count depends on its cell layers alone, so the summation order never depends on
+// the thread count.
+inline constexpr int force_blocks = 17;
 
 }  // namespace drumseg::dem
