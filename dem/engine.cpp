@@ -937,6 +937,7 @@ double Engine::forces_and_close(Close close) {
   const std::int64_t cap_hi = cfg_.periodic ? n : cell_start_[static_cast<std::size_t>((nz_ - 1) * layer)];
   const int nb = static_cast<int>(blocks_.size());
   const std::int64_t pairs = static_cast<std::int64_t>(pair_i_.size());
+  const bool prefetch_close = p_.size() >= prefetch_grains;
   deferred_.resize(static_cast<std::size_t>(std::max(threads(), 1)));
   std::int64_t contacts = 0;
   double max_overlap = 0, max_d2 = 0, max_v2 = 0;
@@ -975,6 +976,14 @@ double Engine::forces_and_close(Close close) {
     const kernel::SumColumns sums{scratch[0], scratch[1], scratch[2], scratch[3], scratch[4], scratch[5]};
     const auto close_piece_of = [&](std::int64_t i0, std::int64_t i1) {
       const std::int64_t count = i1 - i0;
+      // The next piece's reference positions and inverse masses, the pass's only streams from
+      // memory that the pair loop has not fetched (2e5 grains: its cost per grain had been 1.7x that
+      // of 63,000 grains, which fit the last-level cache).
+      if (prefetch_close)
+        for (std::int64_t g = i1; g < std::min(n, i1 + close_piece); g += 8)
+          for (const double* column : {ref_x_.data(), ref_y_.data(), ref_z_.data(), p_.inv_mass.data(),
+                                       p_.inv_inertia.data()})
+            __builtin_prefetch(column + g);
       kernel::unpack<kernel::native>(pos_.data() + i0, mot_.data() + i0, columns.columns(), count);
       gravity_sums(columns.r, w, sums, count);
       const auto drain = [&](const Window& win) {
