@@ -228,7 +228,7 @@ void Engine::order_by_cell(const double* x, const double* y, const double* z, st
   cell_start_.back() = static_cast<int>(n);
 }
 
-void Engine::sort_by_cell() {
+void Engine::sort_by_cell(bool columns) {
   const std::size_t n = p_.size();
   if (cfg_.periodic) {
     const double l = cfg_.drum_length;
@@ -241,12 +241,21 @@ void Engine::sort_by_cell() {
 
   // Counting sort is stable: an already sorted state maps to itself (resume relies on it).
   // Each array is gathered into its own scratch array and swapped, so capacity is reused.
-  std::vector<double>* arrays[] = {&p_.x,  &p_.y,  &p_.z,  &p_.vx, &p_.vy,     &p_.vz,       &p_.wx,
-                                   &p_.wy, &p_.wz, &p_.fx, &p_.fy, &p_.fz,     &p_.tx,       &p_.ty,
-                                   &p_.tz, &p_.radius, &p_.inv_mass, &p_.inv_inertia};
-  constexpr int count = static_cast<int>(std::size(arrays));
-  scratch_d_.resize(count);
-  for (auto& tmp : scratch_d_) tmp.resize(n);
+  std::vector<double*> arrays = {p_.x.data(), p_.y.data(), p_.z.data(), p_.radius.data(), p_.inv_mass.data(),
+                                 p_.inv_inertia.data()};
+  std::vector<std::vector<double>*> owners = {&p_.x, &p_.y, &p_.z, &p_.radius, &p_.inv_mass, &p_.inv_inertia};
+  if (columns)
+    for (auto* v : {&p_.vx, &p_.vy, &p_.vz, &p_.wx, &p_.wy, &p_.wz, &p_.fx, &p_.fy, &p_.fz, &p_.tx, &p_.ty, &p_.tz}) {
+      arrays.push_back(v->data());
+      owners.push_back(v);
+    }
+  const int count = static_cast<int>(arrays.size());
+  scratch_d_.resize(static_cast<std::size_t>(count));
+  for (int a = 0; a < count; ++a) scratch_d_[a].resize(n);
+  if (!columns) {
+    pos_scratch_.resize(n);
+    mot_scratch_.resize(n);
+  }
   const std::int32_t* order = scratch_index_.data();
   std::vector<unsigned char> species(n);
   std::vector<std::int64_t> id(n);
@@ -257,7 +266,7 @@ void Engine::sort_by_cell() {
   {
     const GrainRange r = thread_grains(static_cast<std::int64_t>(n));
     for (int a = 0; a < count; ++a) {
-      const double* v = arrays[a]->data();
+      const double* v = arrays[a];
       double* tmp = scratch_d_[a].data();
       for (std::int64_t k = r.first; k < r.second; ++k) tmp[k] = v[order[k]];
     }
@@ -266,11 +275,24 @@ void Engine::sort_by_cell() {
       id[k] = p_.id[order[k]];
       label[k] = p_.label[order[k]];
     }
+    // Inside advance() the records are the state: they are sorted, with the axial positions wrapped.
+    if (!columns) {
+      const double* z = scratch_d_[2].data();
+      for (std::int64_t k = r.first; k < r.second; ++k) {
+        pos_scratch_[k] = pos_[order[k]];
+        pos_scratch_[k].z = z[k];
+        mot_scratch_[k] = mot_[order[k]];
+      }
+    }
   }
-  for (int a = 0; a < count; ++a) arrays[a]->swap(scratch_d_[a]);
+  for (int a = 0; a < count; ++a) owners[a]->swap(scratch_d_[a]);
   p_.species.swap(species);
   p_.id.swap(id);
   p_.label.swap(label);
+  if (!columns) {
+    pos_.swap(pos_scratch_);
+    mot_.swap(mot_scratch_);
+  }
 }
 
 // The pairs of the cell layers [z0, z1) in serial order. A grain's candidates are the later grains
@@ -471,13 +493,9 @@ void Engine::plan_rim() {
 void Engine::rebuild() {
   const auto t0 = std::chrono::steady_clock::now();
   const double c0 = process_cpu_seconds();
-  sort_by_cell();
+  sort_by_cell(true);
   pack_all();
-  build_pairs(p_.x.data(), p_.y.data(), p_.z.data());
-  set_reference(p_.x.data(), p_.y.data(), p_.z.data());
-  plan_blocks();
-  force_rebuild_ = false;
-  ++rebuilds_;
+  build_lists();
   rebuild_time_.wall += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   rebuild_time_.cpu += process_cpu_seconds() - c0;
 }
@@ -485,10 +503,28 @@ void Engine::rebuild() {
 void Engine::rebuild_from_records() {
   const auto t0 = std::chrono::steady_clock::now();
   const double c0 = process_cpu_seconds();
-  unpack_all();
+  const std::int64_t n = static_cast<std::int64_t>(p_.size());
+#pragma omp parallel if (parallel())
+  {
+    const GrainRange r = thread_grains(n);
+    for (std::int64_t i = r.first; i < r.second; ++i) {
+      p_.x[i] = pos_[i].x;
+      p_.y[i] = pos_[i].y;
+      p_.z[i] = pos_[i].z;
+    }
+  }
+  sort_by_cell(false);
+  build_lists();
   rebuild_time_.wall += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   rebuild_time_.cpu += process_cpu_seconds() - c0;
-  rebuild();
+}
+
+void Engine::build_lists() {
+  build_pairs(p_.x.data(), p_.y.data(), p_.z.data());
+  set_reference(p_.x.data(), p_.y.data(), p_.z.data());
+  plan_blocks();
+  force_rebuild_ = false;
+  ++rebuilds_;
 }
 
 bool Engine::restore(Particles p, std::vector<double> ref_x, std::vector<double> ref_y,
@@ -1134,19 +1170,6 @@ void Engine::store_columns(const kernel::GrainColumns& c, std::int64_t i0, std::
       {c.x, &p_.x}, {c.y, &p_.y}, {c.z, &p_.z}, {c.vx, &p_.vx}, {c.vy, &p_.vy},
       {c.vz, &p_.vz}, {c.wx, &p_.wx}, {c.wy, &p_.wy}, {c.wz, &p_.wz}};
   for (const auto& [from, to] : fields) std::copy_n(from, count, to->data() + i0);
-}
-
-void Engine::unpack_all() {
-  const std::int64_t n = static_cast<std::int64_t>(p_.size());
-#pragma omp parallel if (parallel())
-  {
-    const GrainRange r = thread_grains(n);
-    const std::int64_t i = r.first;
-    const kernel::FieldColumns c{p_.x.data() + i,  p_.y.data() + i,  p_.z.data() + i,  p_.radius.data() + i,
-                                 p_.vx.data() + i, p_.vy.data() + i, p_.vz.data() + i, p_.wx.data() + i,
-                                 p_.wy.data() + i, p_.wz.data() + i};
-    kernel::unpack<kernel::native>(pos_.data() + i, mot_.data() + i, c, r.second - i);
-  }
 }
 
 void Engine::pack_all() {

@@ -4,8 +4,8 @@
 // Layout: structure of arrays, re-sorted by neighbour cell at every list rebuild so that the
 // pair loop walks memory in order; the pair loop reads packed records of the positions and motions,
 // one per grain (dem/pair_kernel.hpp), which inside advance() are the state: the per-grain pass
-// kicks and drifts them, and the arrays are brought up to date before a rebuild and at the end of a
-// run of steps. Forces are summed
+// kicks and drifts them; a rebuild sorts them with the arrays of positions, radii and masses, and
+// the other arrays are brought up to date at the end of a run of steps. Forces are summed
 // deterministically for any thread count:
 // the pair list is cut into a number of blocks fixed by the drum, each with its own force buffer
 // over the particle range it touches, and the buffers are added in block order.
@@ -136,7 +136,12 @@ private:
   double kick_and_drift();
   // After a drift: whether the list must be rebuilt (and whether the near list is due).
   bool list_due(double max_d2);
-  void sort_by_cell();
+  // Sorts the grains by cell. `columns`: the arrays of velocities, spins and forces are the grains'
+  // and are sorted too (outside advance()); else the records are sorted instead, and those arrays,
+  // stale inside advance(), are left as they are: the run's last closing kick writes them all.
+  void sort_by_cell(bool columns);
+  // The list, the reference positions and the blocks, from the sorted arrays' positions.
+  void build_lists();
   void build_pairs(const double* x, const double* y, const double* z);
   struct PairBuffer {
     std::vector<std::int32_t> i, j;
@@ -158,13 +163,13 @@ private:
   void pack_range(std::int64_t i0, std::int64_t i1);
   void pack_all();
   // Inside advance() the records are the grains' positions and motions: the drifts write them
-  // alone, and the arrays are brought up to date from them before a rebuild, and by the last step's
-  // closing kick (store_columns: a piece's columns, at grain i0).
-  void unpack_all();
+  // alone; a rebuild copies their positions to the arrays and sorts them (rebuild_from_records), and
+  // the last step's closing kick writes the arrays (store_columns: a piece's columns, at grain i0).
   void store_columns(const kernel::GrainColumns& c, std::int64_t i0, std::int64_t count);
-  // A rebuild inside advance(): the drifts since its start wrote the records alone, so the arrays
-  // are brought up to date first, and that pass is timed with the rebuild (rebuild_time()), as the
-  // list's upkeep it is.
+  // A rebuild inside advance(): the drifts since its start wrote the records alone. Their positions
+  // are copied to the arrays, and the records sorted with the arrays the rebuild reads (the positions,
+  // radii, inverse masses); unpacking, sorting and packing every array had been ~400 bytes a grain
+  // of memory traffic per rebuild.
   void rebuild_from_records();
   int cell_of(double x, double y, double z) const;
 
@@ -216,6 +221,8 @@ private:
   // the sort, compute_forces), read only by the pair loop.
   std::vector<kernel::Position> pos_;
   std::vector<kernel::Motion> mot_;
+  std::vector<kernel::Position> pos_scratch_;  // the records' sort (rebuild_from_records)
+  std::vector<kernel::Motion> mot_scratch_;
   std::vector<std::int64_t> block_contacts_;
   std::vector<double> block_overlap_;
   // Per thread, the grain ranges its sweep left for after the barrier (forces_and_close).
