@@ -1117,11 +1117,13 @@ double Engine::forces_and_close(Close close) {
       if (owner[b] != t) continue;
       current = b;
       block_forces<Periodic>(b, law, refresh, chunk_done);
-      // Grains below the thread's next block are done with (the wrapping block's windows excepted:
-      // it runs last and stays pending until then).
+      // Grains below the thread's next block are done with. The wrapping block's grains of the last
+      // layer wait for it, and are closed after it by the same thread, before the barrier (settled
+      // up to the range's end before it ran, they had been left for after the barrier, where the
+      // even shares gave the first thread a share of the next range: 6,300 grains on 2 threads, 1.05x).
       std::int64_t next = r1;
       for (int c = b + 1; c < nb; ++c)
-        if (owner[c] == t && !blocks_[c].split) {
+        if (owner[c] == t) {
           next = blocks_[c].own.lo;
           break;
         }
