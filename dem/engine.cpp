@@ -29,9 +29,11 @@ double process_cpu_seconds() {
 constexpr std::int64_t parallel_threshold = 1024;
 // Nor in a drum of fewer cell layers: there the layers the threads' blocks share (and a periodic
 // drum's two end layers) are most of the grains, closed after the barrier by either thread, and their
-// records and slots cross between the cores at every step (1,998 grains in 5 layers, periodic: 2
-// threads ran 0.85x of 1; 6,300 grains in 16 layers, 1.25x).
-constexpr int parallel_layers = 8;
+// records and slots cross between the cores at every step. 1,998 grains in 5 layers, periodic, on 2
+// threads: 1.03x of 1 thread (3 rounds), where each thread closes its ~200 grains after the barrier
+// at ~55 ns a grain, against ~5 ns before it; an earlier engine, which balanced the threads' blocks
+// worse, had run 0.85x.
+constexpr int parallel_layers = 5;
 
 // A barrier for the threads of a parallel region, which spins (and yields the core after a while,
 // should there be more threads than cores). libgomp's barrier makes a futex system call each time,

@@ -111,7 +111,7 @@ public:
   std::size_t pair_count() const { return pair_i_.size(); }
   int threads() const;
   // Whether the passes run on all threads (else on one): drums of 1,024 grains or more and at
-  // least 8 cell layers.
+  // least 5 cell layers.
   bool parallel() const;
 
 private:
