@@ -956,14 +956,16 @@ kernel::PairLaw Engine::pair_law() const {
   return law;
 }
 
-double Engine::forces_and_close(Close close) {
-  return cfg_.periodic ? forces_and_close<true>(close) : forces_and_close<false>(close);
+void Engine::forces_and_close(Close close, Run& run) {
+  if (cfg_.periodic)
+    forces_and_close<true>(close, run);
+  else
+    forces_and_close<false>(close, run);
 }
 
 template <bool Periodic>
-double Engine::forces_and_close(Close close) {
+void Engine::forces_and_close(Close close, Run& run) {
   const kernel::PairLaw law = pair_law();
-  const bool refresh = near_stale_;
   const std::int64_t n = static_cast<std::int64_t>(p_.size());
   const GrainArrays a = arrays_of(p_);
   const Walls w = walls_of(cfg_, omega_);
@@ -976,13 +978,27 @@ double Engine::forces_and_close(Close close) {
   const int nb = static_cast<int>(blocks_.size());
   const std::int64_t pairs = static_cast<std::int64_t>(pair_i_.size());
   const bool prefetch_close = p_.size() >= prefetch_grains;
-  deferred_.resize(static_cast<std::size_t>(std::max(threads(), 1)));
-  std::int64_t contacts = 0;
-  double max_overlap = 0, max_d2 = 0, max_v2 = 0;
+  const std::size_t most = static_cast<std::size_t>(std::max(threads(), 1));
+  deferred_.resize(most);
+  // Each thread's sums of a step, in two sets, a step's and the next's, so that a thread may go on to
+  // the next step while another still reads the last one's.
+  struct alignas(64) Tally {
+    std::int64_t contacts;
+    double max_overlap, max_d2, max_v2;
+  };
+  std::vector<Tally> tallies(2 * most);
   SpinBarrier barrier;
-#pragma omp parallel reduction(+ : contacts) reduction(max : max_overlap, max_d2, max_v2) if (parallel())
+#pragma omp parallel if (parallel())
   {
     const int t = omp_get_thread_num(), nt = omp_get_num_threads();
+    // The step's own sums, and its kind; and the run's state, which every thread keeps alike.
+    std::int64_t contacts = 0;
+    double max_overlap = 0, max_d2 = 0, max_v2 = 0;
+    Close now = close;
+    Run mine = run;
+    bool refresh = near_stale_, stale = near_stale_;
+    double near_travel = near_travel_;
+    std::int64_t taken = 0;
     // Contiguous blocks per thread: a block goes to the thread whose even share of the list holds
     // its middle pair, so that few blocks (a small drum's, the small block of wrapping pairs among
     // them) still share out evenly (blocks dealt round-robin cost 1.7x the CPU time on 2 threads,
@@ -1058,12 +1074,12 @@ double Engine::forces_and_close(Close close) {
         closing(kick, drift, std::false_type{}, std::max(i0, cap_lo), std::min(i1, cap_hi));
         closing(kick, drift, std::true_type{}, std::max(i0, cap_hi), i1);
       };
-      if (close == Close::none) by_layers(std::false_type{}, std::false_type{});
-      if (close == Close::kick) {
+      if (now == Close::none) by_layers(std::false_type{}, std::false_type{});
+      if (now == Close::kick) {
         by_layers(std::true_type{}, std::false_type{});
         store_columns(columns.columns(), i0, count);
       }
-      if (close == Close::kick_and_drift) {
+      if (now == Close::kick_and_drift) {
         by_layers(std::true_type{}, std::true_type{});
         kernel::pack<kernel::native>(columns.columns(), pos_.data() + i0, mot_.data() + i0, 0, count);
       }
@@ -1081,7 +1097,6 @@ double Engine::forces_and_close(Close close) {
     // thread's, may read and add to the grains of its windows; those wait for the barrier. The
     // block that runs reads no grain below `up` any more.
     std::vector<Range>& later = deferred_[static_cast<std::size_t>(t)];
-    later.clear();
     std::int64_t cursor = r0;
     int current = -1;
     const auto settle = [&](std::int64_t up) {
@@ -1115,52 +1130,95 @@ double Engine::forces_and_close(Close close) {
     const auto chunk_done = [&](std::int32_t up) {
       if (up - cursor >= settle_grains) settle(up);
     };
-    for (int b = 0; b < nb; ++b) {
-      if (owner[b] != t) continue;
-      current = b;
-      block_forces<Periodic>(b, law, refresh, chunk_done);
-      // Grains below the thread's next block are done with. The wrapping block's grains of the last
-      // layer wait for it, and are closed after it by the same thread, before the barrier (settled
-      // up to the range's end before it ran, they had been left for after the barrier, where the
-      // even shares gave the first thread a share of the next range: 6,300 grains on 2 threads, 1.05x).
-      std::int64_t next = r1;
-      for (int c = b + 1; c < nb; ++c)
-        if (owner[c] == t) {
-          next = blocks_[c].own.lo;
-          break;
-        }
-      settle(next);
-    }
-    current = nb;
-    settle(r1);
-    barrier.wait(nt);
-    // The grains the sweeps left, in even shares whichever sweep left them: most are the start of a
-    // thread's range, which the previous thread's last block reaches, so the first thread had
-    // none on a drum with caps and waited for the others here.
-    std::int64_t left = 0;
-    for (int u = 0; u < nt; ++u)
-      for (const Range& r : deferred_[static_cast<std::size_t>(u)]) left += r.hi - r.lo;
-    const std::int64_t from = left * t / nt, to = left * (t + 1) / nt;
-    std::int64_t at = 0;  // grains of the ranges before r
-    for (int u = 0; u < nt; ++u)
-      for (const Range& r : deferred_[static_cast<std::size_t>(u)]) {
-        const std::int64_t lo = std::max(r.lo, r.lo + from - at), hi = std::min(r.hi, r.lo + to - at);
-        if (lo < hi) close_grains(lo, hi);
-        at += r.hi - r.lo;
+    // The steps, each closed as the last of the run (kick) or followed by the next one's opening
+    // (kick and drift), until the run ends or the list is due: one region for them all and two
+    // barriers a step, where a region a step had cost libgomp's futex calls to start and end it.
+    for (int parity = 0;; parity ^= 1) {
+      if (close != Close::none) now = mine.done + 1 >= mine.steps ? Close::kick : Close::kick_and_drift;
+      contacts = 0;
+      max_overlap = max_d2 = max_v2 = 0;
+      later.clear();
+      cursor = r0;
+      current = -1;
+      for (int b = 0; b < nb; ++b) {
+        if (owner[b] != t) continue;
+        current = b;
+        block_forces<Periodic>(b, law, refresh, chunk_done);
+        // Grains below the thread's next block are done with. The wrapping block's grains of the last
+        // layer wait for it, and are closed after it by the same thread, before the barrier (settled
+        // up to the range's end before it ran, they had been left for after the barrier, where the
+        // even shares gave the first thread a share of the next range: 6,300 grains on 2 threads, 1.05x).
+        std::int64_t next = r1;
+        for (int c = b + 1; c < nb; ++c)
+          if (owner[c] == t) {
+            next = blocks_[c].own.lo;
+            break;
+          }
+        settle(next);
       }
+      current = nb;
+      settle(r1);
+      barrier.wait(nt);
+      // The grains the sweeps left, in even shares whichever sweep left them: most are the start of a
+      // thread's range, which the previous thread's last block reaches, so the first thread had
+      // none on a drum with caps and waited for the others here.
+      std::int64_t left = 0;
+      for (int u = 0; u < nt; ++u)
+        for (const Range& r : deferred_[static_cast<std::size_t>(u)]) left += r.hi - r.lo;
+      const std::int64_t from = left * t / nt, to = left * (t + 1) / nt;
+      std::int64_t at = 0;  // grains of the ranges before r
+      for (int u = 0; u < nt; ++u)
+        for (const Range& r : deferred_[static_cast<std::size_t>(u)]) {
+          const std::int64_t lo = std::max(r.lo, r.lo + from - at), hi = std::min(r.hi, r.lo + to - at);
+          if (lo < hi) close_grains(lo, hi);
+          at += r.hi - r.lo;
+        }
+      for (int b = 0; b < nb; ++b)
+        if (owner[b] == t) {
+          contacts += block_contacts_[b];
+          max_overlap = std::max(max_overlap, block_overlap_[b]);
+        }
+      Tally* set = tallies.data() + static_cast<std::size_t>(parity) * most;
+      set[t] = {contacts, max_overlap, max_d2, max_v2};
+      barrier.wait(nt);
+      contacts = 0;
+      max_overlap = max_d2 = max_v2 = 0;
+      for (int u = 0; u < nt; ++u) {
+        const Tally& y = set[u];
+        contacts += y.contacts;
+        max_overlap = std::max(max_overlap, y.max_overlap);
+        max_d2 = std::max(max_d2, y.max_d2);
+        max_v2 = std::max(max_v2, y.max_v2);
+      }
+      // What advance() does between two steps, alike on every thread.
+      if (refresh) {
+        stale = false;
+        near_travel = 0;
+      }
+      // No grain moves further in a step than the fastest one's dt |v|.
+      if (now == Close::kick_and_drift) near_travel += dt() * std::sqrt(max_v2);
+      if (now == Close::none) break;
+      ++mine.done;
+      ++taken;
+      // A NaN (compares false) is kept: it is above any limit.
+      if (!std::isnan(mine.max_overlap) && !(max_overlap <= mine.max_overlap)) mine.max_overlap = max_overlap;
+      if (now == Close::kick) break;
+      // The next step has begun in this pass: it is finished, then the run ends.
+      if (!(max_overlap <= mine.overlap_limit)) mine.steps = mine.done + 1;
+      if (near_travel > 0.5 * near_skin_) stale = true;
+      if (rebuild_due(max_d2)) break;
+      refresh = stale;
+    }
+#pragma omp master
+    {
+      mine.max_d2 = max_d2;
+      run = mine;
+      stats_ = {contacts, max_overlap};
+      near_stale_ = stale;
+      near_travel_ = near_travel;
+      step_ += taken;
+    }
   }
-  for (int b = 0; b < nb; ++b) {
-    contacts += block_contacts_[b];
-    max_overlap = std::max(max_overlap, block_overlap_[b]);
-  }
-  stats_ = {contacts, max_overlap};
-  if (refresh) {
-    near_stale_ = false;
-    near_travel_ = 0;
-  }
-  // No grain moves further in a step than the fastest one's dt |v|.
-  if (close == Close::kick_and_drift) near_travel_ += dt() * std::sqrt(max_v2);
-  return max_d2;
 }
 
 void Engine::pack_range(std::int64_t i0, std::int64_t i1) {
@@ -1218,10 +1276,14 @@ double Engine::kick_and_drift() {
 }
 
 bool Engine::list_due(double max_d2) {
+  if (near_travel_ > 0.5 * near_skin_) near_stale_ = true;
+  return force_rebuild_ || rebuild_due(max_d2);
+}
+
+bool Engine::rebuild_due(double max_d2) const {
   // A pair can close by the sum of both grains' displacements: rebuild at half the skin.
   const double half_skin = 0.5 * cfg_.skin;
-  if (near_travel_ > 0.5 * near_skin_) near_stale_ = true;
-  return force_rebuild_ || max_d2 > half_skin * half_skin;
+  return max_d2 > half_skin * half_skin;
 }
 
 void Engine::compute_forces() {
@@ -1230,28 +1292,25 @@ void Engine::compute_forces() {
     rebuild();
   else
     pack_all();
-  forces_and_close(Close::none);
+  Run run;
+  forces_and_close(Close::none, run);
 }
 
 Engine::Advanced Engine::advance(std::int64_t steps, double max_overlap) {
   Advanced out;
   if (steps <= 0) return out;
   if (ref_x_.size() != p_.size()) rebuild();
-  double max_d2 = kick_and_drift();
-  for (std::int64_t done = 1;; ++done) {
-    if (list_due(max_d2)) rebuild_from_records();
-    const bool last = done >= steps;
-    max_d2 = forces_and_close(last ? Close::kick : Close::kick_and_drift);
-    ++step_;
-    // A NaN (compares false) is kept: it is above any limit.
-    if (!std::isnan(out.max_overlap) && !(stats_.max_overlap <= out.max_overlap)) out.max_overlap = stats_.max_overlap;
-    if (last) {
-      out.steps = done;
-      return out;
-    }
-    // The next step has begun in that pass: it is finished, then the call returns.
-    if (!(stats_.max_overlap <= max_overlap)) steps = done + 1;
+  Run run;
+  run.steps = steps;
+  run.overlap_limit = max_overlap;
+  run.max_d2 = kick_and_drift();
+  while (run.done < run.steps) {
+    if (list_due(run.max_d2)) rebuild_from_records();
+    forces_and_close(Close::kick_and_drift, run);
   }
+  out.steps = run.done;
+  out.max_overlap = run.max_overlap;
+  return out;
 }
 
 Energy Engine::energy() const {

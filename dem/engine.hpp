@@ -115,7 +115,7 @@ public:
   bool parallel() const;
 
 private:
-  // A step's forces and the pass that closes it, in one parallel region. Each thread runs its
+  // Steps' forces and the passes that close them, in one parallel region. Each thread runs its
   // blocks of the pair list in order, putting the pairs' forces into the block buffers, and closes
   // each grain of its range as soon as no block left to run can read it or add to it (the grains
   // of a block's earlier chunks, while the block runs on): the grain's buffers are added to its
@@ -123,19 +123,32 @@ private:
   // kick, or that and the next step's opening half kick, drift and records. A grain is so closed
   // while its records and slots are still in cache: at 2e5 grains they were fetched from memory
   // again by a pass of their own. The grains that other threads' blocks read or add to wait for a
-  // barrier. Returns, after a drift, the largest squared displacement since the last build (else 0).
+  // barrier, and the step's sums for a second.
   enum class Close { none, kick, kick_and_drift };
-  double forces_and_close(Close close);
-  template <bool Periodic> double forces_and_close(Close close);
+  // Steps of advance() taken by forces_and_close, which runs them in one parallel region until the
+  // last (`steps`, cut short by the overlap limit) or a list rebuild is due.
+  struct Run {
+    std::int64_t done = 0, steps = 1;
+    double overlap_limit = std::numeric_limits<double>::infinity();
+    double max_overlap = 0;  // the largest of the steps' largest overlaps (a NaN kept)
+    double max_d2 = 0;       // after the last step's drift, as kick_and_drift's
+  };
+  // With Close::none, one pass of forces and sums, no step taken; else steps closed by kick_and_drift,
+  // the last by kick.
+  void forces_and_close(Close close, Run& run);
+  template <bool Periodic> void forces_and_close(Close close, Run& run);
   // One block of the pair list; `chunk_done(i)` after each chunk of its near pairs but the last,
   // with i the first grain of the rest (none below it is read or added to by the rest).
   template <bool Periodic, class ChunkDone>
   void block_forces(int block, const kernel::PairLaw& law, bool refresh_near, ChunkDone&& chunk_done);
   kernel::PairLaw pair_law() const;
-  // The opening half kick and drift of a step not preceded by one; returns as forces_and_close.
+  // The opening half kick and drift of a step not preceded by one; returns the largest squared
+  // displacement since the last build.
   double kick_and_drift();
   // After a drift: whether the list must be rebuilt (and whether the near list is due).
   bool list_due(double max_d2);
+  // Whether, from the largest squared displacement since the last build, the list must be rebuilt.
+  bool rebuild_due(double max_d2) const;
   // Sorts the grains by cell. `columns`: the arrays of velocities, spins and forces are the grains'
   // and are sorted too (outside advance()); else the records are sorted instead, and those arrays,
   // stale inside advance(), are left as they are: the run's last closing kick writes them all.
