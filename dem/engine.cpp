@@ -30,8 +30,8 @@ constexpr std::int64_t parallel_threshold = 1024;
 // Nor in a drum of fewer cell layers: there the layers the threads' blocks share (and a periodic
 // drum's two end layers) are most of the grains, closed after the barrier by either thread, and their
 // records and slots cross between the cores at every step. 1,998 grains in 5 layers, periodic, on 2
-// threads: 1.03x of 1 thread (3 rounds), where each thread closes its ~200 grains after the barrier
-// at ~55 ns a grain, against ~5 ns before it; an earlier engine, which balanced the threads' blocks
+// threads: 1.03x of 1 thread (3 rounds), where each thread closes its ~430 grains after the barrier
+// at ~26 ns a grain, against ~7 ns before it; an earlier engine, which balanced the threads' blocks
 // worse, had run 0.85x.
 constexpr int parallel_layers = 5;
 
