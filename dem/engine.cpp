@@ -243,14 +243,10 @@ void Engine::sort_by_cell(bool columns) {
 
   // Counting sort is stable: an already sorted state maps to itself (resume relies on it).
   // Each array is gathered into its own scratch array and swapped, so capacity is reused.
-  std::vector<double*> arrays = {p_.x.data(), p_.y.data(), p_.z.data(), p_.radius.data(), p_.inv_mass.data(),
-                                 p_.inv_inertia.data()};
-  std::vector<std::vector<double>*> owners = {&p_.x, &p_.y, &p_.z, &p_.radius, &p_.inv_mass, &p_.inv_inertia};
+  std::vector<std::vector<double>*> arrays = {&p_.x, &p_.y, &p_.z, &p_.radius, &p_.inv_mass, &p_.inv_inertia};
   if (columns)
-    for (auto* v : {&p_.vx, &p_.vy, &p_.vz, &p_.wx, &p_.wy, &p_.wz, &p_.fx, &p_.fy, &p_.fz, &p_.tx, &p_.ty, &p_.tz}) {
-      arrays.push_back(v->data());
-      owners.push_back(v);
-    }
+    arrays.insert(arrays.end(), {&p_.vx, &p_.vy, &p_.vz, &p_.wx, &p_.wy, &p_.wz, &p_.fx, &p_.fy, &p_.fz, &p_.tx,
+                                 &p_.ty, &p_.tz});
   const int count = static_cast<int>(arrays.size());
   scratch_d_.resize(static_cast<std::size_t>(count));
   for (int a = 0; a < count; ++a) scratch_d_[a].resize(n);
@@ -268,7 +264,7 @@ void Engine::sort_by_cell(bool columns) {
   {
     const GrainRange r = thread_grains(static_cast<std::int64_t>(n));
     for (int a = 0; a < count; ++a) {
-      const double* v = arrays[a];
+      const double* v = arrays[a]->data();
       double* tmp = scratch_d_[a].data();
       for (std::int64_t k = r.first; k < r.second; ++k) tmp[k] = v[order[k]];
     }
@@ -287,7 +283,7 @@ void Engine::sort_by_cell(bool columns) {
       }
     }
   }
-  for (int a = 0; a < count; ++a) owners[a]->swap(scratch_d_[a]);
+  for (int a = 0; a < count; ++a) arrays[a]->swap(scratch_d_[a]);
   p_.species.swap(species);
   p_.id.swap(id);
   p_.label.swap(label);
@@ -1195,8 +1191,7 @@ void Engine::forces_and_close(Close close, Run& run) {
         stale = false;
         near_travel = 0;
       }
-      // No grain moves further in a step than the fastest one's dt |v|.
-      if (now == Close::kick_and_drift) near_travel += dt() * std::sqrt(max_v2);
+      if (now == Close::kick_and_drift) near_travel += step_travel(max_v2);
       if (now == Close::none) break;
       ++mine.done;
       ++taken;
@@ -1205,7 +1200,7 @@ void Engine::forces_and_close(Close close, Run& run) {
       if (now == Close::kick) break;
       // The next step has begun in this pass: it is finished, then the run ends.
       if (!(max_overlap <= mine.overlap_limit)) mine.steps = mine.done + 1;
-      if (near_travel > 0.5 * near_skin_) stale = true;
+      if (near_due(near_travel)) stale = true;
       if (rebuild_due(max_d2)) break;
       refresh = stale;
     }
@@ -1271,12 +1266,12 @@ double Engine::kick_and_drift() {
     max_d2 = tr.max_d2;
     max_v2 = tr.max_v2;
   }
-  near_travel_ += dt() * std::sqrt(max_v2);
+  near_travel_ += step_travel(max_v2);
   return max_d2;
 }
 
 bool Engine::list_due(double max_d2) {
-  if (near_travel_ > 0.5 * near_skin_) near_stale_ = true;
+  if (near_due(near_travel_)) near_stale_ = true;
   return force_rebuild_ || rebuild_due(max_d2);
 }
 

@@ -14,6 +14,7 @@
 #include "dem/contact.hpp"
 #include "dem/pair_kernel.hpp"
 
+#include <cmath>
 #include <cstdint>
 #include <limits>
 #include <string>
@@ -149,6 +150,10 @@ private:
   bool list_due(double max_d2);
   // Whether, from the largest squared displacement since the last build, the list must be rebuilt.
   bool rebuild_due(double max_d2) const;
+  // Whether the grains may have moved half the near list's skin, `travel` bounding that.
+  bool near_due(double travel) const { return travel > 0.5 * near_skin_; }
+  // A bound on any grain's move in a step: the fastest one's dt |v| (max_v2 its squared speed).
+  double step_travel(double max_v2) const { return cfg_.table.dt * std::sqrt(max_v2); }
   // Sorts the grains by cell. `columns`: the arrays of velocities, spins and forces are the grains'
   // and are sorted too (outside advance()); else the records are sorted instead, and those arrays,
   // stale inside advance(), are left as they are: the run's last closing kick writes them all.
