@@ -161,8 +161,8 @@ void expect_same_state(const Engine& a, const Engine& b) {
 
 // 2,520 grains (above the engine's threshold for threads) in a drum spun at 3 rev/s: rebuilds,
 // near-list refreshes and wall contacts every few steps.
-Engine poured_fast_drum(bool periodic = false) {
-  Scene s = load_scene(DRUMSEG_SOURCE_DIR "/tests/scenes/threads.toml", {});
+Engine poured_fast_drum(bool periodic = false, const std::vector<std::string>& overrides = {}) {
+  Scene s = load_scene(DRUMSEG_SOURCE_DIR "/tests/scenes/threads.toml", overrides);
   if (periodic) s.drum.axis = Axis::periodic;
   s.drum.rotation_rate = 3.0;
   Engine e(engine_config(s));
@@ -279,6 +279,27 @@ TEST(Advance, IsBitwiseAsManySingleStepsOnAnyThreads) {
   EXPECT_EQ(fused.advance(250).steps, 250);
   expect_same_state(one, fused);
   EXPECT_GT(one.rebuild_count(), 10);
+}
+
+TEST(Advance, IsBitwiseAsSingleStepsOnOneThreadInPeriodicDrums) {
+  // A periodic drum's block of wrapping pairs reads the first cell layer, which waits for the
+  // barrier, and its own last layer is closed right after it; in a 5-layer drum 43 % of the grains
+  // are left for after the barrier. A grain closed before a block added to it, or read before
+  // another thread closed it, changes the state: 2 threads' advance() must equal 1 thread's steps.
+  const std::vector<std::vector<std::string>> drums = {
+      {},                                                                    // 12 layers
+      {"drum.length=0.06", "grains.n_small=1120", "grains.n_large=140"}};  // 5 layers, 1,260 grains
+  for (const auto& overrides : drums) {
+    omp_set_num_threads(1);
+    Engine one = poured_fast_drum(true, overrides);
+    Engine two = one;
+    ASSERT_TRUE(one.parallel()) << "the drum must run on both threads";
+    for (int k = 0; k < 300; ++k) one.step();
+    omp_set_num_threads(2);
+    EXPECT_EQ(two.advance(300).steps, 300);
+    expect_same_state(one, two);
+    EXPECT_GT(one.rebuild_count(), 5);
+  }
 }
 
 TEST(Advance, StopsOneStepAfterTheFirstStepAboveTheOverlapLimit) {
