@@ -12,13 +12,11 @@ rounds=${2:-5}
 steps=${3:-2000}
 ckpt=${4:-}
 old=$(git rev-parse --short=12 "$old")
+source bench/stamp.sh
 bash scripts/build.sh >/dev/null
 work=$(mktemp -d)
-trap 'git worktree remove --force "$work/old" >/dev/null 2>&1 || true; rm -rf "$work"' EXIT
-git worktree add --detach "$work/old" "$old" >/dev/null 2>&1
-cmake -S "$work/old" -B "$work/old/build" -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
-cmake --build "$work/old/build" -j "$(nproc)" --target floor >/dev/null
-source bench/stamp.sh
+trap 'bench_drop "$work"' EXIT
+bench_build_at "$old" floor "$work"
 [ -n "$ckpt" ] || ckpt=$(bench_spun_run_b "$work")
 new=$(bench_commit dem bench)
 out=bench/results/floor_ab.csv

@@ -17,13 +17,11 @@ rounds=${2:-3}
 turns=${3:-0.05}
 shift $(($# < 3 ? $# : 3))
 old=$(git rev-parse --short=12 "$old")
+source bench/stamp.sh
 bash scripts/build.sh >/dev/null
 work=$(mktemp -d)
-trap 'git worktree remove --force "$work/old" >/dev/null 2>&1 || true; rm -rf "$work"' EXIT
-git worktree add --detach "$work/old" "$old" >/dev/null 2>&1
-cmake -S "$work/old" -B "$work/old/build" -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
-cmake --build "$work/old/build" -j "$(nproc)" --target drumseg >/dev/null
-source bench/stamp.sh
+trap 'bench_drop "$work"' EXIT
+bench_build_at "$old" drumseg "$work"
 new=$(bench_commit dem)
 quiet=(--set output.sample_interval=0.01 --set output.snapshot_interval=1000 --set output.checkpoint_interval=1000)
 build/apps/drumseg run examples/run_b.toml -o "$work/spun.h5" --threads 2 --set time.rotations=0.75 \

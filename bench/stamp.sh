@@ -5,6 +5,8 @@
 #   bench_machine            "N cores MODEL (family F model M ISA)" (no comma: it is one CSV field)
 #   bench_spun_run_b DIR     pours, settles and rotates examples/run_b.toml half a turn in DIR (built
 #                            drumseg needed); prints the checkpoint's path
+#   bench_build_at COMMIT TARGET DIR   builds TARGET at COMMIT in a git worktree, DIR/old/build
+#   bench_drop DIR                     removes that worktree and DIR
 bench_root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 bench_commit() {
   local paths=("$@") hash
@@ -27,4 +29,13 @@ bench_spun_run_b() {
     --set time.rotations=0.5 --set output.snapshot_interval=100 --set output.checkpoint_interval=100 \
     2>"$1/spin.log" >/dev/null
   echo "$1/spun.h5.ckpt"
+}
+bench_build_at() {
+  git -C "$bench_root" worktree add --detach "$3/old" "$1" >/dev/null 2>&1
+  cmake -S "$3/old" -B "$3/old/build" -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
+  cmake --build "$3/old/build" -j "$(nproc)" --target "$2" >/dev/null
+}
+bench_drop() {
+  git -C "$bench_root" worktree remove --force "$1/old" >/dev/null 2>&1 || true
+  rm -rf "$1"
 }
