@@ -106,16 +106,16 @@ constexpr int x_bins = 8;
 constexpr std::int64_t close_piece = 256;
 
 // The cache lines of grains [from, to) in the pair loop's positions, motions and slots (grain g at
-// g + o), fetched into L2 ahead of the filter and the force kernel, whose first pass fetches a
-// group's motions and slots into L1. Inlined: as a function of its own, GCC found it free of
+// (g + o) & mask), fetched into L2 ahead of the filter and the force kernel, whose first pass fetches
+// a group's motions and slots into L1. Inlined: as a function of its own, GCC found it free of
 // effects (prefetches are) and dropped its calls.
 [[gnu::always_inline]] inline void prefetch_lines(const kernel::Position* pos, const kernel::Motion* mot,
-                                                  const kernel::Slot* slots, std::ptrdiff_t o, std::int32_t from,
-                                                  std::int32_t to) {
+                                                  const kernel::Slot* slots, std::ptrdiff_t o, std::ptrdiff_t mask,
+                                                  std::int32_t from, std::int32_t to) {
   for (std::int32_t g = from; g < to; ++g) {
     if (g % 2 == 0) __builtin_prefetch(pos + g, 0, 2);
     __builtin_prefetch(mot + g, 0, 2);
-    __builtin_prefetch(slots + g + o, 0, 2);
+    __builtin_prefetch(slots + ((g + o) & mask), 0, 2);
   }
 }
 }  // namespace
@@ -143,6 +143,9 @@ Engine::Engine(EngineConfig config) : cfg_(std::move(config)) {
   if (cfg_.periodic && nz_ < 3)
     throw std::invalid_argument("drum.length: a periodic drum must be at least 3 neighbour cells (" +
                                 std::to_string(3 * reach) + " m) long");
+  const std::int32_t w = cfg_.ring_slots;
+  if (w != 0 && (w < 64 || (w & (w - 1)) != 0))
+    throw std::invalid_argument("ring_slots: " + std::to_string(w) + " is neither 0 nor a power of two of at least 64");
 }
 
 int Engine::threads() const { return omp_get_max_threads(); }
@@ -868,7 +871,8 @@ Travel kick_drift_range(const GrainArrays a, double* __restrict x, double* __res
 
 // One block of the pair list.
 template <bool Periodic, class ChunkDone>
-void Engine::block_forces(int b, const kernel::PairLaw& law, bool refresh_near, ChunkDone&& chunk_done) {
+void Engine::block_forces(int b, const SlotMap& map, const kernel::PairLaw& law, bool refresh_near,
+                          ChunkDone&& chunk_done) {
   constexpr kernel::Isa isa = kernel::native;
   const kernel::Position* pos = pos_.data();
   const kernel::Motion* mot = mot_.data();
@@ -877,9 +881,8 @@ void Engine::block_forces(int b, const kernel::PairLaw& law, bool refresh_near, 
   // keep list order, so the touching pairs do not depend on when the near list was refreshed.
   std::int32_t* near_i = near_i_.data() + blk.pair_begin;
   std::int32_t* near_j = near_j_.data() + blk.pair_begin;
-  const std::ptrdiff_t oi = static_cast<std::ptrdiff_t>(blk.own.offset) - blk.own.lo;
-  const std::ptrdiff_t oj = static_cast<std::ptrdiff_t>(blk.other.offset) - blk.other.lo;
-  kernel::Slot* slots = slots_.data();
+  const std::ptrdiff_t oi = map.oi, oj = map.oj, mask = map.mask;
+  kernel::Slot* slots = map.slots;
   // Pairs in chunks, each prefetched ahead on large drums. The pairs' j lie past their i (a forward
   // half list) by at most blk.ahead, so the grains that the chunks up to [c0, c0 + chunk) reach end
   // at its last i plus that; grains [blk.own.lo, fetched) are prefetched. For the same reason no
@@ -922,15 +925,20 @@ void Engine::block_forces(int b, const kernel::PairLaw& law, bool refresh_near, 
   std::size_t n = 0;
   double max_overlap = 0;
   Ahead ahead{blk.own.lo, blk.ahead};
-  for (std::size_t c0 = 0; c0 < m; c0 += chunk) {
-    const std::size_t cn = std::min(chunk, m - c0);
+  // In a ring, a chunk's grains span at most a quarter of it (map_slots says why).
+  const std::int32_t span = cfg_.ring_slots / 4;
+  for (std::size_t c0 = 0, cn = 0; c0 < m; c0 += cn) {
+    cn = std::min(chunk, m - c0);
+    if (map.ring && near_i[c0 + cn - 1] - near_i[c0] >= span)
+      cn = static_cast<std::size_t>(std::lower_bound(near_i + c0, near_i + c0 + cn, near_i[c0] + span) - (near_i + c0));
     if (prefetch) {
       const auto [from, to] = ahead.next(near_i, c0, chunk, m);
-      prefetch_lines(pos, mot, slots, oi, from, to);
+      prefetch_lines(pos, mot, slots, oi, mask, from, to);
     }
     const std::size_t k = kernel::close_pairs<isa, Periodic>(near_i + c0, near_j + c0, cn, 0.0, pos, law.length, ti, tj);
     n += k;
-    max_overlap = std::max(max_overlap, kernel::pair_forces<isa, Periodic>(law, pos, mot, ti, tj, k, slots, oi, oj));
+    max_overlap =
+        std::max(max_overlap, kernel::pair_forces<isa, Periodic>(law, pos, mot, ti, tj, k, slots, oi, oj, mask));
     if (!blk.split && c0 + cn < m) chunk_done(near_i[c0 + cn]);
   }
   block_contacts_[b] = static_cast<std::int64_t>(n);
@@ -950,6 +958,44 @@ kernel::PairLaw Engine::pair_law() const {
   law.r_split = 0.5 * (cfg_.species.radius[small] + cfg_.species.radius[large]);
   law.length = cfg_.drum_length;
   return law;
+}
+
+int Engine::map_slots(const int* owner, int nt, SlotMap* map) {
+  const int nb = static_cast<int>(blocks_.size());
+  const std::int32_t w = cfg_.ring_slots;
+  const auto meet = [](const Window& a, const Window& b) {
+    return a.lo < a.hi && b.lo < b.hi && a.lo < b.hi && b.lo < a.hi;
+  };
+  std::vector<std::int32_t> ring_end(2 * static_cast<std::size_t>(nt), std::numeric_limits<std::int32_t>::min());
+  std::vector<int> own_blocks(static_cast<std::size_t>(nt), 0);
+  int rings = 0;
+  for (int b = 0; b < nb; ++b) {
+    const Block& blk = blocks_[b];
+    map[b] = {slots_.data(), static_cast<std::ptrdiff_t>(blk.own.offset) - blk.own.lo,
+              static_cast<std::ptrdiff_t>(blk.other.offset) - blk.other.lo, -1, false};
+    const int u = owner[b];
+    if (u < 0) continue;
+    const int k = own_blocks[static_cast<std::size_t>(u)]++;
+    // A ring holds the slots of the grains added to and not yet closed: with a chunk's grains
+    // spanning at most a quarter of it, its pairs' j at most a quarter past their i and the sweep
+    // closing grains at most a quarter behind, those span less than the ring. Grains that another
+    // block's sweep waits for would stay in it for the rest of the step: the block's window must meet
+    // no window of another thread's block or of the wrapping pairs'. A ring shorter than half the
+    // window saves little.
+    if (w == 0 || blk.split || blk.ahead > w / 4 || blk.own.hi - blk.own.lo < 2 * w) continue;
+    bool alone = true;
+    for (int c = 0; c < nb && alone; ++c)
+      if (c != b && (owner[c] != u || blocks_[c].split))
+        alone = !meet(blk.own, blocks_[c].own) && !meet(blk.own, blocks_[c].other);
+    // The thread's blocks take its two rings in turn; one reuses a ring once the block before it in
+    // that ring is closed, which its window ending before this one's begins ensures.
+    const std::size_t r = 2 * static_cast<std::size_t>(u) + static_cast<std::size_t>(k % 2);
+    if (!alone || ring_end[r] > blk.own.lo) continue;
+    ring_end[r] = blk.own.hi;
+    map[b] = {rings_.data() + r * static_cast<std::size_t>(w), 0, 0, w - 1, true};
+    ++rings;
+  }
+  return rings;
 }
 
 void Engine::forces_and_close(Close close, Run& run) {
@@ -976,6 +1022,8 @@ void Engine::forces_and_close(Close close, Run& run) {
   const bool prefetch_close = p_.size() >= prefetch_grains;
   const std::size_t most = static_cast<std::size_t>(std::max(threads(), 1));
   deferred_.resize(most);
+  const std::size_t ring_size = 2 * most * static_cast<std::size_t>(cfg_.ring_slots);
+  if (rings_.size() < ring_size) rings_.assign(ring_size, kernel::Slot{});
   // Each thread's sums of a step, in two sets, a step's and the next's, so that a thread may go on to
   // the next step while another still reads the last one's.
   struct alignas(64) Tally {
@@ -1015,6 +1063,8 @@ void Engine::forces_and_close(Close close, Run& run) {
       return n;
     };
     const std::int64_t r0 = first_grain(t), r1 = t + 1 < nt ? first_grain(t + 1) : n;
+    SlotMap map[force_blocks];
+    const int rings = map_slots(owner, nt, map);
 
     // Closes grains [lo, hi): per grain, gravity, then the blocks in block order, then the walls,
     // the same order for any number of threads. The sums of a piece of grains at a time, from
@@ -1042,9 +1092,22 @@ void Engine::forces_and_close(Close close, Run& run) {
         const std::ptrdiff_t o = static_cast<std::ptrdiff_t>(win.offset) - win.lo;
         kernel::drain<kernel::native>(sums.from(lo - i0), slots_.data() + (lo + o), hi - lo);
       };
-      for (const Block& b : blocks_) {
-        drain(b.own);
-        if (b.split) drain(b.other);
+      // A ring's slots run on to its end and on from its start.
+      const auto drain_ring = [&](const SlotMap& m, const Window& win) {
+        const std::int64_t lo = std::max<std::int64_t>(i0, win.lo), hi = std::min<std::int64_t>(i1, win.hi);
+        for (std::int64_t g = lo; g < hi;) {
+          const std::int64_t at = g & m.mask, end = std::min(hi, g + (m.mask + 1 - at));
+          kernel::drain<kernel::native>(sums.from(g - i0), m.slots + at, end - g);
+          g = end;
+        }
+      };
+      for (int b = 0; b < nb; ++b) {
+        if (map[b].ring)
+          drain_ring(map[b], blocks_[b].own);
+        else {
+          drain(blocks_[b].own);
+          if (blocks_[b].split) drain(blocks_[b].other);
+        }
       }
       // The cylinder's term goes into the sums of the rim's grains first (add_cylinder); then the
       // pass, with the caps' terms in the end layers.
@@ -1123,8 +1186,9 @@ void Engine::forces_and_close(Close close, Run& run) {
     // Closing in pieces of at least this many grains keeps each piece's fixed cost (a pass over
     // the blocks, three wall variants, the records) small, its data still in the core's cache.
     constexpr std::int64_t settle_grains = 1024;
+    std::int64_t lag = settle_grains;  // for a block in a ring, a quarter of it at most
     const auto chunk_done = [&](std::int32_t up) {
-      if (up - cursor >= settle_grains) settle(up);
+      if (up - cursor >= lag) settle(up);
     };
     // The steps, each closed as the last of the run (kick) or followed by the next one's opening
     // (kick and drift), until the run ends or the list is due: one region for them all and two
@@ -1139,7 +1203,8 @@ void Engine::forces_and_close(Close close, Run& run) {
       for (int b = 0; b < nb; ++b) {
         if (owner[b] != t) continue;
         current = b;
-        block_forces<Periodic>(b, law, refresh, chunk_done);
+        lag = map[b].ring ? std::min<std::int64_t>(settle_grains, cfg_.ring_slots / 4) : settle_grains;
+        block_forces<Periodic>(b, map[b], law, refresh, chunk_done);
         // Grains below the thread's next block are done with. The wrapping block's grains of the last
         // layer wait for it, and are closed after it by the same thread, before the barrier (settled
         // up to the range's end before it ran, they had been left for after the barrier, where the
@@ -1206,6 +1271,7 @@ void Engine::forces_and_close(Close close, Run& run) {
     }
 #pragma omp master
     {
+      ring_blocks_ = rings;
       mine.max_d2 = max_d2;
       run = mine;
       stats_ = {contacts, max_overlap};

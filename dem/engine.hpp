@@ -40,6 +40,10 @@ struct EngineConfig {
   bool caps_rotate = true;
   Vec3 gravity{0, -9.81, 0};
   double skin = 2e-3;
+  // Slots of a ring buffer (a power of two, at least 64; 0 for none): a block of the pair list whose
+  // grains no other block's sweep waits for adds into a ring of this many slots, reused as it sweeps,
+  // instead of a buffer as long as its window (the sums are the same).
+  std::int32_t ring_slots = 4096;
   ContactTable table;
   SpeciesProperties species;
 };
@@ -111,6 +115,8 @@ public:
   Elapsed rebuild_time() const { return rebuild_time_; }
   std::size_t pair_count() const { return pair_i_.size(); }
   int threads() const;
+  // Blocks of the pair list whose buffer was a ring in the last pass (EngineConfig::ring_slots).
+  int ring_blocks() const { return ring_blocks_; }
   // Whether the passes run on all threads (else on one): drums of 1,024 grains or more and at
   // least 5 cell layers.
   bool parallel() const;
@@ -140,8 +146,18 @@ private:
   template <bool Periodic> void forces_and_close(Close close, Run& run);
   // One block of the pair list; `chunk_done(i)` after each chunk of its near pairs but the last,
   // with i the first grain of the rest (none below it is read or added to by the rest).
+  // Where a block's pairs add their forces: slot (i + oi) & mask of `slots` for grain i, j alike.
+  struct SlotMap {
+    kernel::Slot* slots;
+    std::ptrdiff_t oi, oj, mask;
+    bool ring;
+  };
+  // Each block's slot map, for nt threads and the blocks' owners (-1: none); returns the rings'
+  // number. Every thread finds the same maps.
+  int map_slots(const int* owner, int nt, SlotMap* map);
   template <bool Periodic, class ChunkDone>
-  void block_forces(int block, const kernel::PairLaw& law, bool refresh_near, ChunkDone&& chunk_done);
+  void block_forces(int block, const SlotMap& map, const kernel::PairLaw& law, bool refresh_near,
+                    ChunkDone&& chunk_done);
   kernel::PairLaw pair_law() const;
   // The opening half kick and drift of a step not preceded by one; returns the largest squared
   // displacement since the last build.
@@ -234,6 +250,8 @@ private:
   std::vector<std::int32_t> near_i_, near_j_;
   std::vector<std::size_t> near_count_;
   std::vector<kernel::Slot> slots_;  // the blocks' buffers, one after another
+  std::vector<kernel::Slot> rings_;  // two rings a thread (EngineConfig::ring_slots)
+  int ring_blocks_ = 0;
   // The pair loop's copy of the grains' positions, radii, velocities and spins, packed (see
   // dem/pair_kernel.hpp): written wherever those change before a force pass (the drift passes,
   // the sort, compute_forces), read only by the pair loop.

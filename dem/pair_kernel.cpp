@@ -107,7 +107,7 @@ std::size_t append_within_portable(std::int32_t i, double x, double y, double z,
 template <bool Periodic>
 double pair_forces_portable(const PairLaw& law, const Position* pos, const Motion* mot, const std::int32_t* ti,
                             const std::int32_t* tj, std::size_t n, Slot* slots, std::ptrdiff_t oi,
-                            std::ptrdiff_t oj) {
+                            std::ptrdiff_t oj, std::ptrdiff_t mask) {
   constexpr std::size_t chunk = 256;
   alignas(64) double tfx[chunk], tfy[chunk], tfz[chunk], ttx[chunk], tty[chunk], ttz[chunk];
   double max_overlap = 0;
@@ -145,8 +145,8 @@ double pair_forces_portable(const PairLaw& law, const Position* pos, const Motio
       max_overlap = std::max(max_overlap, delta / std::min(ri, rj));
     }
     for (std::size_t m = 0; m < cn; ++m) {
-      Slot& si = slots[ci[m] + oi];
-      Slot& sj = slots[cj[m] + oj];
+      Slot& si = slots[(ci[m] + oi) & mask];
+      Slot& sj = slots[(cj[m] + oj) & mask];
       const double ri = pos[ci[m]].r, rj = pos[cj[m]].r;
       si.fx += tfx[m];
       si.fy += tfy[m];
@@ -332,7 +332,8 @@ std::size_t append_within_avx2(std::int32_t i, double x, double y, double z, dou
 // kernel's share of a step 32 % -> 28 %; the prefetches in the single loop alone gave 30 %).
 template <bool Periodic>
 double pair_forces_avx2(const PairLaw& law, const Position* pos, const Motion* mot, const std::int32_t* ti,
-                        const std::int32_t* tj, std::size_t n, Slot* slots, std::ptrdiff_t oi, std::ptrdiff_t oj) {
+                        const std::int32_t* tj, std::size_t n, Slot* slots, std::ptrdiff_t oi, std::ptrdiff_t oj,
+                   std::ptrdiff_t mask) {
   constexpr std::size_t groups = 16;
   struct Geometry {
     Y nx, ny, nz, ri, rj, delta;
@@ -356,7 +357,7 @@ double pair_forces_avx2(const PairLaw& law, const Position* pos, const Motion* m
       const Group4 g(ti + c0 + 4 * q, tj + c0 + 4 * q, cn - 4 * q);
       for (std::size_t k = 0; k < 4; ++k) {
         _mm_prefetch(reinterpret_cast<const char*>(u + 8 * g.j[k]), _MM_HINT_T0);
-        _mm_prefetch(reinterpret_cast<const char*>(s + 8 * (g.j[k] + oj)), _MM_HINT_T0);
+        _mm_prefetch(reinterpret_cast<const char*>(s + 8 * ((g.j[k] + oj) & mask)), _MM_HINT_T0);
       }
       const Quad a = load_fields4(p, 4, g.i), b = load_fields4(p, 4, g.j);
       const Y dx = _mm256_sub_pd(b.a, a.a), dy = _mm256_sub_pd(b.b, a.b);
@@ -422,7 +423,7 @@ double pair_forces_avx2(const PairLaw& law, const Position* pos, const Motion* m
       const Quad hi_i = tails4(_mm256_mul_pd(e.ri, ty), _mm256_mul_pd(e.ri, tz));
       const Quad hi_j = tails4(_mm256_mul_pd(e.rj, ty), _mm256_mul_pd(e.rj, tz));
       const auto add = [&](Y lo, Y hi, std::int32_t grain, std::ptrdiff_t o) {
-        double* at = s + 8 * (grain + o);
+        double* at = s + 8 * ((grain + o) & mask);
         _mm256_store_pd(at, _mm256_add_pd(_mm256_load_pd(at), lo));
         _mm_store_pd(at + 4, _mm_add_pd(_mm_load_pd(at + 4), _mm256_castpd256_pd128(hi)));
       };
@@ -671,7 +672,8 @@ std::size_t append_within_avx512(std::int32_t i, double x, double y, double z, d
 // the others.
 template <bool Periodic>
 double pair_forces_avx512(const PairLaw& law, const Position* pos, const Motion* mot, const std::int32_t* ti,
-                          const std::int32_t* tj, std::size_t n, Slot* slots, std::ptrdiff_t oi, std::ptrdiff_t oj) {
+                          const std::int32_t* tj, std::size_t n, Slot* slots, std::ptrdiff_t oi, std::ptrdiff_t oj,
+                   std::ptrdiff_t mask) {
   constexpr std::size_t groups = 8;
   struct Geometry {
     V nx, ny, nz, ri, rj, delta;
@@ -696,7 +698,7 @@ double pair_forces_avx512(const PairLaw& law, const Position* pos, const Motion*
       const Group g(ti + c0 + 8 * q, tj + c0 + 8 * q, cn - 8 * q);
       for (std::size_t k = 0; k < 8; ++k) {
         _mm_prefetch(reinterpret_cast<const char*>(u + 8 * g.j[k]), _MM_HINT_T0);
-        _mm_prefetch(reinterpret_cast<const char*>(s + 8 * (g.j[k] + oj)), _MM_HINT_T0);
+        _mm_prefetch(reinterpret_cast<const char*>(s + 8 * ((g.j[k] + oj) & mask)), _MM_HINT_T0);
       }
       const Four a = load_fields(p, 4, g.i), b = load_fields(p, 4, g.j);
       const V dx = _mm512_sub_pd(b.a, a.a), dy = _mm512_sub_pd(b.b, a.b);
@@ -764,9 +766,9 @@ double pair_forces_avx512(const PairLaw& law, const Position* pos, const Motion*
                                    _mm512_mul_pd(e.rj, tz), zero, zero);
       // x - y and x + (-y) round alike: the sums are those of the portable kernel.
       const auto add = [&](std::size_t m, V on_i, V on_j) {
-        double* at = s + 8 * (g.i[m] + oi);
+        double* at = s + 8 * ((g.i[m] + oi) & mask);
         _mm512_store_pd(at, _mm512_add_pd(_mm512_load_pd(at), on_i));
-        at = s + 8 * (g.j[m] + oj);
+        at = s + 8 * ((g.j[m] + oj) & mask);
         _mm512_store_pd(at, _mm512_add_pd(_mm512_load_pd(at), on_j));
       };
       if (g.count == 8) {
@@ -905,14 +907,15 @@ std::size_t close_pairs(const std::int32_t* pi, const std::int32_t* pj, std::siz
 
 template <Isa isa, bool Periodic>
 double pair_forces(const PairLaw& law, const Position* pos, const Motion* mot, const std::int32_t* ti,
-                   const std::int32_t* tj, std::size_t n, Slot* slots, std::ptrdiff_t oi, std::ptrdiff_t oj) {
+                   const std::int32_t* tj, std::size_t n, Slot* slots, std::ptrdiff_t oi, std::ptrdiff_t oj,
+                   std::ptrdiff_t mask) {
 #ifdef __AVX512F__
-  if constexpr (isa == Isa::avx512) return pair_forces_avx512<Periodic>(law, pos, mot, ti, tj, n, slots, oi, oj);
+  if constexpr (isa == Isa::avx512) return pair_forces_avx512<Periodic>(law, pos, mot, ti, tj, n, slots, oi, oj, mask);
 #endif
 #ifdef __AVX2__
-  if constexpr (isa == Isa::avx2) return pair_forces_avx2<Periodic>(law, pos, mot, ti, tj, n, slots, oi, oj);
+  if constexpr (isa == Isa::avx2) return pair_forces_avx2<Periodic>(law, pos, mot, ti, tj, n, slots, oi, oj, mask);
 #endif
-  return pair_forces_portable<Periodic>(law, pos, mot, ti, tj, n, slots, oi, oj);
+  return pair_forces_portable<Periodic>(law, pos, mot, ti, tj, n, slots, oi, oj, mask);
 }
 
 template <Isa isa, bool Periodic>
@@ -949,10 +952,10 @@ template std::size_t close_pairs<Isa::portable, true>(const std::int32_t*, const
                                                       const Position*, double, std::int32_t*, std::int32_t*);
 template double pair_forces<Isa::portable, false>(const PairLaw&, const Position*, const Motion*, const std::int32_t*,
                                                   const std::int32_t*, std::size_t, Slot*, std::ptrdiff_t,
-                                                  std::ptrdiff_t);
+                                                  std::ptrdiff_t, std::ptrdiff_t);
 template double pair_forces<Isa::portable, true>(const PairLaw&, const Position*, const Motion*, const std::int32_t*,
                                                  const std::int32_t*, std::size_t, Slot*, std::ptrdiff_t,
-                                                 std::ptrdiff_t);
+                                                 std::ptrdiff_t, std::ptrdiff_t);
 template std::size_t append_within<Isa::portable, false>(std::int32_t, double, double, double, double,
                                                          const Candidates&, std::size_t, std::size_t, double,
                                                          std::int32_t*, std::int32_t*, std::size_t);
@@ -969,10 +972,10 @@ template std::size_t close_pairs<Isa::avx512, true>(const std::int32_t*, const s
                                                     const Position*, double, std::int32_t*, std::int32_t*);
 template double pair_forces<Isa::avx512, false>(const PairLaw&, const Position*, const Motion*, const std::int32_t*,
                                                 const std::int32_t*, std::size_t, Slot*, std::ptrdiff_t,
-                                                std::ptrdiff_t);
+                                                std::ptrdiff_t, std::ptrdiff_t);
 template double pair_forces<Isa::avx512, true>(const PairLaw&, const Position*, const Motion*, const std::int32_t*,
                                                const std::int32_t*, std::size_t, Slot*, std::ptrdiff_t,
-                                               std::ptrdiff_t);
+                                               std::ptrdiff_t, std::ptrdiff_t);
 template std::size_t append_within<Isa::avx512, false>(std::int32_t, double, double, double, double,
                                                        const Candidates&, std::size_t, std::size_t, double,
                                                        std::int32_t*, std::int32_t*, std::size_t);
@@ -990,10 +993,10 @@ template std::size_t close_pairs<Isa::avx2, true>(const std::int32_t*, const std
                                                     const Position*, double, std::int32_t*, std::int32_t*);
 template double pair_forces<Isa::avx2, false>(const PairLaw&, const Position*, const Motion*, const std::int32_t*,
                                                 const std::int32_t*, std::size_t, Slot*, std::ptrdiff_t,
-                                                std::ptrdiff_t);
+                                                std::ptrdiff_t, std::ptrdiff_t);
 template double pair_forces<Isa::avx2, true>(const PairLaw&, const Position*, const Motion*, const std::int32_t*,
                                                const std::int32_t*, std::size_t, Slot*, std::ptrdiff_t,
-                                               std::ptrdiff_t);
+                                               std::ptrdiff_t, std::ptrdiff_t);
 template std::size_t append_within<Isa::avx2, false>(std::int32_t, double, double, double, double,
                                                        const Candidates&, std::size_t, std::size_t, double,
                                                        std::int32_t*, std::int32_t*, std::size_t);

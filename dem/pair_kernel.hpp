@@ -86,10 +86,12 @@ std::size_t close_pairs(const std::int32_t* pi, const std::int32_t* pj, std::siz
                         const Position* pos, double length, std::int32_t* out_i, std::int32_t* out_j);
 
 // The forces of the touching pairs ti/tj[0, n), added in list order into the slots (grain i at
-// slot i + oi, j at j + oj); returns the largest overlap, of the smaller radius.
+// slot (i + oi) & mask, j at (j + oj) & mask: a mask of all ones for a buffer as long as its window,
+// a power of two less one for a ring); returns the largest overlap, of the smaller radius.
 template <Isa isa, bool Periodic>
 double pair_forces(const PairLaw& law, const Position* pos, const Motion* mot, const std::int32_t* ti,
-                   const std::int32_t* tj, std::size_t n, Slot* slots, std::ptrdiff_t oi, std::ptrdiff_t oj);
+                   const std::int32_t* tj, std::size_t n, Slot* slots, std::ptrdiff_t oi, std::ptrdiff_t oj,
+                   std::ptrdiff_t mask);
 
 // A list build's gathered neighbourhood of one cell: the candidates' positions, reaches (radius)
 // and indices, and a byte per candidate for the portable kernel's flags.

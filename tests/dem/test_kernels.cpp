@@ -111,8 +111,10 @@ TEST_P(Kernels, PortableForcesAreTheContactLawPairByPair) {
     const int i = ti[m], j = tj[m];
     std::vector<Slot> slots(b.x.size());
     const double overlap =
-        periodic ? pair_forces<Isa::portable, true>(law, b.pos.data(), b.mot.data(), &ti[m], &tj[m], 1, slots.data(), 0, 0)
-                 : pair_forces<Isa::portable, false>(law, b.pos.data(), b.mot.data(), &ti[m], &tj[m], 1, slots.data(), 0, 0);
+        periodic ? pair_forces<Isa::portable, true>(law, b.pos.data(), b.mot.data(), &ti[m], &tj[m], 1, slots.data(), 0, 0,
+                                                    -1)
+                 : pair_forces<Isa::portable, false>(law, b.pos.data(), b.mot.data(), &ti[m], &tj[m], 1, slots.data(), 0,
+                                                     0, -1);
     // The pair from first principles: the normal from i to j, the contact points' velocities
     // v + w x (R n) for i and v + w x (-R n) for j, the law of contact.hpp.
     double dz = b.z[j] - b.z[i];
@@ -195,16 +197,32 @@ void expect_kernels_equal_portable(bool periodic) {
     // The j in a window of their own, as in a block of wrapping pairs.
     const std::ptrdiff_t oi = 5, oj = static_cast<std::ptrdiff_t>(n) + 9;
     std::vector<Slot> sa(2 * n + 20), sb(2 * n + 20);
-    const auto run = [&](auto which, std::vector<Slot>& s) {
+    const auto run = [&](auto which, std::vector<Slot>& s, std::ptrdiff_t o_i, std::ptrdiff_t o_j, std::ptrdiff_t mask) {
       return periodic ? pair_forces<decltype(which)::value, true>(law, b.pos.data(), b.mot.data(), ti.data(), tj.data(),
-                                                                count, s.data(), oi, oj)
+                                                                count, s.data(), o_i, o_j, mask)
                       : pair_forces<decltype(which)::value, false>(law, b.pos.data(), b.mot.data(), ti.data(),
-                                                                 tj.data(), count, s.data(), oi, oj);
+                                                                 tj.data(), count, s.data(), o_i, o_j, mask);
     };
-    const double ma = run(std::integral_constant<Isa, Isa::portable>{}, sa);
-    const double mb = run(std::integral_constant<Isa, isa>{}, sb);
+    const double ma = run(std::integral_constant<Isa, Isa::portable>{}, sa, oi, oj, -1);
+    const double mb = run(std::integral_constant<Isa, isa>{}, sb, oi, oj, -1);
     EXPECT_TRUE(same_bits(&ma, &mb, sizeof ma)) << count << " pairs: " << ma << " vs " << mb;
     ASSERT_TRUE(same_bits(sa.data(), sb.data(), sa.size() * sizeof(Slot))) << count << " pairs";
+    // In a ring (the grains' slots from the middle of it on, wrapping at its end to its start), each
+    // grain's sums as in a buffer of its own.
+    std::size_t ring = 64;
+    while (ring < n) ring *= 2;
+    const std::ptrdiff_t at = static_cast<std::ptrdiff_t>(ring - n / 2), mask = static_cast<std::ptrdiff_t>(ring) - 1;
+    std::vector<Slot> ra(ring), rb(ring);
+    const double mr = run(std::integral_constant<Isa, isa>{}, rb, at, at, mask);
+    run(std::integral_constant<Isa, Isa::portable>{}, ra, at, at, mask);
+    EXPECT_TRUE(same_bits(&ma, &mr, sizeof ma));
+    ASSERT_TRUE(same_bits(ra.data(), rb.data(), ring * sizeof(Slot))) << count << " pairs in a ring";
+    {
+      std::vector<Slot> linear(n + 20);
+      run(std::integral_constant<Isa, Isa::portable>{}, linear, 0, 0, -1);
+      for (std::size_t g = 0; g < n; ++g)
+        ASSERT_TRUE(same_bits(&linear[g], &rb[(static_cast<std::ptrdiff_t>(g) + at) & mask], sizeof(Slot))) << g;
+    }
 
     // Drained into sums that start from a weight, over a range that starts off the vector width.
     std::vector<double> fa[6], fb[6];

@@ -161,11 +161,14 @@ void expect_same_state(const Engine& a, const Engine& b) {
 
 // 2,520 grains (above the engine's threshold for threads) in a drum spun at 3 rev/s: rebuilds,
 // near-list refreshes and wall contacts every few steps.
-Engine poured_fast_drum(bool periodic = false, const std::vector<std::string>& overrides = {}) {
+Engine poured_fast_drum(bool periodic = false, const std::vector<std::string>& overrides = {},
+                        std::int32_t ring_slots = EngineConfig{}.ring_slots) {
   Scene s = load_scene(DRUMSEG_SOURCE_DIR "/tests/scenes/threads.toml", overrides);
   if (periodic) s.drum.axis = Axis::periodic;
   s.drum.rotation_rate = 3.0;
-  Engine e(engine_config(s));
+  EngineConfig cfg = engine_config(s);
+  cfg.ring_slots = ring_slots;
+  Engine e(cfg);
   insert_grains(e, s);
   // Thrown at up to 1 m/s, so that they collide and the lists turn over from the first steps.
   Random rng(3);
@@ -300,6 +303,26 @@ TEST(Advance, IsBitwiseAsSingleStepsOnOneThreadInPeriodicDrums) {
     expect_same_state(one, two);
     EXPECT_GT(one.rebuild_count(), 5);
   }
+}
+
+TEST(Advance, IsBitwiseWithRingBuffersAsWithout) {
+  // A long, thin drum (~40 grains a cell layer, 16 blocks of ~600) with rings of 256 slots, against
+  // buffers as long as the blocks' windows, on 1 and 2 threads: a grain's slot reused before it was
+  // closed, or a slot left unzeroed, changes the state.
+  const std::vector<std::string> thin = {"drum.radius=0.016", "drum.length=4.0", "grains.n_small=7200",
+                                         "grains.n_large=900"};
+  for (const bool periodic : {false, true})
+    for (const int threads : {1, 2}) {
+      omp_set_num_threads(threads);
+      Engine windows = poured_fast_drum(periodic, thin, 0);
+      Engine rings = poured_fast_drum(periodic, thin, 256);
+      EXPECT_EQ(windows.advance(200).steps, 200);
+      EXPECT_EQ(rings.advance(200).steps, 200);
+      expect_same_state(windows, rings);
+      EXPECT_EQ(windows.ring_blocks(), 0);
+      EXPECT_GE(rings.ring_blocks(), threads == 1 ? 10 : 8) << threads << " threads, periodic " << periodic;
+      EXPECT_GT(rings.rebuild_count(), 3);
+    }
 }
 
 TEST(Advance, StopsOneStepAfterTheFirstStepAboveTheOverlapLimit) {
