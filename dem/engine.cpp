@@ -770,10 +770,10 @@ struct PieceGrains {
 // exact zeros) that costs less than one over the few near the caps, whose scattered loads and
 // stores it has to gather. Then Kick applies the closing half kick, and Drift (with Kick) the next
 // step's opening half kick and drift, in the piece's columns; without Drift the forces are stored
-// in g.f. Caps: whether a cap can reach these grains (end layers of the last build); elsewhere the
+// in g.f. Measure: the displacements from the build's positions are measured (else max_d2 is 0). Caps: whether a cap can reach these grains (end layers of the last build); elsewhere the
 // cap terms are left out. A function of its own, everything by value, so that the loop vectorises
 // (inside the parallel region the shared captures defeat the vectoriser).
-template <bool Kick, bool Drift, bool Caps>
+template <bool Kick, bool Drift, bool Caps, bool Measure>
 Closed close_range(const kernel::FieldColumns c, const kernel::SumColumns s, const PieceGrains g, const Walls w,
                    double h, double step, std::int64_t k0, std::int64_t k1) {
   double *__restrict x = c.x, *__restrict y = c.y, *__restrict z = c.z;
@@ -834,8 +834,10 @@ Closed close_range(const kernel::FieldColumns c, const kernel::SumColumns s, con
       x[k] = nx;
       y[k] = ny;
       z[k] = nz;
-      const double dx = nx - g.rx[k], dy = ny - g.ry[k], dz = nz - g.rz[k];
-      max_d2 = std::max(max_d2, dx * dx + dy * dy + dz * dz);
+      if constexpr (Measure) {
+        const double dx = nx - g.rx[k], dy = ny - g.ry[k], dz = nz - g.rz[k];
+        max_d2 = std::max(max_d2, dx * dx + dy * dy + dz * dz);
+      }
       max_v2 = std::max(max_v2, ux * ux + uy * uy + uz * uz);
     } else {
       ofx[k] = fx;
@@ -1025,12 +1027,12 @@ void Engine::forces_and_close(Close close, Run& run) {
   const std::size_t ring_size = 2 * most * static_cast<std::size_t>(cfg_.ring_slots);
   if (rings_.size() < ring_size) rings_.assign(ring_size, kernel::Slot{});
   // Each thread's sums of a step, in two sets, a step's and the next's, so that a thread may go on to
-  // the next step while another still reads the last one's.
+  // the next step while another still reads the last one's; a third for displacements measured late.
   struct alignas(64) Tally {
     std::int64_t contacts;
     double max_overlap, max_d2, max_v2;
   };
-  std::vector<Tally> tallies(2 * most);
+  std::vector<Tally> tallies(3 * most);
   SpinBarrier barrier;
 #pragma omp parallel if (parallel())
   {
@@ -1043,6 +1045,9 @@ void Engine::forces_and_close(Close close, Run& run) {
     bool refresh = near_stale_, stale = near_stale_;
     double near_travel = near_travel_;
     std::int64_t taken = 0;
+    // Whether the step's pass measures the grains' displacements from the build's positions: only
+    // where the travel bound, grown by a few of the last step's moves, might not keep them within.
+    bool measure = true;
     // Contiguous blocks per thread: a block goes to the thread whose even share of the list holds
     // its middle pair, so that few blocks (a small drum's, the small block of wrapping pairs among
     // them) still share out evenly (blocks dealt round-robin cost 1.7x the CPU time on 2 threads,
@@ -1080,10 +1085,12 @@ void Engine::forces_and_close(Close close, Run& run) {
       // memory that the pair loop has not fetched (2e5 grains: its cost per grain had been 1.7x that
       // of 63,000 grains, which fit the last-level cache).
       if (prefetch_close)
-        for (std::int64_t g = i1; g < std::min(n, i1 + close_piece); g += 8)
-          for (const double* column : {ref_x_.data(), ref_y_.data(), ref_z_.data(), p_.inv_mass.data(),
-                                       p_.inv_inertia.data()})
-            __builtin_prefetch(column + g);
+        for (std::int64_t g = i1; g < std::min(n, i1 + close_piece); g += 8) {
+          __builtin_prefetch(p_.inv_mass.data() + g);
+          __builtin_prefetch(p_.inv_inertia.data() + g);
+          if (measure)
+            for (const double* column : {ref_x_.data(), ref_y_.data(), ref_z_.data()}) __builtin_prefetch(column + g);
+        }
       kernel::unpack<kernel::native>(pos_.data() + i0, mot_.data() + i0, columns.columns(), count);
       gravity_sums(columns.r, w, sums, count);
       const auto drain = [&](const Window& win) {
@@ -1121,8 +1128,9 @@ void Engine::forces_and_close(Close close, Run& run) {
                           ref_z_.data() + i0,      kernel::SumColumns{a.fx, a.fy, a.fz, a.tx, a.ty, a.tz}.from(i0)};
       const auto closing = [&](auto kick, auto drift, auto caps, std::int64_t lo, std::int64_t hi) {
         if (lo >= hi) return;
-        const Closed cl = close_range<decltype(kick)::value, decltype(drift)::value, decltype(caps)::value>(
-            columns.columns(), sums, g, w, h, dt(), lo - i0, hi - i0);
+        constexpr bool K = decltype(kick)::value, D = decltype(drift)::value, C = decltype(caps)::value;
+        const Closed cl = measure ? close_range<K, D, C, true>(columns.columns(), sums, g, w, h, dt(), lo - i0, hi - i0)
+                                  : close_range<K, D, C, false>(columns.columns(), sums, g, w, h, dt(), lo - i0, hi - i0);
         contacts += cl.walls.contacts;
         max_overlap = std::max(max_overlap, cl.walls.max_overlap);
         max_d2 = std::max(max_d2, cl.travel.max_d2);
@@ -1195,6 +1203,7 @@ void Engine::forces_and_close(Close close, Run& run) {
     // barriers a step, where a region a step had cost libgomp's futex calls to start and end it.
     for (int parity = 0;; parity ^= 1) {
       if (close != Close::none) now = mine.done + 1 >= mine.steps ? Close::kick : Close::kick_and_drift;
+      measure = !within_build(mine.travel + cfg_.measure_ahead * mine.last_travel);
       contacts = 0;
       max_overlap = max_d2 = max_v2 = 0;
       later.clear();
@@ -1256,7 +1265,24 @@ void Engine::forces_and_close(Close close, Run& run) {
         stale = false;
         near_travel = 0;
       }
-      if (now == Close::kick_and_drift) near_travel += step_travel(max_v2);
+      if (now == Close::kick_and_drift) {
+        near_travel += step_travel(max_v2);
+        mine.last_travel = step_travel(max_v2);
+        mine.travel = travelled(mine.travel, mine.last_travel);
+        if (!measure && !within_build(mine.travel)) {
+          // The step outran the bound's allowance: its displacements are measured in a pass of their own.
+          const GrainRange r = thread_grains(n);
+          double d2 = 0;
+          for (std::int64_t i = r.first; i < r.second; ++i) {
+            const double dx = pos_[i].x - ref_x_[i], dy = pos_[i].y - ref_y_[i], dz = pos_[i].z - ref_z_[i];
+            d2 = std::max(d2, dx * dx + dy * dy + dz * dz);
+          }
+          Tally* measured = tallies.data() + 2 * most;
+          measured[t].max_d2 = d2;
+          barrier.wait(nt);
+          for (int u = 0; u < nt; ++u) max_d2 = std::max(max_d2, measured[u].max_d2);
+        }
+      }
       if (now == Close::none) break;
       ++mine.done;
       ++taken;
@@ -1319,7 +1345,7 @@ void Engine::set_reference(const double* px, const double* py, const double* pz)
   }
 }
 
-double Engine::kick_and_drift() {
+void Engine::kick_and_drift(Run& run) {
   const std::int64_t n = static_cast<std::int64_t>(p_.size());
   const GrainArrays a = arrays_of(p_);
   double max_d2 = 0, max_v2 = 0;
@@ -1333,7 +1359,9 @@ double Engine::kick_and_drift() {
     max_v2 = tr.max_v2;
   }
   near_travel_ += step_travel(max_v2);
-  return max_d2;
+  run.max_d2 = max_d2;
+  run.travel = travelled(std::sqrt(max_d2), 0.0);
+  run.last_travel = step_travel(max_v2);
 }
 
 bool Engine::list_due(double max_d2) {
@@ -1364,9 +1392,12 @@ Engine::Advanced Engine::advance(std::int64_t steps, double max_overlap) {
   Run run;
   run.steps = steps;
   run.overlap_limit = max_overlap;
-  run.max_d2 = kick_and_drift();
+  kick_and_drift(run);
   while (run.done < run.steps) {
-    if (list_due(run.max_d2)) rebuild_from_records();
+    if (list_due(run.max_d2)) {
+      rebuild_from_records();
+      run.travel = 0;  // the build's positions are the grains'
+    }
     forces_and_close(Close::kick_and_drift, run);
   }
   out.steps = run.done;

@@ -44,6 +44,11 @@ struct EngineConfig {
   // grains no other block's sweep waits for adds into a ring of this many slots, reused as it sweeps,
   // instead of a buffer as long as its window (the sums are the same).
   std::int32_t ring_slots = 4096;
+  // A step measures the grains' displacements from the list build's positions only where a bound on
+  // them (the sum of the steps' fastest moves), grown by this many of the last step's moves, might
+  // reach the rebuild's; a step that outruns it is measured in a pass of its own. 0: that pass runs
+  // once a list, at the step that crosses.
+  double measure_ahead = 2.0;
   ContactTable table;
   SpeciesProperties species;
 };
@@ -138,7 +143,11 @@ private:
     std::int64_t done = 0, steps = 1;
     double overlap_limit = std::numeric_limits<double>::infinity();
     double max_overlap = 0;  // the largest of the steps' largest overlaps (a NaN kept)
-    double max_d2 = 0;       // after the last step's drift, as kick_and_drift's
+    double max_d2 = 0;       // after the last step's drift, as kick_and_drift's (see travel)
+    // A bound on every grain's displacement since the last build, and on any grain's move in the
+    // last step. Where the bound shows every grain within the rebuild's displacement, a step need not
+    // read the build's positions: its max_d2 is then 0, and no rebuild is due either way.
+    double travel = 0, last_travel = 0;
   };
   // With Close::none, one pass of forces and sums, no step taken; else steps closed by kick_and_drift,
   // the last by kick.
@@ -159,9 +168,9 @@ private:
   void block_forces(int block, const SlotMap& map, const kernel::PairLaw& law, bool refresh_near,
                     ChunkDone&& chunk_done);
   kernel::PairLaw pair_law() const;
-  // The opening half kick and drift of a step not preceded by one; returns the largest squared
-  // displacement since the last build.
-  double kick_and_drift();
+  // The opening half kick and drift of a step not preceded by one, which sets the run's max_d2 (the
+  // largest squared displacement since the last build, measured) and travel bounds.
+  void kick_and_drift(Run& run);
   // After a drift: whether the list must be rebuilt (and whether the near list is due).
   bool list_due(double max_d2);
   // Whether, from the largest squared displacement since the last build, the list must be rebuilt.
@@ -170,6 +179,12 @@ private:
   bool near_due(double travel) const { return travel > 0.5 * near_skin_; }
   // A bound on any grain's move in a step: the fastest one's dt |v| (max_v2 its squared speed).
   double step_travel(double max_v2) const { return cfg_.table.dt * std::sqrt(max_v2); }
+  // A displacement bound `travel` plus a step's `move`, with room for the drift's rounding (a few
+  // ulps of the positions, ~1e-15 m) and the bound's own.
+  static double travelled(double travel, double move) { return (travel + move) * (1 + 1e-9) + 1e-14; }
+  // Whether a displacement bound keeps every grain within the rebuild's displacement, with room for
+  // the rounding of the measured squares.
+  bool within_build(double travel) const { return travel < 0.5 * cfg_.skin * (1 - 1e-9); }
   // Sorts the grains by cell. `columns`: the arrays of velocities, spins and forces are the grains'
   // and are sorted too (outside advance()); else the records are sorted instead, and those arrays,
   // stale inside advance(), are left as they are: the run's last closing kick writes them all.

@@ -162,12 +162,14 @@ void expect_same_state(const Engine& a, const Engine& b) {
 // 2,520 grains (above the engine's threshold for threads) in a drum spun at 3 rev/s: rebuilds,
 // near-list refreshes and wall contacts every few steps.
 Engine poured_fast_drum(bool periodic = false, const std::vector<std::string>& overrides = {},
-                        std::int32_t ring_slots = EngineConfig{}.ring_slots) {
+                        std::int32_t ring_slots = EngineConfig{}.ring_slots,
+                        double measure_ahead = EngineConfig{}.measure_ahead) {
   Scene s = load_scene(DRUMSEG_SOURCE_DIR "/tests/scenes/threads.toml", overrides);
   if (periodic) s.drum.axis = Axis::periodic;
   s.drum.rotation_rate = 3.0;
   EngineConfig cfg = engine_config(s);
   cfg.ring_slots = ring_slots;
+  cfg.measure_ahead = measure_ahead;
   Engine e(cfg);
   insert_grains(e, s);
   // Thrown at up to 1 m/s, so that they collide and the lists turn over from the first steps.
@@ -282,6 +284,25 @@ TEST(Advance, IsBitwiseAsManySingleStepsOnAnyThreads) {
   EXPECT_EQ(fused.advance(250).steps, 250);
   expect_same_state(one, fused);
   EXPECT_GT(one.rebuild_count(), 10);
+}
+
+TEST(Advance, RebuildsWhereSingleStepsDoWhateverTheDisplacementsItMeasures) {
+  // A single step measures every grain's displacement from the list build's positions; advance()
+  // measures only where its travel bound might reach the rebuild's, and with no allowance ahead
+  // (measure_ahead 0) each list's crossing step is measured in a pass of its own, after it. A rebuild
+  // taken late or early changes the grains' order, and so the state.
+  for (const double ahead : {0.0, 2.0})
+    for (const int threads : {1, 2}) {
+      omp_set_num_threads(1);
+      Engine one = poured_fast_drum(false, {}, EngineConfig{}.ring_slots, ahead);
+      Engine run = one;
+      for (int k = 0; k < 300; ++k) one.step();
+      omp_set_num_threads(threads);
+      EXPECT_EQ(run.advance(300).steps, 300);
+      expect_same_state(one, run);
+      EXPECT_GT(one.rebuild_count(), 10);
+      EXPECT_EQ(one.rebuild_count(), run.rebuild_count());
+    }
 }
 
 TEST(Advance, IsBitwiseAsSingleStepsOnOneThreadInPeriodicDrums) {
