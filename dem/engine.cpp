@@ -770,8 +770,9 @@ struct PieceGrains {
 // exact zeros) that costs less than one over the few near the caps, whose scattered loads and
 // stores it has to gather. Then Kick applies the closing half kick, and Drift (with Kick) the next
 // step's opening half kick and drift, in the piece's columns; without Drift the forces are stored
-// in g.f. Measure: the displacements from the build's positions are measured (else max_d2 is 0). Caps: whether a cap can reach these grains (end layers of the last build); elsewhere the
-// cap terms are left out. A function of its own, everything by value, so that the loop vectorises
+// in g.f. Measure: the drift measures the displacements from the build's positions (else max_d2 is
+// 0). Caps: whether a cap can reach these grains (end layers of the last build); elsewhere the cap
+// terms are left out. A function of its own, everything by value, so that the loop vectorises
 // (inside the parallel region the shared captures defeat the vectoriser).
 template <bool Kick, bool Drift, bool Caps, bool Measure>
 Closed close_range(const kernel::FieldColumns c, const kernel::SumColumns s, const PieceGrains g, const Walls w,
