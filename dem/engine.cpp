@@ -144,8 +144,12 @@ Engine::Engine(EngineConfig config) : cfg_(std::move(config)) {
     throw std::invalid_argument("drum.length: a periodic drum must be at least 3 neighbour cells (" +
                                 std::to_string(3 * reach) + " m) long");
   const std::int32_t w = cfg_.ring_slots;
-  if (w != 0 && (w < 64 || (w & (w - 1)) != 0))
-    throw std::invalid_argument("ring_slots: " + std::to_string(w) + " is neither 0 nor a power of two of at least 64");
+  if (w != 0 && (w < 64 || w > (1 << 24) || (w & (w - 1)) != 0))
+    throw std::invalid_argument("ring_slots: " + std::to_string(w) + " is neither 0 nor a power of two from 64 to 2^24");
+  if (!(cfg_.measure_ahead >= 0) || !std::isfinite(cfg_.measure_ahead))
+    throw std::invalid_argument("measure_ahead: " + std::to_string(cfg_.measure_ahead) + " is not a number >= 0");
+  drift_rounding_ = 2 * std::numeric_limits<double>::epsilon() *
+                    (std::max(cfg_.drum_radius, cfg_.drum_length) + cfg_.skin);
 }
 
 int Engine::threads() const { return omp_get_max_threads(); }

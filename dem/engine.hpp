@@ -153,8 +153,6 @@ private:
   // the last by kick.
   void forces_and_close(Close close, Run& run);
   template <bool Periodic> void forces_and_close(Close close, Run& run);
-  // One block of the pair list; `chunk_done(i)` after each chunk of its near pairs but the last,
-  // with i the first grain of the rest (none below it is read or added to by the rest).
   // Where a block's pairs add their forces: slot (i + oi) & mask of `slots` for grain i, j alike.
   struct SlotMap {
     kernel::Slot* slots;
@@ -164,6 +162,8 @@ private:
   // Each block's slot map, for nt threads and the blocks' owners (-1: none); returns the rings'
   // number. Every thread finds the same maps.
   int map_slots(const int* owner, int nt, SlotMap* map);
+  // One block of the pair list; `chunk_done(i)` after each chunk of its near pairs but the last,
+  // with i the first grain of the rest (none below it is read or added to by the rest).
   template <bool Periodic, class ChunkDone>
   void block_forces(int block, const SlotMap& map, const kernel::PairLaw& law, bool refresh_near,
                     ChunkDone&& chunk_done);
@@ -179,9 +179,9 @@ private:
   bool near_due(double travel) const { return travel > 0.5 * near_skin_; }
   // A bound on any grain's move in a step: the fastest one's dt |v| (max_v2 its squared speed).
   double step_travel(double max_v2) const { return cfg_.table.dt * std::sqrt(max_v2); }
-  // A displacement bound `travel` plus a step's `move`, with room for the drift's rounding (a few
-  // ulps of the positions, ~1e-15 m) and the bound's own.
-  static double travelled(double travel, double move) { return (travel + move) * (1 + 1e-9) + 1e-14; }
+  // A displacement bound `travel` plus a step's `move`, with room for the drift's rounding (half an
+  // ulp of each coordinate, drift_rounding_) and the bound's own.
+  double travelled(double travel, double move) const { return (travel + move) * (1 + 1e-9) + drift_rounding_; }
   // Whether a displacement bound keeps every grain within the rebuild's displacement, with room for
   // the rounding of the measured squares.
   bool within_build(double travel) const { return travel < 0.5 * cfg_.skin * (1 - 1e-9); }
@@ -257,6 +257,9 @@ private:
     std::int32_t ahead = 0;  // the largest j - i of its pairs
   };
   std::vector<Block> blocks_;
+  // The most a drift's rounding moves a grain: half an ulp of each coordinate, which stay within the
+  // drum's radius and length and a skin.
+  double drift_rounding_ = 0;
   // The near list: the pairs of each block's range of the list within near_skin of touching,
   // in list order, refreshed from the list once the grains may have moved half of near_skin
   // since (near_travel_ bounds that). The touching pairs are filtered from it at every step.

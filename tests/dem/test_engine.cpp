@@ -10,6 +10,7 @@
 #include <omp.h>
 
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 using namespace drumseg::dem;
@@ -213,3 +214,22 @@ TEST(Energy, ErrorConvergesAtSecondOrder) {
 }
 
 }  // namespace
+
+TEST(Engine, RefusesARingThatIsNoPowerOfTwoAndANegativeMeasureAhead) {
+  // The ring's slot is a grain's index masked by its size less one, and the travel bound grows by
+  // measure_ahead of the last step's move: either wrong would break the sums or the rebuilds quietly.
+  const auto config = [](std::int32_t ring, double ahead) {
+    EngineConfig cfg;
+    cfg.drum_radius = 0.05;
+    cfg.drum_length = 0.1;
+    cfg.ring_slots = ring;
+    cfg.measure_ahead = ahead;
+    return cfg;
+  };
+  EXPECT_NO_THROW(Engine(config(0, 2.0)));
+  EXPECT_NO_THROW(Engine(config(64, 0.0)));
+  for (const std::int32_t ring : {32, 100, 1 << 25})
+    EXPECT_THROW(Engine(config(ring, 2.0)), std::invalid_argument) << ring;
+  for (const double ahead : {-1.0, std::numeric_limits<double>::quiet_NaN()})
+    EXPECT_THROW(Engine(config(4096, ahead)), std::invalid_argument) << ahead;
+}

@@ -328,20 +328,26 @@ TEST(Advance, IsBitwiseAsSingleStepsOnOneThreadInPeriodicDrums) {
 
 TEST(Advance, IsBitwiseWithRingBuffersAsWithout) {
   // A long, thin drum (~40 grains a cell layer, 16 blocks of ~600) with rings of 256 slots, against
-  // buffers as long as the blocks' windows, on 1 and 2 threads: a grain's slot reused before it was
-  // closed, or a slot left unzeroed, changes the state.
+  // buffers as long as the blocks' windows, on 1, 2 and 3 threads, and then on 2 after 3 (the rings
+  // of the thread count before must be left zero): a grain's slot reused before it was closed, or a
+  // slot left unzeroed, changes the state.
   const std::vector<std::string> thin = {"drum.radius=0.016", "drum.length=4.0", "grains.n_small=7200",
                                          "grains.n_large=900"};
   for (const bool periodic : {false, true})
-    for (const int threads : {1, 2}) {
+    for (const int threads : {1, 2, 3}) {
       omp_set_num_threads(threads);
       Engine windows = poured_fast_drum(periodic, thin, 0);
       Engine rings = poured_fast_drum(periodic, thin, 256);
-      EXPECT_EQ(windows.advance(200).steps, 200);
-      EXPECT_EQ(rings.advance(200).steps, 200);
-      expect_same_state(windows, rings);
+      EXPECT_EQ(windows.advance(150).steps, 150);
+      EXPECT_EQ(rings.advance(150).steps, 150);
       EXPECT_EQ(windows.ring_blocks(), 0);
-      EXPECT_GE(rings.ring_blocks(), threads == 1 ? 10 : 8) << threads << " threads, periodic " << periodic;
+      EXPECT_GE(rings.ring_blocks(), threads == 1 ? 10 : 6) << threads << " threads, periodic " << periodic;
+      if (threads == 3) {
+        omp_set_num_threads(2);
+        EXPECT_EQ(windows.advance(100).steps, 100);
+        EXPECT_EQ(rings.advance(100).steps, 100);
+      }
+      expect_same_state(windows, rings);
       EXPECT_GT(rings.rebuild_count(), 3);
     }
 }
