@@ -11,12 +11,8 @@ old=${1:?usage: bench/floor_ab.sh OLD_COMMIT [ROUNDS] [STEPS] [CHECKPOINT]}
 rounds=${2:-5}
 steps=${3:-2000}
 ckpt=${4:-}
-old=$(git rev-parse --short=12 "$old")
 source bench/stamp.sh
-bash scripts/build.sh >/dev/null
-work=$(mktemp -d)
-trap 'bench_drop "$work"' EXIT
-bench_build_at "$old" floor "$work"
+bench_ab_start "$old" floor
 [ -n "$ckpt" ] || ckpt=$(bench_spun_run_b "$work")
 new=$(bench_commit dem bench)
 out=bench/results/floor_ab.csv

@@ -16,12 +16,8 @@ old=${1:?usage: bench/resume_ab.sh OLD_COMMIT [ROUNDS] [TURNS] [--set key=value 
 rounds=${2:-3}
 turns=${3:-0.05}
 shift $(($# < 3 ? $# : 3))
-old=$(git rev-parse --short=12 "$old")
 source bench/stamp.sh
-bash scripts/build.sh >/dev/null
-work=$(mktemp -d)
-trap 'bench_drop "$work"' EXIT
-bench_build_at "$old" drumseg "$work"
+bench_ab_start "$old" drumseg
 new=$(bench_commit dem)
 quiet=(--set output.sample_interval=0.01 --set output.snapshot_interval=1000 --set output.checkpoint_interval=1000)
 build/apps/drumseg run examples/run_b.toml -o "$work/spun.h5" --threads 2 --set time.rotations=0.75 \

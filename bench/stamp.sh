@@ -39,3 +39,12 @@ bench_drop() {
   git -C "$bench_root" worktree remove --force "$1/old" >/dev/null 2>&1 || true
   rm -rf "$1"
 }
+# An A/B benchmark's start: the working tree built, and TARGET built at commit OLD in a temporary
+# directory, dropped on exit. Sets `old` (OLD, abbreviated) and `work` (that directory).
+bench_ab_start() {
+  old=$(git -C "$bench_root" rev-parse --short=12 "$1")
+  bash "$bench_root/scripts/build.sh" >/dev/null
+  work=$(mktemp -d)
+  trap 'bench_drop "$work"' EXIT
+  bench_build_at "$old" "$2" "$work"
+}
