@@ -932,12 +932,11 @@ void Engine::block_forces(int b, const SlotMap& map, const kernel::PairLaw& law,
   std::size_t n = 0;
   double max_overlap = 0;
   Ahead ahead{blk.own.lo, blk.ahead};
-  // In a ring, a chunk's grains span at most a quarter of it (map_slots says why).
-  const std::int32_t span = cfg_.ring_slots / 4;
   for (std::size_t c0 = 0, cn = 0; c0 < m; c0 += cn) {
     cn = std::min(chunk, m - c0);
-    if (map.ring && near_i[c0 + cn - 1] - near_i[c0] >= span)
-      cn = static_cast<std::size_t>(std::lower_bound(near_i + c0, near_i + c0 + cn, near_i[c0] + span) - (near_i + c0));
+    if (map.quarter > 0 && near_i[c0 + cn - 1] - near_i[c0] >= map.quarter)
+      cn = static_cast<std::size_t>(std::lower_bound(near_i + c0, near_i + c0 + cn, near_i[c0] + map.quarter) -
+                                    (near_i + c0));
     if (prefetch) {
       const auto [from, to] = ahead.next(near_i, c0, chunk, m);
       prefetch_lines(pos, mot, slots, oi, mask, from, to);
@@ -979,7 +978,7 @@ int Engine::map_slots(const int* owner, int nt, SlotMap* map) {
   for (int b = 0; b < nb; ++b) {
     const Block& blk = blocks_[b];
     map[b] = {slots_.data(), static_cast<std::ptrdiff_t>(blk.own.offset) - blk.own.lo,
-              static_cast<std::ptrdiff_t>(blk.other.offset) - blk.other.lo, -1, false};
+              static_cast<std::ptrdiff_t>(blk.other.offset) - blk.other.lo, -1, 0};
     const int u = owner[b];
     if (u < 0) continue;
     const int k = own_blocks[static_cast<std::size_t>(u)]++;
@@ -999,7 +998,7 @@ int Engine::map_slots(const int* owner, int nt, SlotMap* map) {
     const std::size_t r = 2 * static_cast<std::size_t>(u) + static_cast<std::size_t>(k % 2);
     if (!alone || ring_end[r] > blk.own.lo) continue;
     ring_end[r] = blk.own.hi;
-    map[b] = {rings_.data() + r * static_cast<std::size_t>(w), 0, 0, w - 1, true};
+    map[b] = {rings_.data() + r * static_cast<std::size_t>(w), 0, 0, w - 1, w / 4};
     ++rings;
   }
   return rings;
@@ -1114,7 +1113,7 @@ void Engine::forces_and_close(Close close, Run& run) {
         }
       };
       for (int b = 0; b < nb; ++b) {
-        if (map[b].ring)
+        if (map[b].quarter > 0)
           drain_ring(map[b], blocks_[b].own);
         else {
           drain(blocks_[b].own);
@@ -1217,7 +1216,7 @@ void Engine::forces_and_close(Close close, Run& run) {
       for (int b = 0; b < nb; ++b) {
         if (owner[b] != t) continue;
         current = b;
-        lag = map[b].ring ? std::min<std::int64_t>(settle_grains, cfg_.ring_slots / 4) : settle_grains;
+        lag = map[b].quarter > 0 ? std::min<std::int64_t>(settle_grains, map[b].quarter) : settle_grains;
         block_forces<Periodic>(b, map[b], law, refresh, chunk_done);
         // Grains below the thread's next block are done with. The wrapping block's grains of the last
         // layer wait for it, and are closed after it by the same thread, before the barrier (settled

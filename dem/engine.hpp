@@ -154,10 +154,12 @@ private:
   void forces_and_close(Close close, Run& run);
   template <bool Periodic> void forces_and_close(Close close, Run& run);
   // Where a block's pairs add their forces: slot (i + oi) & mask of `slots` for grain i, j alike.
+  // In a ring (quarter > 0), a chunk's grains, a pair's j past its i and the sweep's lag behind the
+  // chunk each span at most a quarter of it (map_slots says why); 0 for a buffer as long as its window.
   struct SlotMap {
     kernel::Slot* slots;
     std::ptrdiff_t oi, oj, mask;
-    bool ring;
+    std::int32_t quarter;
   };
   // Each block's slot map, for nt threads and the blocks' owners (-1: none); returns the rings'
   // number. Every thread finds the same maps.
