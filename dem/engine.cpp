@@ -133,16 +133,34 @@ Engine::Engine(EngineConfig config) : cfg_(std::move(config)) {
   r_max_ = std::max(cfg_.species.radius[small], cfg_.species.radius[large]);
   const double reach = 2 * r_max_ + cfg_.skin;
   const double width = 2 * cfg_.drum_radius;
-  ny_ = std::max(1, static_cast<int>(width / reach));
-  cell_w_ = width / ny_;
-  nx_ = ny_ * x_bins;
-  bin_w_ = width / nx_;
-  nz_ = std::max(1, static_cast<int>(cfg_.drum_length / reach));
-  cell_wz_ = cfg_.drum_length / nz_;
-  near_skin_ = near_skin_fraction * cfg_.skin;
-  if (cfg_.periodic && nz_ < 3)
+  const int across = std::max(1, static_cast<int>(width / reach));
+  const int along = std::max(1, static_cast<int>(cfg_.drum_length / reach));
+  if (cfg_.periodic && along < 3)
     throw std::invalid_argument("drum.length: a periodic drum must be at least 3 neighbour cells (" +
                                 std::to_string(3 * reach) + " m) long");
+  // Where the threads' shares meet, their grains are closed after a barrier: about one cell layer
+  // of grains at each meeting. Axial shares meet at one cross-section (two in a periodic drum), with
+  // 1 / along of the grains each; transverse shares at one plane through the axis, whose layer in the
+  // middle of the bed holds about 2 / across (a bed about half the drum's depth).
+  using Order = EngineConfig::GridOrder;
+  transverse_ = cfg_.order == Order::transverse ||
+                (cfg_.order == Order::automatic && along * (cfg_.periodic ? 1 : 2) < across);
+  const GridAxis cross{0, across, -cfg_.drum_radius, width / across, false};
+  const GridAxis axial{2, along, 0.0, cfg_.drum_length / along, cfg_.periodic};
+  const GridAxis bins{0, across * x_bins, -cfg_.drum_radius, width / (across * x_bins), false};
+  if (transverse_) {
+    layer_ = cross;
+    row_ = axial;
+    bin_ = bins;
+    bin_.axis = 1;
+  } else {
+    layer_ = axial;
+    row_ = cross;
+    row_.axis = 1;
+    bin_ = bins;
+  }
+  reach_margin_ = 1e-9 * cross.width;
+  near_skin_ = near_skin_fraction * cfg_.skin;
   const std::int32_t w = cfg_.ring_slots;
   if (w != 0 && (w < 64 || w > (1 << 24) || (w & (w - 1)) != 0))
     throw std::invalid_argument("ring_slots: " + std::to_string(w) + " is neither 0 nor a power of two from 64 to 2^24");
@@ -155,7 +173,7 @@ Engine::Engine(EngineConfig config) : cfg_(std::move(config)) {
 int Engine::threads() const { return omp_get_max_threads(); }
 
 bool Engine::parallel() const {
-  return static_cast<std::int64_t>(p_.size()) >= parallel_threshold && nz_ >= parallel_layers;
+  return static_cast<std::int64_t>(p_.size()) >= parallel_threshold && layer_.count >= parallel_layers;
 }
 
 void Engine::add(Species s, double x, double y, double z, std::int64_t id) {
@@ -173,30 +191,32 @@ void Engine::add(Species s, double x, double y, double z, std::int64_t id) {
   force_rebuild_ = true;
 }
 
+int Engine::GridAxis::at(double v) const {
+  const int k = static_cast<int>(std::floor((v - origin) / width));
+  return k < 0 ? 0 : (k >= count ? count - 1 : k);
+}
+
 int Engine::cell_of(double x, double y, double z) const {
-  const auto clampi = [](int v, int n) { return v < 0 ? 0 : (v >= n ? n - 1 : v); };
-  const int ix = clampi(static_cast<int>((x + cfg_.drum_radius) / bin_w_), nx_);
-  const int iy = clampi(static_cast<int>((y + cfg_.drum_radius) / cell_w_), ny_);
-  const int iz = clampi(static_cast<int>(std::floor(z / cell_wz_)), nz_);
-  return (iz * ny_ + iy) * nx_ + ix;
+  const double c[3] = {x, y, z};
+  return (layer_.at(c[layer_.axis]) * row_.count + row_.at(c[row_.axis])) * bin_.count + bin_.at(c[bin_.axis]);
 }
 
 void Engine::order_by_cell(const double* x, const double* y, const double* z, std::vector<std::int32_t>& cell_id) {
   const std::int64_t n = static_cast<std::int64_t>(p_.size());
-  const int layer = nx_ * ny_;
-  cell_start_.resize(static_cast<std::size_t>(layer) * nz_ + 1);
+  const int layer = row_.count * bin_.count, nz = layer_.count;
+  cell_start_.resize(static_cast<std::size_t>(layer) * nz + 1);
   cell_id.resize(p_.size());
   scratch_index_.resize(p_.size());
   by_layer_.resize(p_.size());
   std::vector<std::int64_t> at;           // per thread and layer: counts, then where its grains go
-  std::vector<std::int64_t> layer_start(static_cast<std::size_t>(nz_) + 1);
+  std::vector<std::int64_t> layer_start(static_cast<std::size_t>(nz) + 1);
 #pragma omp parallel if (parallel())
   {
     const int t = omp_get_thread_num(), nt = omp_get_num_threads();
 #pragma omp single
-    at.assign(static_cast<std::size_t>(nt) * nz_, 0);
+    at.assign(static_cast<std::size_t>(nt) * nz, 0);
     const GrainRange r = thread_grains(n);
-    std::int64_t* mine = at.data() + static_cast<std::ptrdiff_t>(t) * nz_;
+    std::int64_t* mine = at.data() + static_cast<std::ptrdiff_t>(t) * nz;
     for (std::int64_t i = r.first; i < r.second; ++i) {
       cell_id[i] = cell_of(x[i], y[i], z[i]);
       ++mine[cell_id[i] / layer];
@@ -205,15 +225,15 @@ void Engine::order_by_cell(const double* x, const double* y, const double* z, st
 #pragma omp single
     {
       std::int64_t sum = 0;
-      for (int l = 0; l < nz_; ++l) {
+      for (int l = 0; l < nz; ++l) {
         layer_start[l] = sum;
         for (int u = 0; u < nt; ++u) {
-          const std::int64_t c = at[static_cast<std::size_t>(u) * nz_ + l];
-          at[static_cast<std::size_t>(u) * nz_ + l] = sum;
+          const std::int64_t c = at[static_cast<std::size_t>(u) * nz + l];
+          at[static_cast<std::size_t>(u) * nz + l] = sum;
           sum += c;
         }
       }
-      layer_start[nz_] = sum;
+      layer_start[nz] = sum;
     }
     // Stable by layer: a thread's grains of a layer follow those of the threads before it.
     for (std::int64_t i = r.first; i < r.second; ++i) by_layer_[mine[cell_id[i] / layer]++] = static_cast<std::int32_t>(i);
@@ -221,7 +241,7 @@ void Engine::order_by_cell(const double* x, const double* y, const double* z, st
     // Then each layer by cell, stably, and the layer's part of the cells' starts.
     std::vector<std::int32_t> count(static_cast<std::size_t>(layer) + 1);
 #pragma omp for schedule(static)
-    for (int l = 0; l < nz_; ++l) {
+    for (int l = 0; l < nz; ++l) {
       std::fill(count.begin(), count.end(), 0);
       const std::int64_t lo = layer_start[l], hi = layer_start[l + 1];
       const int base = l * layer;
@@ -300,47 +320,54 @@ void Engine::sort_by_cell(bool columns) {
   }
 }
 
-// The pairs of the cell layers [z0, z1) in serial order. A grain's candidates are the later grains
+// The pairs of the cell layers [l0, l1) in serial order. A grain's candidates are the later grains
 // of its own row and the grains of the row above and of the three rows of the next layer (the half
-// stencil of 13 cells of a row's depth), each row's within the grain's reach in x: one contiguous
-// run of the sorted grains. A row or layer beyond that reach in y or z is left out. Against a
-// gathered stencil of whole cells (their 3 x 3 x 3 cells about the grain's), run B's grains test
-// 44 candidates a grain at every build instead of 94, in 3.7 runs.
+// stencil of 13 cells of a row's depth), each row's within the grain's reach in bins: one contiguous
+// run of the sorted grains. A row or layer beyond that reach is left out. Against a gathered stencil
+// of whole cells (their 3 x 3 x 3 cells about the grain's), run B's grains test 44 candidates a grain
+// at every build instead of 94, in 3.7 runs. Where the rows wrap (transverse, periodic), the last
+// row's row above is the layer's first, whose grains come before it: the only pairs with j < i.
 template <bool Periodic>
-void Engine::layer_pairs(int z0, int z1, const double* px, const double* py, const double* pz,
+void Engine::layer_pairs(int l0, int l1, const double* px, const double* py, const double* pz,
                          PairBuffer& out) const {
   std::size_t n = 0;
   const double* rad = p_.radius.data();
-  const double r0 = cfg_.drum_radius, skin = cfg_.skin;
+  const double skin = cfg_.skin;
+  const double* coord[3] = {px, py, pz};
+  const double *pa = coord[layer_.axis], *pb = coord[row_.axis], *pc = coord[bin_.axis];
+  const int rows = row_.count, bins = bin_.count;
   // The reach beyond a grain's radius, with a margin for the rounding of the cells' bounds.
-  const double beyond = skin + r_max_ + 1e-9 * cell_w_;
+  const double beyond = skin + r_max_ + reach_margin_;
   if (kernel::native == kernel::Isa::portable && out.within.size() < p_.size()) out.within.resize(p_.size());
   const kernel::Candidates cand{px, py, pz, rad, grain_index_.data(), out.within.data()};
-  const auto bin = [&](double x) {
-    const int b = static_cast<int>((x + r0) / bin_w_);
-    return b < 0 ? 0 : (b >= nx_ ? nx_ - 1 : b);
-  };
-  for (int cz = z0; cz < z1; ++cz) {
-    int up = cz + 1;
-    if (up >= nz_) up = Periodic ? up - nz_ : -1;
-    const double top = (cz + 1) * cell_wz_;  // of the layer, at which the next begins
-    for (int cy = 0; cy < ny_; ++cy) {
-      const int row = (cz * ny_ + cy) * nx_;
-      const std::int32_t first = cell_start_[row], last = cell_start_[row + nx_];
+  // A row's index, wrapped where the rows wrap; -1 beyond the grid.
+  const auto row_at = [&](int r) { return r < 0 ? (row_.wrap ? r + rows : -1) : (r >= rows ? (row_.wrap ? r - rows : -1) : r); };
+  for (int ca = l0; ca < l1; ++ca) {
+    int up = ca + 1;
+    if (up >= layer_.count) up = layer_.wrap ? up - layer_.count : -1;
+    const double top = layer_.origin + (ca + 1) * layer_.width;  // of the layer, at which the next begins
+    for (int cb = 0; cb < rows; ++cb) {
+      const int row = (ca * rows + cb) * bins;
+      const std::int32_t first = cell_start_[row], last = cell_start_[row + bins];
       if (first == last) continue;
-      const double below = -r0 + cy * cell_w_, above = below + cell_w_;  // the row's bounds in y
+      const double below = row_.origin + cb * row_.width, above = below + row_.width;  // the row's bounds
+      const int next_row = row_at(cb + 1);
       for (std::int32_t i = first; i < last; ++i) {
-        const double x = px[i], y = py[i], z = pz[i], reach = rad[i] + beyond;
-        const int lo = bin(x - reach), hi = bin(x + reach) + 1;
+        const double a = pa[i], b = pb[i], c = pc[i], reach = rad[i] + beyond;
+        const int lo = bin_.at(c - reach), hi = bin_.at(c + reach) + 1;
         std::pair<std::int32_t, std::int32_t> runs[5];
         int nr = 0;
         runs[nr++] = {i + 1, cell_start_[row + hi]};
-        const bool reach_up = y + reach >= above, reach_down = y - reach < below;
-        if (cy + 1 < ny_ && reach_up) runs[nr++] = {cell_start_[row + nx_ + lo], cell_start_[row + nx_ + hi]};
-        if (up >= 0 && z + reach >= top)
-          for (int dy = -1; dy <= 1; ++dy) {
-            if (cy + dy < 0 || cy + dy >= ny_ || (dy < 0 && !reach_down) || (dy > 0 && !reach_up)) continue;
-            const int r = (up * ny_ + cy + dy) * nx_;
+        const bool reach_up = b + reach >= above, reach_down = b - reach < below;
+        if (next_row >= 0 && reach_up) {
+          const int r = (ca * rows + next_row) * bins;
+          runs[nr++] = {cell_start_[r + lo], cell_start_[r + hi]};
+        }
+        if (up >= 0 && a + reach >= top)
+          for (int d = -1; d <= 1; ++d) {
+            const int cr = row_at(cb + d);
+            if (cr < 0 || (d < 0 && !reach_down) || (d > 0 && !reach_up)) continue;
+            const int r = (up * rows + cr) * bins;
             runs[nr++] = {cell_start_[r + lo], cell_start_[r + hi]};
           }
         std::size_t span = 0;
@@ -352,7 +379,7 @@ void Engine::layer_pairs(int z0, int z1, const double* px, const double* py, con
         for (int k = 0; k < nr; ++k)
           if (runs[k].first < runs[k].second)
             n = kernel::append_within<kernel::native, Periodic>(
-                i, x, y, z, rad[i] + skin, cand, static_cast<std::size_t>(runs[k].first),
+                i, px[i], py[i], pz[i], rad[i] + skin, cand, static_cast<std::size_t>(runs[k].first),
                 static_cast<std::size_t>(runs[k].second), cfg_.drum_length, out.i.data(), out.j.data(), n);
       }
     }
@@ -361,45 +388,65 @@ void Engine::layer_pairs(int z0, int z1, const double* px, const double* py, con
 }
 
 void Engine::build_pairs(const double* px, const double* py, const double* pz) {
-  // Layers are shared out in contiguous ranges and the parts joined in range order, so the list
-  // is the serial one for any number of threads.
-  const int parts = std::min(nz_, force_blocks);
-  layer_buffers_.resize(parts);
+  // Each thread finds the pairs of a contiguous range of layers that holds about an even share of the
+  // grains, and the parts are joined in range order, so the list is the serial one for any number of
+  // threads. (Shared out as ranges of an even number of layers, the threads' parts had been uneven:
+  // 2,000 grains across 16 layers, most of them on one side of the axis, took 118 us a build on 2
+  // threads, against 132 us on 1.)
+  const int nz = layer_.count;
+  const std::int64_t n = static_cast<std::int64_t>(p_.size());
+  const std::size_t layer = static_cast<std::size_t>(row_.count * bin_.count);
   if (grain_index_.size() != p_.size()) {
     grain_index_.resize(p_.size());
     std::iota(grain_index_.begin(), grain_index_.end(), 0);
   }
-#pragma omp parallel for schedule(static) if (parallel())
-  for (int part = 0; part < parts; ++part) {
-    const int z0 = nz_ * part / parts, z1 = nz_ * (part + 1) / parts;
+  std::vector<std::size_t> at;
+#pragma omp parallel if (parallel())
+  {
+    const int t = omp_get_thread_num(), nt = omp_get_num_threads();
+#pragma omp single
+    {
+      if (layer_buffers_.size() < static_cast<std::size_t>(nt)) layer_buffers_.resize(static_cast<std::size_t>(nt));
+      at.assign(static_cast<std::size_t>(nt) + 1, 0);
+    }
+    // The first layer of thread u's range: the first that starts at or past its share of the grains.
+    const auto first_layer = [&](int u) {
+      if (u == 0) return 0;
+      if (u == nt) return nz;
+      int k = 0;
+      while (k < nz && cell_start_[static_cast<std::size_t>(k) * layer] < n * u / nt) ++k;
+      return k;
+    };
+    PairBuffer& mine = layer_buffers_[static_cast<std::size_t>(t)];
     if (cfg_.periodic)
-      layer_pairs<true>(z0, z1, px, py, pz, layer_buffers_[part]);
+      layer_pairs<true>(first_layer(t), first_layer(t + 1), px, py, pz, mine);
     else
-      layer_pairs<false>(z0, z1, px, py, pz, layer_buffers_[part]);
-  }
-  std::vector<std::size_t> at(parts + 1, 0);
-  for (int part = 0; part < parts; ++part) at[part + 1] = at[part] + layer_buffers_[part].count;
-  pair_i_.resize(at[parts]);
-  pair_j_.resize(at[parts]);
-  // Joined by the thread that found them, which is about the one whose blocks use them.
-#pragma omp parallel for schedule(static) if (parallel())
-  for (int part = 0; part < parts; ++part) {
-    const PairBuffer& b = layer_buffers_[part];
-    std::copy_n(b.i.begin(), b.count, pair_i_.begin() + static_cast<std::ptrdiff_t>(at[part]));
-    std::copy_n(b.j.begin(), b.count, pair_j_.begin() + static_cast<std::ptrdiff_t>(at[part]));
+      layer_pairs<false>(first_layer(t), first_layer(t + 1), px, py, pz, mine);
+#pragma omp barrier
+#pragma omp single
+    {
+      for (int u = 0; u < nt; ++u) at[u + 1] = at[u] + layer_buffers_[static_cast<std::size_t>(u)].count;
+      pair_i_.resize(at[nt]);
+      pair_j_.resize(at[nt]);
+    }
+    // Joined by the thread that found them, which is about the one whose blocks use them.
+    std::copy_n(mine.i.begin(), mine.count, pair_i_.begin() + static_cast<std::ptrdiff_t>(at[t]));
+    std::copy_n(mine.j.begin(), mine.count, pair_j_.begin() + static_cast<std::ptrdiff_t>(at[t]));
   }
 }
 
 void Engine::plan_blocks() {
-  // Pairs that wrap around a periodic axis touch both ends of the particle order; they go to
-  // a last block of their own so the other blocks keep compact buffer ranges.
+  // Pairs that wrap around periodic layers touch both ends of the particle order; they go to a last
+  // block of their own so the other blocks keep compact buffer ranges. (Pairs that wrap around
+  // periodic rows stay in their layer, and in their blocks.)
   const std::size_t np = pair_i_.size();
   std::size_t regular = np;
-  if (cfg_.periodic) {
+  if (layer_.wrap) {
     // Only the last layer's grains reach a layer wrapped to z = 0 (their j then sit before them):
     // the list's tail from its first such i is split, the rest of it left where it is (a pass
     // over the whole list, serial, had been 2 % of a step at 2e5 grains).
-    const std::int32_t last_layer = cell_start_[static_cast<std::size_t>((nz_ - 1) * nx_ * ny_)];
+    const std::int32_t last_layer =
+        cell_start_[static_cast<std::size_t>(layer_.count - 1) * static_cast<std::size_t>(row_.count * bin_.count)];
     const std::size_t tail =
         static_cast<std::size_t>(std::lower_bound(pair_i_.begin(), pair_i_.end(), last_layer) - pair_i_.begin());
     std::vector<std::int32_t> wrap_i, wrap_j;
@@ -418,8 +465,10 @@ void Engine::plan_blocks() {
     std::copy(wrap_j.begin(), wrap_j.end(), pair_j_.begin() + static_cast<std::ptrdiff_t>(kept));
     regular = kept;
   }
-  const int block_count = block_count_for(nz_, cfg_.periodic);
-  const int nblocks = block_count - (cfg_.periodic ? 1 : 0);
+  // Transverse layers hold ~8 times a run B layer's grains: blocks of two had windows of 2.6 slots a
+  // grain (2,000 grains, 8 blocks), and four of them 1.4 (1.07x on 1 and 2 threads).
+  const int block_count = block_count_for(transverse_ ? layer_.count / 2 : layer_.count, layer_.wrap);
+  const int nblocks = block_count - (layer_.wrap ? 1 : 0);
   blocks_.assign(block_count, Block{});
   std::size_t offset = 0;
   const auto window = [&](std::int32_t lo, std::int32_t hi) {
@@ -428,30 +477,50 @@ void Engine::plan_blocks() {
     offset += static_cast<std::size_t>(hi - lo);
     return w;
   };
-  for (int b = 0; b < nblocks; ++b) {
-    blocks_[b].pair_begin = regular * b / nblocks;
-    blocks_[b].pair_end = regular * (b + 1) / nblocks;
+  std::vector<std::size_t> cut(static_cast<std::size_t>(nblocks) + 1);
+  for (int b = 0; b <= nblocks; ++b) cut[b] = regular * b / nblocks;
+  if (transverse_) {
+    // A transverse layer holds the bed's whole depth and length (~250 of 2,000 grains), and a block's
+    // pairs reach the layer after its last: cut at the layer starts nearest to the even shares, the
+    // next thread's first layer is all that a thread's last block reaches of the next one's grains
+    // (2,000 grains on 2 threads: 255 grains closed after the barrier, against 509 cut evenly).
+    const std::size_t layer = static_cast<std::size_t>(row_.count * bin_.count);
+    std::vector<std::size_t> starts(static_cast<std::size_t>(layer_.count));
+    for (int k = 0; k < layer_.count; ++k)
+      starts[k] = static_cast<std::size_t>(
+          std::lower_bound(pair_i_.begin(), pair_i_.begin() + static_cast<std::ptrdiff_t>(regular),
+                           cell_start_[static_cast<std::size_t>(k) * layer]) - pair_i_.begin());
+    for (int b = 1; b < nblocks; ++b) {
+      const auto above = std::lower_bound(starts.begin(), starts.end(), cut[b]);
+      const std::size_t hi = above == starts.end() ? regular : *above, lo = above == starts.begin() ? 0 : above[-1];
+      cut[b] = cut[b] - lo <= hi - cut[b] ? lo : hi;
+    }
   }
-  if (cfg_.periodic) {
+  for (int b = 0; b < nblocks; ++b) {
+    blocks_[b].pair_begin = cut[b];
+    blocks_[b].pair_end = cut[b + 1];
+  }
+  if (layer_.wrap) {
     blocks_.back().pair_begin = regular;
     blocks_.back().pair_end = np;
   }
   // The grain ranges of each block's i and j, in parallel (a pass over the list); the windows
   // then follow one another in block order.
   struct Span {
-    std::int32_t lo_i, hi_i, lo_j, hi_j, ahead;
+    std::int32_t lo_i, hi_i, lo_j, hi_j, ahead, behind;
   };
   std::vector<Span> spans(block_count);
 #pragma omp parallel for schedule(static) if (parallel())
   for (int b = 0; b < block_count; ++b) {
     const std::int32_t n = static_cast<std::int32_t>(p_.size());
-    Span sp{n, 0, n, 0, 0};
+    Span sp{n, 0, n, 0, 0, 0};
     for (std::size_t k = blocks_[b].pair_begin; k < blocks_[b].pair_end; ++k) {
       sp.lo_i = std::min(sp.lo_i, pair_i_[k]);
       sp.hi_i = std::max(sp.hi_i, pair_i_[k] + 1);
       sp.lo_j = std::min(sp.lo_j, pair_j_[k]);
       sp.hi_j = std::max(sp.hi_j, pair_j_[k] + 1);
       sp.ahead = std::max(sp.ahead, pair_j_[k] - pair_i_[k]);
+      sp.behind = std::max(sp.behind, pair_i_[k] - pair_j_[k]);
     }
     spans[b] = sp;
   }
@@ -462,6 +531,7 @@ void Engine::plan_blocks() {
     // would span every grain in between and cost a pass over all of them at every step.
     blk.split = sp.hi_j <= sp.lo_i;
     blk.ahead = sp.ahead;
+    blk.behind = blk.split ? 0 : sp.behind;
     if (blk.split) {
       blk.own = window(sp.lo_i, sp.hi_i);
       blk.other = window(sp.lo_j, sp.hi_j);
@@ -893,7 +963,7 @@ void Engine::block_forces(int b, const SlotMap& map, const kernel::PairLaw& law,
   // Pairs in chunks, each prefetched ahead on large drums. The pairs' j lie past their i (a forward
   // half list) by at most blk.ahead, so the grains that the chunks up to [c0, c0 + chunk) reach end
   // at its last i plus that; grains [blk.own.lo, fetched) are prefetched. For the same reason no
-  // later pair reads a grain below the next chunk's first i.
+  // later pair reads a grain below the next chunk's first i, less blk.behind where rows wrap.
   const bool prefetch = p_.size() >= prefetch_grains && !blk.split;
   struct Ahead {
     std::int32_t fetched, ahead;
@@ -945,7 +1015,7 @@ void Engine::block_forces(int b, const SlotMap& map, const kernel::PairLaw& law,
     n += k;
     max_overlap =
         std::max(max_overlap, kernel::pair_forces<isa, Periodic>(law, pos, mot, ti, tj, k, slots, oi, oj, mask));
-    if (!blk.split && c0 + cn < m) chunk_done(near_i[c0 + cn]);
+    if (!blk.split && c0 + cn < m) chunk_done(near_i[c0 + cn] - blk.behind);
   }
   block_contacts_[b] = static_cast<std::int64_t>(n);
   block_overlap_[b] = max_overlap;
@@ -988,7 +1058,7 @@ int Engine::map_slots(const int* owner, int nt, SlotMap* map) {
     // block's sweep waits for would stay in it for the rest of the step: the block's window must meet
     // no window of another thread's block or of the wrapping pairs'. A ring shorter than half the
     // window saves little.
-    if (w == 0 || blk.split || blk.ahead > w / 4 || blk.own.hi - blk.own.lo < 2 * w) continue;
+    if (w == 0 || blk.split || blk.behind > 0 || blk.ahead > w / 4 || blk.own.hi - blk.own.lo < 2 * w) continue;
     bool alone = true;
     for (int c = 0; c < nb && alone; ++c)
       if (c != b && (owner[c] != u || blocks_[c].split))
@@ -1019,10 +1089,13 @@ void Engine::forces_and_close(Close close, Run& run) {
   const Walls w = walls_of(cfg_, omega_);
   const double h = 0.5 * dt();
   // Only grains in the end layers at the last build can reach a cap before the next one (a
-  // layer is deeper than a large grain's radius and half a skin).
-  const int layer = nx_ * ny_;
-  const std::int64_t cap_lo = cfg_.periodic ? 0 : cell_start_[layer];
-  const std::int64_t cap_hi = cfg_.periodic ? n : cell_start_[static_cast<std::size_t>((nz_ - 1) * layer)];
+  // layer is deeper than a large grain's radius and half a skin); in the transverse order, any grain.
+  const std::size_t layer = static_cast<std::size_t>(row_.count * bin_.count);
+  std::int64_t cap_lo = 0, cap_hi = n;
+  if (!cfg_.periodic) {
+    cap_lo = transverse_ ? n : cell_start_[layer];
+    cap_hi = transverse_ ? n : cell_start_[static_cast<std::size_t>(layer_.count - 1) * layer];
+  }
   const int nb = static_cast<int>(blocks_.size());
   const std::int64_t pairs = static_cast<std::int64_t>(pair_i_.size());
   const bool prefetch_close = p_.size() >= prefetch_grains;

@@ -44,6 +44,9 @@ struct EngineConfig {
   // grains no other block's sweep waits for adds into a ring of this many slots, reused as it sweeps,
   // instead of a buffer as long as its window (the sums are the same).
   std::int32_t ring_slots = 4096;
+  // The grains' sort order (see Engine: the cell grid); automatic picks the transverse order for
+  // drums shorter than their diameter (periodic) or half of it (caps).
+  enum class GridOrder { automatic, axial, transverse } order = GridOrder::automatic;
   // A step measures the grains' displacements from the list build's positions only where a bound on
   // them (the sum of the steps' fastest moves), grown by this many of the last step's moves, might
   // reach the rebuild's; a step that outruns it is measured in a pass of its own. 0: that pass runs
@@ -125,6 +128,8 @@ public:
   // Whether the passes run on all threads (else on one): drums of 1,024 grains or more and at
   // least 5 cell layers.
   bool parallel() const;
+  // Whether the grains are sorted in the transverse order (EngineConfig::GridOrder).
+  bool transverse() const { return transverse_; }
 
 private:
   // Steps' forces and the passes that close them, in one parallel region. Each thread runs its
@@ -200,7 +205,7 @@ private:
     std::vector<unsigned char> within;  // per grain, the portable list search's flags (that build only)
   };
   template <bool Periodic>
-  void layer_pairs(int z0, int z1, const double* x, const double* y, const double* z, PairBuffer& out) const;
+  void layer_pairs(int l0, int l1, const double* x, const double* y, const double* z, PairBuffer& out) const;
   // The grains' cells (cell_id), the order that sorts them by cell, stably (scratch_index_), and the
   // cells' starts in it (cell_start_): by layer, then within each layer, in parallel, the result
   // that of one counting sort for any number of threads.
@@ -233,11 +238,23 @@ private:
   Elapsed rebuild_time_;
   ContactStats stats_;
 
-  // Cell grid: layers in z, rows in y, each as deep as the widest pair's reach (two large radii and
-  // the skin), and bins in x a fraction of that (z slowest, so sorted particles form axial slabs;
-  // a row's grains are sorted by x to the bin).
-  int nx_ = 1, ny_ = 1, nz_ = 1;
-  double bin_w_ = 0, cell_w_ = 0, cell_wz_ = 0;
+  // Cell grid: layers, rows in them and bins in those, sorted in that order (a row's grains by bin),
+  // layers and rows as deep as the widest pair's reach (two large radii and the skin), bins a fraction
+  // of it. The threads' shares of the pair list are runs of layers: they meet where one share's last
+  // layer reaches the next's first, and those grains wait for a barrier (forces_and_close). Axial
+  // order (GridOrder): layers in z, rows in y, bins in x, so the shares meet at cross-sections, and
+  // a periodic drum's two ends meet too. Transverse: layers in x, rows in z, bins in y, so the shares
+  // meet at one plane through the axis.
+  struct GridAxis {
+    int axis = 0;  // 0, 1, 2: x, y, z
+    int count = 1;
+    double origin = 0, width = 0;
+    bool wrap = false;  // the periodic axis: its last cell's neighbour is its first
+    int at(double v) const;  // the cell of coordinate v, clamped to the grid
+  };
+  GridAxis layer_, row_, bin_;
+  bool transverse_ = false;
+  double reach_margin_ = 0;      // room for the rounding of the cells' bounds in the list search
   double r_max_ = 0;
   std::vector<int> cell_start_;  // CSR over sorted particles, by bin
   std::vector<std::int32_t> grain_index_;  // 0, 1, ..., n - 1: the list search's candidates' indices
@@ -256,7 +273,8 @@ private:
     std::size_t pair_begin = 0, pair_end = 0;
     Window own, other;
     bool split = false;
-    std::int32_t ahead = 0;  // the largest j - i of its pairs
+    std::int32_t ahead = 0;   // the largest j - i of its pairs
+    std::int32_t behind = 0;  // the largest i - j of its pairs (0 for none): a transverse grid's row that wraps
   };
   std::vector<Block> blocks_;
   // The most a drift's rounding moves a grain: half an ulp of each coordinate, which stay within the

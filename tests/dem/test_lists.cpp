@@ -110,7 +110,9 @@ Reference all_pairs(const Engine& e) {
   return out;
 }
 
-class Lists : public ::testing::TestWithParam<Axis> {};
+using Order = EngineConfig::GridOrder;
+
+class Lists : public ::testing::TestWithParam<std::tuple<Axis, Order>> {};
 
 TEST_P(Lists, ForcesAndContactsEqualTheAllPairsSumAtEveryStep) {
   // The grains are poured from a loose layer into a drum spun at 3 rev/s: they fall, hit the
@@ -119,9 +121,12 @@ TEST_P(Lists, ForcesAndContactsEqualTheAllPairsSumAtEveryStep) {
   // velocities are recovered from the half kick, both ~1e-16 of forces below 0.1 N; a missed
   // contact is off by k delta, with delta of order v dt ~ 1e-5 m here (~1e-3 N).
   Scene s = load_scene(DRUMSEG_SOURCE_DIR "/tests/scenes/tiny.toml", {});
-  s.drum.axis = GetParam();
+  s.drum.axis = std::get<0>(GetParam());
   s.drum.rotation_rate = 3.0;
-  Engine e(engine_config(s));
+  EngineConfig cfg = engine_config(s);
+  cfg.order = std::get<1>(GetParam());
+  Engine e(cfg);
+  ASSERT_EQ(e.transverse(), cfg.order == Order::transverse);
   insert_grains(e, s);
   e.set_omega(2 * std::numbers::pi * s.drum.rotation_rate);
   e.compute_forces();
@@ -142,8 +147,13 @@ TEST_P(Lists, ForcesAndContactsEqualTheAllPairsSumAtEveryStep) {
   EXPECT_GT(e.contact_stats().contacts, static_cast<std::int64_t>(e.particles().size()) / 2);
 }
 
-INSTANTIATE_TEST_SUITE_P(Axes, Lists, ::testing::Values(Axis::caps, Axis::periodic),
-                         [](const auto& info) { return std::string(info.param == Axis::caps ? "caps" : "periodic"); });
+INSTANTIATE_TEST_SUITE_P(Axes, Lists,
+                         ::testing::Combine(::testing::Values(Axis::caps, Axis::periodic),
+                                            ::testing::Values(Order::axial, Order::transverse)),
+                         [](const auto& info) {
+                           return std::string(std::get<0>(info.param) == Axis::caps ? "caps" : "periodic") +
+                                  (std::get<1>(info.param) == Order::axial ? "_axial" : "_transverse");
+                         });
 
 // Every array of two engines' grains, bit for bit.
 void expect_same_state(const Engine& a, const Engine& b) {
@@ -159,17 +169,23 @@ void expect_same_state(const Engine& a, const Engine& b) {
   EXPECT_EQ(p.id, q.id);
 }
 
+// The engine's settings that no scene sets.
+struct Knobs {
+  std::int32_t ring_slots = EngineConfig{}.ring_slots;
+  double measure_ahead = EngineConfig{}.measure_ahead;
+  Order order = Order::automatic;
+};
+
 // 2,520 grains (above the engine's threshold for threads) in a drum spun at 3 rev/s: rebuilds,
 // near-list refreshes and wall contacts every few steps.
-Engine poured_fast_drum(bool periodic = false, const std::vector<std::string>& overrides = {},
-                        std::int32_t ring_slots = EngineConfig{}.ring_slots,
-                        double measure_ahead = EngineConfig{}.measure_ahead) {
+Engine poured_fast_drum(bool periodic = false, const std::vector<std::string>& overrides = {}, Knobs knobs = {}) {
   Scene s = load_scene(DRUMSEG_SOURCE_DIR "/tests/scenes/threads.toml", overrides);
   if (periodic) s.drum.axis = Axis::periodic;
   s.drum.rotation_rate = 3.0;
   EngineConfig cfg = engine_config(s);
-  cfg.ring_slots = ring_slots;
-  cfg.measure_ahead = measure_ahead;
+  cfg.ring_slots = knobs.ring_slots;
+  cfg.measure_ahead = knobs.measure_ahead;
+  cfg.order = knobs.order;
   Engine e(cfg);
   insert_grains(e, s);
   // Thrown at up to 1 m/s, so that they collide and the lists turn over from the first steps.
@@ -204,19 +220,69 @@ std::size_t pairs_within_skin(const Engine& e) {
 }
 
 TEST(List, HoldsEveryPairWithinTheSkinOnce) {
-  // Grains thrown about a drum spun fast, with and without caps: at each of a few builds the list
-  // has as many pairs as the double loop finds (a pair missed and none doubled, or both equally
-  // often, which a build of hundreds of pairs at random places does not do). One thread, so that
-  // the part boundaries of the build do not hide a pair either way.
+  // Grains thrown about a drum spun fast, with and without caps, sorted in either order (in the
+  // transverse one with a periodic axis, the rows wrap): at each of a few builds the list has as
+  // many pairs as the double loop finds (a pair missed and none doubled, or both equally often,
+  // which a build of hundreds of pairs at random places does not do). One thread, so that the part
+  // boundaries of the build do not hide a pair either way.
   omp_set_num_threads(1);
-  for (const bool periodic : {false, true}) {
-    Engine e = poured_fast_drum(periodic);
-    for (int build = 0; build < 4; ++build) {
-      for (int k = 0; k < 60; ++k) e.step();
-      e.rebuild();
-      const std::size_t want = pairs_within_skin(e);
-      ASSERT_GT(want, e.particles().size());
-      EXPECT_EQ(e.pair_count(), want) << (periodic ? "periodic" : "caps") << ", build " << build;
+  for (const bool periodic : {false, true})
+    for (const Order order : {Order::axial, Order::transverse}) {
+      Engine e = poured_fast_drum(periodic, {}, {.order = order});
+      for (int build = 0; build < 4; ++build) {
+        for (int k = 0; k < 60; ++k) e.step();
+        e.rebuild();
+        const std::size_t want = pairs_within_skin(e);
+        ASSERT_GT(want, e.particles().size());
+        EXPECT_EQ(e.pair_count(), want) << (periodic ? "periodic" : "caps") << ", transverse " << e.transverse()
+                                        << ", build " << build;
+      }
+    }
+}
+
+TEST(List, SumsTheSameForcesInEitherOrderInALargeDrum) {
+  // A periodic drum 40 cm across and 3 cells long, filled with a simple cubic lattice of small grains
+  // (43,000), each pressed into its 6 neighbours, sorted in either order. Transversely, ~16 blocks of
+  // ~2,700 grains and ~8,000 touching pairs each run in several chunks, and each layer's last row adds
+  // to its first row, before it: a grain closed while a later chunk of its block still adds to it
+  // (the sweep's bound not lowered by the block's pairs behind) loses those forces. Tolerance: the two
+  // orders add the same terms in other orders (~1e-16 of forces of ~6e-4 N); a lost contact is off by
+  // its whole force.
+  const double r = 2.4e-3, gap = 2 * r * (1 - 1e-3), radius = 0.2;
+  const int planes = 8;
+  Scene s = load_scene(DRUMSEG_SOURCE_DIR "/tests/scenes/threads.toml",
+                       {"drum.radius=" + std::to_string(radius), "drum.length=" + std::to_string(planes * gap)});
+  s.drum.axis = Axis::periodic;
+  s.drum.length = planes * gap;
+  const auto lattice = [&](Order order, int threads) {
+    EngineConfig cfg = engine_config(s);
+    cfg.order = order;
+    Engine e(cfg);
+    std::int64_t id = 0;
+    const int half = static_cast<int>((radius - r) / gap);
+    for (int k = 0; k < planes; ++k)
+      for (int a = -half; a <= half; ++a)
+        for (int b = -half; b <= half; ++b)
+          if (std::hypot(a * gap, b * gap) < radius - 2 * r) e.add(small, a * gap, b * gap, (k + 0.5) * gap, id++);
+    omp_set_num_threads(threads);
+    e.compute_forces();
+    return e;
+  };
+  const Engine axial = lattice(Order::axial, 1);
+  ASSERT_GT(axial.particles().size(), 40000u);
+  ASSERT_FALSE(axial.transverse());
+  std::vector<std::size_t> at(axial.particles().size());
+  for (std::size_t k = 0; k < at.size(); ++k) at[static_cast<std::size_t>(axial.particles().id[k])] = k;
+  for (const int threads : {1, 2}) {
+    const Engine e = lattice(Order::transverse, threads);
+    ASSERT_TRUE(e.transverse());
+    EXPECT_EQ(e.contact_stats().contacts, axial.contact_stats().contacts);
+    const Particles &p = e.particles(), &q = axial.particles();
+    for (std::size_t k = 0; k < p.size(); ++k) {
+      const std::size_t o = at[static_cast<std::size_t>(p.id[k])];
+      const double got[6] = {p.fx[k], p.fy[k], p.fz[k], p.tx[k], p.ty[k], p.tz[k]};
+      const double want[6] = {q.fx[o], q.fy[o], q.fz[o], q.tx[o], q.ty[o], q.tz[o]};
+      for (int c = 0; c < 6; ++c) ASSERT_NEAR(got[c], want[c], 1e-12) << threads << " threads, grain " << p.id[k];
     }
   }
 }
@@ -294,7 +360,7 @@ TEST(Advance, RebuildsWhereSingleStepsDoWhateverTheDisplacementsItMeasures) {
   for (const double ahead : {0.0, 2.0})
     for (const int threads : {1, 2}) {
       omp_set_num_threads(1);
-      Engine one = poured_fast_drum(false, {}, EngineConfig{}.ring_slots, ahead);
+      Engine one = poured_fast_drum(false, {}, {.measure_ahead = ahead});
       Engine run = one;
       for (int k = 0; k < 300; ++k) one.step();
       omp_set_num_threads(threads);
@@ -305,19 +371,31 @@ TEST(Advance, RebuildsWhereSingleStepsDoWhateverTheDisplacementsItMeasures) {
     }
 }
 
-TEST(Advance, IsBitwiseAsSingleStepsOnOneThreadInPeriodicDrums) {
+TEST(Advance, IsBitwiseAsSingleStepsOnOneThreadInShortAndPeriodicDrums) {
   // A periodic drum's block of wrapping pairs reads the first cell layer, which waits for the
   // barrier, and its own last layer is closed right after it; in a 5-layer drum 43 % of the grains
-  // are left for after the barrier. A grain closed before a block added to it, or read before
-  // another thread closed it, changes the state: 2 threads' advance() must equal 1 thread's steps.
-  const std::vector<std::vector<std::string>> drums = {
-      {},                                                                    // 12 layers
-      {"drum.length=0.06", "grains.n_small=1120", "grains.n_large=140"}};  // 5 layers, 1,260 grains
-  for (const auto& overrides : drums) {
+  // are left for after the barrier. Sorted transversely, the threads meet at a plane through the
+  // axis and each layer's rows wrap (pairs whose j precede their i). A grain closed before a block
+  // added to it, or read before another thread closed it, changes the state: 2 threads' advance()
+  // must equal 1 thread's steps.
+  const std::vector<std::string> short_drum = {"drum.length=0.06", "grains.n_small=1120", "grains.n_large=140"};
+  struct Drum {
+    bool periodic;
+    std::vector<std::string> overrides;
+    Order order;
+    bool transverse;  // the order it must get
+  };
+  const Drum drums[] = {
+      {true, {}, Order::automatic, false},               // 12 layers
+      {true, short_drum, Order::axial, false},           // 5 layers, 1,260 grains
+      {true, short_drum, Order::automatic, true},        // 8 layers across
+      {false, short_drum, Order::transverse, true}};     // with caps
+  for (const Drum& d : drums) {
     omp_set_num_threads(1);
-    Engine one = poured_fast_drum(true, overrides);
+    Engine one = poured_fast_drum(d.periodic, d.overrides, {.order = d.order});
     Engine two = one;
     ASSERT_TRUE(one.parallel()) << "the drum must run on both threads";
+    ASSERT_EQ(one.transverse(), d.transverse);
     for (int k = 0; k < 300; ++k) one.step();
     omp_set_num_threads(2);
     EXPECT_EQ(two.advance(300).steps, 300);
@@ -336,8 +414,8 @@ TEST(Advance, IsBitwiseWithRingBuffersAsWithout) {
   for (const bool periodic : {false, true})
     for (const int threads : {1, 2, 3}) {
       omp_set_num_threads(threads);
-      Engine windows = poured_fast_drum(periodic, thin, 0);
-      Engine rings = poured_fast_drum(periodic, thin, 256);
+      Engine windows = poured_fast_drum(periodic, thin, {.ring_slots = 0});
+      Engine rings = poured_fast_drum(periodic, thin, {.ring_slots = 256});
       EXPECT_EQ(windows.advance(150).steps, 150);
       EXPECT_EQ(rings.advance(150).steps, 150);
       EXPECT_EQ(windows.ring_blocks(), 0);
