@@ -145,20 +145,11 @@ Engine::Engine(EngineConfig config) : cfg_(std::move(config)) {
   using Order = EngineConfig::GridOrder;
   transverse_ = cfg_.order == Order::transverse ||
                 (cfg_.order == Order::automatic && along * (cfg_.periodic ? 1 : 2) < across);
-  const GridAxis cross{0, across, -cfg_.drum_radius, width / across, false};
-  const GridAxis axial{2, along, 0.0, cfg_.drum_length / along, cfg_.periodic};
-  const GridAxis bins{0, across * x_bins, -cfg_.drum_radius, width / (across * x_bins), false};
-  if (transverse_) {
-    layer_ = cross;
-    row_ = axial;
-    bin_ = bins;
-    bin_.axis = 1;
-  } else {
-    layer_ = axial;
-    row_ = cross;
-    row_.axis = 1;
-    bin_ = bins;
-  }
+  const GridAxis cross{across, -cfg_.drum_radius, width / across, false};
+  const GridAxis axial{along, 0.0, cfg_.drum_length / along, cfg_.periodic};
+  layer_ = transverse_ ? cross : axial;
+  row_ = transverse_ ? axial : cross;
+  bin_ = {across * x_bins, -cfg_.drum_radius, width / (across * x_bins), false};
   reach_margin_ = 1e-9 * cross.width;
   near_skin_ = near_skin_fraction * cfg_.skin;
   const std::int32_t w = cfg_.ring_slots;
@@ -197,11 +188,25 @@ int Engine::GridAxis::at(double v) const {
 }
 
 int Engine::cell_of(double x, double y, double z) const {
-  const double c[3] = {x, y, z};
-  return (layer_.at(c[layer_.axis]) * row_.count + row_.at(c[row_.axis])) * bin_.count + bin_.at(c[bin_.axis]);
+  const GridPoint g = grid_point(x, y, z);
+  return (layer_.at(g.layer) * row_.count + row_.at(g.row)) * bin_.count + bin_.at(g.bin);
+}
+
+void Engine::turn_to(const double* x, const double* y) {
+  if (!transverse_) return;
+  // Serial, so that the sums, and the order, are the same for any number of threads.
+  double sx = 0, sy = 0;
+  for (std::size_t i = 0; i < p_.size(); ++i) {
+    sx += x[i];
+    sy += y[i];
+  }
+  const double norm = std::hypot(sx, sy);
+  turn_x_ = norm > 0 ? -sy / norm : 1.0;
+  turn_y_ = norm > 0 ? sx / norm : 0.0;
 }
 
 void Engine::order_by_cell(const double* x, const double* y, const double* z, std::vector<std::int32_t>& cell_id) {
+  turn_to(x, y);
   const std::int64_t n = static_cast<std::int64_t>(p_.size());
   const int layer = row_.count * bin_.count, nz = layer_.count;
   cell_start_.resize(static_cast<std::size_t>(layer) * nz + 1);
@@ -333,8 +338,6 @@ void Engine::layer_pairs(int l0, int l1, const double* px, const double* py, con
   std::size_t n = 0;
   const double* rad = p_.radius.data();
   const double skin = cfg_.skin;
-  const double* coord[3] = {px, py, pz};
-  const double *pa = coord[layer_.axis], *pb = coord[row_.axis], *pc = coord[bin_.axis];
   const int rows = row_.count, bins = bin_.count;
   // The reach beyond a grain's radius, with a margin for the rounding of the cells' bounds.
   const double beyond = skin + r_max_ + reach_margin_;
@@ -353,17 +356,18 @@ void Engine::layer_pairs(int l0, int l1, const double* px, const double* py, con
       const double below = row_.origin + cb * row_.width, above = below + row_.width;  // the row's bounds
       const int next_row = row_at(cb + 1);
       for (std::int32_t i = first; i < last; ++i) {
-        const double a = pa[i], b = pb[i], c = pc[i], reach = rad[i] + beyond;
-        const int lo = bin_.at(c - reach), hi = bin_.at(c + reach) + 1;
+        const GridPoint g = grid_point(px[i], py[i], pz[i]);
+        const double reach = rad[i] + beyond;
+        const int lo = bin_.at(g.bin - reach), hi = bin_.at(g.bin + reach) + 1;
         std::pair<std::int32_t, std::int32_t> runs[5];
         int nr = 0;
         runs[nr++] = {i + 1, cell_start_[row + hi]};
-        const bool reach_up = b + reach >= above, reach_down = b - reach < below;
+        const bool reach_up = g.row + reach >= above, reach_down = g.row - reach < below;
         if (next_row >= 0 && reach_up) {
           const int r = (ca * rows + next_row) * bins;
           runs[nr++] = {cell_start_[r + lo], cell_start_[r + hi]};
         }
-        if (up >= 0 && a + reach >= top)
+        if (up >= 0 && g.layer + reach >= top)
           for (int d = -1; d <= 1; ++d) {
             const int cr = row_at(cb + d);
             if (cr < 0 || (d < 0 && !reach_down) || (d > 0 && !reach_up)) continue;

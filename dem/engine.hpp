@@ -208,7 +208,7 @@ private:
   void layer_pairs(int l0, int l1, const double* x, const double* y, const double* z, PairBuffer& out) const;
   // The grains' cells (cell_id), the order that sorts them by cell, stably (scratch_index_), and the
   // cells' starts in it (cell_start_): by layer, then within each layer, in parallel, the result
-  // that of one counting sort for any number of threads.
+  // that of one counting sort for any number of threads. Transversely, the layers' direction first (turn_to).
   void order_by_cell(const double* x, const double* y, const double* z, std::vector<std::int32_t>& cell_id);
   // The positions of a build, copied as the reference positions (unless they are those).
   void set_reference(const double* x, const double* y, const double* z);
@@ -243,17 +243,30 @@ private:
   // of it. The threads' shares of the pair list are runs of layers: they meet where one share's last
   // layer reaches the next's first, and those grains wait for a barrier (forces_and_close). Axial
   // order (GridOrder): layers in z, rows in y, bins in x, so the shares meet at cross-sections, and
-  // a periodic drum's two ends meet too. Transverse: layers in x, rows in z, bins in y, so the shares
-  // meet at one plane through the axis.
+  // a periodic drum's two ends meet too. Transverse: layers across the cross-section along (turn_x_,
+  // turn_y_), perpendicular to the direction of the grains' centroid from the axis at the last build;
+  // rows in z; bins along the centroid's direction. The shares then meet at about the plane through
+  // the axis and the centroid, which crosses the bed across its depth (2,000 grains on 2 threads:
+  // 214 grains closed after the barrier, against 255 with layers in x).
   struct GridAxis {
-    int axis = 0;  // 0, 1, 2: x, y, z
     int count = 1;
     double origin = 0, width = 0;
     bool wrap = false;  // the periodic axis: its last cell's neighbour is its first
     int at(double v) const;  // the cell of coordinate v, clamped to the grid
   };
+  // A point's coordinates on the grid's axes.
+  struct GridPoint {
+    double layer, row, bin;
+  };
+  GridPoint grid_point(double x, double y, double z) const {
+    if (!transverse_) return {z, y, x};
+    return {turn_x_ * x + turn_y_ * y, z, turn_x_ * y - turn_y_ * x};
+  }
+  // The transverse layers' direction, from the centroid of the grains at x, y (a unit vector).
+  void turn_to(const double* x, const double* y);
   GridAxis layer_, row_, bin_;
   bool transverse_ = false;
+  double turn_x_ = 1, turn_y_ = 0;
   double reach_margin_ = 0;      // room for the rounding of the cells' bounds in the list search
   double r_max_ = 0;
   std::vector<int> cell_start_;  // CSR over sorted particles, by bin
