@@ -32,7 +32,7 @@ constexpr std::int64_t parallel_threshold = 1024;
 // records and slots cross between the cores at every step. 1,998 grains in 5 layers, periodic, on 2
 // threads: 1.03x of 1 thread (3 rounds), where each thread closes its ~430 grains after the barrier
 // at ~26 ns a grain, against ~7 ns before it; an earlier engine, which balanced the threads' blocks
-// worse, had run 0.85x.
+// worse, had run 0.85x. (That drum is now sorted transversely, 16 layers across: 1.27x.)
 constexpr int parallel_layers = 5;
 
 // A barrier for the threads of a parallel region, which spins (and yields the core after a while,
