@@ -399,7 +399,6 @@ void Engine::build_pairs(const double* px, const double* py, const double* pz) {
   // threads, against 132 us on 1.)
   const int nz = layer_.count;
   const std::int64_t n = static_cast<std::int64_t>(p_.size());
-  const std::size_t layer = static_cast<std::size_t>(row_.count * bin_.count);
   if (grain_index_.size() != p_.size()) {
     grain_index_.resize(p_.size());
     std::iota(grain_index_.begin(), grain_index_.end(), 0);
@@ -418,7 +417,7 @@ void Engine::build_pairs(const double* px, const double* py, const double* pz) {
       if (u == 0) return 0;
       if (u == nt) return nz;
       int k = 0;
-      while (k < nz && cell_start_[static_cast<std::size_t>(k) * layer] < n * u / nt) ++k;
+      while (k < nz && layer_first(k) < n * u / nt) ++k;
       return k;
     };
     PairBuffer& mine = layer_buffers_[static_cast<std::size_t>(t)];
@@ -449,8 +448,7 @@ void Engine::plan_blocks() {
     // Only the last layer's grains reach a layer wrapped to z = 0 (their j then sit before them):
     // the list's tail from its first such i is split, the rest of it left where it is (a pass
     // over the whole list, serial, had been 2 % of a step at 2e5 grains).
-    const std::int32_t last_layer =
-        cell_start_[static_cast<std::size_t>(layer_.count - 1) * static_cast<std::size_t>(row_.count * bin_.count)];
+    const std::int32_t last_layer = layer_first(layer_.count - 1);
     const std::size_t tail =
         static_cast<std::size_t>(std::lower_bound(pair_i_.begin(), pair_i_.end(), last_layer) - pair_i_.begin());
     std::vector<std::int32_t> wrap_i, wrap_j;
@@ -488,12 +486,11 @@ void Engine::plan_blocks() {
     // pairs reach the layer after its last: cut at the layer starts nearest to the even shares, the
     // next thread's first layer is all that a thread's last block reaches of the next one's grains
     // (2,000 grains on 2 threads: 255 grains closed after the barrier, against 509 cut evenly).
-    const std::size_t layer = static_cast<std::size_t>(row_.count * bin_.count);
     std::vector<std::size_t> starts(static_cast<std::size_t>(layer_.count));
     for (int k = 0; k < layer_.count; ++k)
       starts[k] = static_cast<std::size_t>(
-          std::lower_bound(pair_i_.begin(), pair_i_.begin() + static_cast<std::ptrdiff_t>(regular),
-                           cell_start_[static_cast<std::size_t>(k) * layer]) - pair_i_.begin());
+          std::lower_bound(pair_i_.begin(), pair_i_.begin() + static_cast<std::ptrdiff_t>(regular), layer_first(k)) -
+          pair_i_.begin());
     for (int b = 1; b < nblocks; ++b) {
       const auto above = std::lower_bound(starts.begin(), starts.end(), cut[b]);
       const std::size_t hi = above == starts.end() ? regular : *above, lo = above == starts.begin() ? 0 : above[-1];
@@ -1094,11 +1091,10 @@ void Engine::forces_and_close(Close close, Run& run) {
   const double h = 0.5 * dt();
   // Only grains in the end layers at the last build can reach a cap before the next one (a
   // layer is deeper than a large grain's radius and half a skin); in the transverse order, any grain.
-  const std::size_t layer = static_cast<std::size_t>(row_.count * bin_.count);
   std::int64_t cap_lo = 0, cap_hi = n;
   if (!cfg_.periodic) {
-    cap_lo = transverse_ ? n : cell_start_[layer];
-    cap_hi = transverse_ ? n : cell_start_[static_cast<std::size_t>(layer_.count - 1) * layer];
+    cap_lo = transverse_ ? n : layer_first(1);
+    cap_hi = transverse_ ? n : layer_first(layer_.count - 1);
   }
   const int nb = static_cast<int>(blocks_.size());
   const std::int64_t pairs = static_cast<std::int64_t>(pair_i_.size());

@@ -262,6 +262,10 @@ private:
     if (!transverse_) return {z, y, x};
     return {turn_x_ * x + turn_y_ * y, z, turn_x_ * y - turn_y_ * x};
   }
+  // The first sorted grain of cell layer k (k = layer_.count: the grain count), from the last sort.
+  std::int32_t layer_first(int k) const {
+    return cell_start_[static_cast<std::size_t>(k) * static_cast<std::size_t>(row_.count * bin_.count)];
+  }
   // The transverse layers' direction, from the centroid of the grains at x, y (a unit vector).
   void turn_to(const double* x, const double* y);
   GridAxis layer_, row_, bin_;

@@ -250,9 +250,9 @@ TEST(List, SumsTheSameForcesInEitherOrderInALargeDrum) {
   // its whole force.
   const double r = 2.4e-3, gap = 2 * r * (1 - 1e-3), radius = 0.2;
   const int planes = 8;
-  Scene s = load_scene(DRUMSEG_SOURCE_DIR "/tests/scenes/threads.toml",
-                       {"drum.radius=" + std::to_string(radius), "drum.length=" + std::to_string(planes * gap)});
+  Scene s = load_scene(DRUMSEG_SOURCE_DIR "/tests/scenes/threads.toml", {});
   s.drum.axis = Axis::periodic;
+  s.drum.radius = radius;
   s.drum.length = planes * gap;
   const auto lattice = [&](Order order, int threads) {
     EngineConfig cfg = engine_config(s);
