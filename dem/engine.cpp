@@ -698,12 +698,19 @@ struct Walls {
   PairCoefficients cylinder[species_count], cap[species_count];
   // A grain's weight, from 1 / (1 / m), the grains' inverse masses, as the force sums always had it.
   Vec3 weight[species_count];
+  // A grain's inverse mass and inertia, the values of Particles (Engine::add): told by its radius in
+  // the steps, they are not a stream from memory (2e5 grains: 16 bytes a grain and step).
+  double inv_mass[species_count], inv_inertia[species_count];
 };
 
 Walls walls_of(const EngineConfig& cfg, double omega) {
   const auto weight = [&](Species s) {
     const double m = 1.0 / (1.0 / cfg.species.mass[s]);
     return Vec3{m * cfg.gravity.x, m * cfg.gravity.y, m * cfg.gravity.z};
+  };
+  const auto inertia = [&](Species s) {
+    const double m = cfg.species.mass[s], r = cfg.species.radius[s];
+    return 1.0 / (0.4 * m * r * r);
   };
   // Without caps the cap terms are evaluated against walls no grain can reach (finite, so that
   // the masked force is an exact zero, not 0 x inf).
@@ -715,7 +722,9 @@ Walls walls_of(const EngineConfig& cfg, double omega) {
           0.5 * (cfg.species.radius[small] + cfg.species.radius[large]),
           {cfg.table.cylinder[small], cfg.table.cylinder[large]},
           {cfg.table.cap[small], cfg.table.cap[large]},
-          {weight(small), weight(large)}};
+          {weight(small), weight(large)},
+          {1.0 / cfg.species.mass[small], 1.0 / cfg.species.mass[large]},
+          {inertia(small), inertia(large)}};
 }
 
 struct WallTally {
@@ -829,11 +838,8 @@ struct Closed {
   Travel travel;
 };
 
-// The per-grain constants and reference positions of a piece's grains, and where its forces go
-// (grain i0 + k at k).
+// The reference positions of a piece's grains, and where its forces go (grain i0 + k at k).
 struct PieceGrains {
-  const double* __restrict inv_mass;
-  const double* __restrict inv_inertia;
   const double* __restrict rx;
   const double* __restrict ry;
   const double* __restrict rz;
@@ -883,7 +889,9 @@ Closed close_range(const kernel::FieldColumns c, const kernel::SumColumns s, con
     const double tx = stx[k] + cf.tx, ty = sty[k] + cf.ty, tz = stz[k] + cf.tz;
     double ux = vx, uy = vy, uz = vz, sx = wx, sy = wy, sz = wz;
     if constexpr (Kick) {
-      const double im = g.inv_mass[k], ii = g.inv_inertia[k];
+      const bool is_large = r > w.r_split;
+      const double im = is_large ? w.inv_mass[large] : w.inv_mass[small];
+      const double ii = is_large ? w.inv_inertia[large] : w.inv_inertia[small];
       ux += h * im * fx;
       uy += h * im * fy;
       uz += h * im * fz;
@@ -1158,16 +1166,12 @@ void Engine::forces_and_close(Close close, Run& run) {
     const kernel::SumColumns sums{scratch[0], scratch[1], scratch[2], scratch[3], scratch[4], scratch[5]};
     const auto close_piece_of = [&](std::int64_t i0, std::int64_t i1) {
       const std::int64_t count = i1 - i0;
-      // The next piece's reference positions and inverse masses, the pass's only streams from
-      // memory that the pair loop has not fetched (2e5 grains: its cost per grain had been 1.7x that
-      // of 63,000 grains, which fit the last-level cache).
-      if (prefetch_close)
-        for (std::int64_t g = i1; g < std::min(n, i1 + close_piece); g += 8) {
-          __builtin_prefetch(p_.inv_mass.data() + g);
-          __builtin_prefetch(p_.inv_inertia.data() + g);
-          if (measure)
-            for (const double* column : {ref_x_.data(), ref_y_.data(), ref_z_.data()}) __builtin_prefetch(column + g);
-        }
+      // The next piece's reference positions, the pass's only stream from memory that the pair
+      // loop has not fetched (2e5 grains: its cost per grain had been 1.7x that of 63,000 grains,
+      // which fit the last-level cache).
+      if (prefetch_close && measure)
+        for (std::int64_t g = i1; g < std::min(n, i1 + close_piece); g += 8)
+          for (const double* column : {ref_x_.data(), ref_y_.data(), ref_z_.data()}) __builtin_prefetch(column + g);
       kernel::unpack<kernel::native>(pos_.data() + i0, mot_.data() + i0, columns.columns(), count);
       gravity_sums(columns.r, w, sums, count);
       const auto drain = [&](const Window& win) {
@@ -1200,9 +1204,8 @@ void Engine::forces_and_close(Close close, Run& run) {
       const WallTally c = add_cylinder(columns, sums, w, rim_.data() + (rim_lo - rim_.begin()), rim_hi - rim_lo, i0, rim);
       contacts += c.contacts;
       max_overlap = std::max(max_overlap, c.max_overlap);
-      const PieceGrains g{p_.inv_mass.data() + i0, p_.inv_inertia.data() + i0,
-                          ref_x_.data() + i0,      ref_y_.data() + i0,
-                          ref_z_.data() + i0,      kernel::SumColumns{a.fx, a.fy, a.fz, a.tx, a.ty, a.tz}.from(i0)};
+      const PieceGrains g{ref_x_.data() + i0, ref_y_.data() + i0, ref_z_.data() + i0,
+                          kernel::SumColumns{a.fx, a.fy, a.fz, a.tx, a.ty, a.tz}.from(i0)};
       const auto closing = [&](auto kick, auto drift, auto caps, std::int64_t lo, std::int64_t hi) {
         if (lo >= hi) return;
         constexpr bool K = decltype(kick)::value, D = decltype(drift)::value, C = decltype(caps)::value;
