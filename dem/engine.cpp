@@ -203,6 +203,33 @@ void Engine::turn_to(const double* x, const double* y) {
   const double norm = std::hypot(sx, sy);
   turn_x_ = norm > 0 ? -sy / norm : 1.0;
   turn_y_ = norm > 0 ? sx / norm : 0.0;
+  // Then a layer starts where two threads' shares are to meet (plan_blocks snaps the blocks to layer
+  // starts): the first thread closes the grains below it in its sweep, the second those above it
+  // less the first layer's, which wait for the barrier; so the first takes half of those fewer
+  // grains (a grain's closing is about half of its sweep), in a histogram of the grains across.
+  // At the plane through the axis (2,000 grains on 2 threads), the first thread's sweep had taken
+  // 1.16x the second's, which waited for it at every step.
+  constexpr int bins = 1024;
+  const double radius = cfg_.drum_radius, bin = 2 * radius / bins, width = layer_.width;
+  std::vector<std::int32_t> count(bins, 0);
+  for (std::size_t i = 0; i < p_.size(); ++i) {
+    const double u = turn_x_ * x[i] + turn_y_ * y[i];
+    ++count[static_cast<std::size_t>(std::clamp(static_cast<int>((u + radius) / bin), 0, bins - 1))];
+  }
+  // The first bin past `share` grains.
+  const auto bin_at = [&](double share) {
+    int k = 0;
+    for (double below = 0; k < bins && below + count[k] <= share; ++k) below += count[k];
+    return k;
+  };
+  const double n = static_cast<double>(p_.size());
+  const int median = bin_at(0.5 * n), end = std::min(bins, median + static_cast<int>(width / bin));
+  const double first_layer = std::accumulate(count.begin() + median, count.begin() + end, 0.0);
+  const double cut = -radius + bin_at(0.5 * (n - 0.5 * first_layer)) * bin;
+  const int before = static_cast<int>(std::ceil((cut + radius) / width));
+  const int after = static_cast<int>(std::ceil((radius - cut) / width));
+  layer_.origin = cut - before * width;
+  layer_.count = std::max(1, before + after);
 }
 
 void Engine::order_by_cell(const double* x, const double* y, const double* z, std::vector<std::int32_t>& cell_id) {

@@ -245,9 +245,10 @@ private:
   // order (GridOrder): layers in z, rows in y, bins in x, so the shares meet at cross-sections, and
   // a periodic drum's two ends meet too. Transverse: layers across the cross-section along (turn_x_,
   // turn_y_), perpendicular to the direction of the grains' centroid from the axis at the last build;
-  // rows in z; bins along the centroid's direction. The shares then meet at about the plane through
-  // the axis and the centroid, which crosses the bed across its depth (2,000 grains on 2 threads:
-  // 214 grains closed after the barrier, against 255 with layers in x).
+  // rows in z; bins along the centroid's direction. The shares then meet near the plane through the
+  // axis and the centroid, which crosses the bed across its depth (2,000 grains on 2 threads: 214
+  // grains closed after the barrier, against 255 with layers in x), at a layer start placed where
+  // the two threads' sweeps take about as long (turn_to).
   struct GridAxis {
     int count = 1;
     double origin = 0, width = 0;
@@ -266,7 +267,8 @@ private:
   std::int32_t layer_first(int k) const {
     return cell_start_[static_cast<std::size_t>(k) * static_cast<std::size_t>(row_.count * bin_.count)];
   }
-  // The transverse layers' direction, from the centroid of the grains at x, y (a unit vector).
+  // The transverse layers' direction, from the centroid of the grains at x, y (a unit vector), and
+  // their origin and number.
   void turn_to(const double* x, const double* y);
   GridAxis layer_, row_, bin_;
   bool transverse_ = false;
