@@ -25,6 +25,9 @@ namespace drumseg::dem {
 struct Particles {
   std::vector<double> x, y, z, vx, vy, vz, wx, wy, wz;  // m, m/s, rad/s
   std::vector<double> fx, fy, fz, tx, ty, tz;           // N, N m (at the current positions)
+  // A grain's species' values (Engine::add). Inside advance() the per-grain pass takes the inverse
+  // mass and inertia from the species, told by the radius as the pair law tells the kinds; the
+  // arrays are for observers.
   std::vector<double> radius, inv_mass, inv_inertia;
   std::vector<unsigned char> species;
   std::vector<std::int64_t> id;     // stable identity across re-sorting
