@@ -55,6 +55,8 @@ struct ContactTable {
 struct SpeciesProperties {
   std::array<double, species_count> radius{};
   std::array<double, species_count> mass{};
+  double inv_mass(int s) const { return 1.0 / mass[s]; }
+  double inv_inertia(int s) const { return 1.0 / (0.4 * mass[s] * radius[s] * radius[s]); }  // a solid sphere's
 };
 SpeciesProperties species_properties(const Scene& scene);
 

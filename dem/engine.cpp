@@ -175,10 +175,9 @@ void Engine::add(Species s, double x, double y, double z, std::int64_t id) {
   p_.z[i] = z;
   p_.species[i] = s;
   p_.id[i] = id;
-  const double r = cfg_.species.radius[s], m = cfg_.species.mass[s];
-  p_.radius[i] = r;
-  p_.inv_mass[i] = 1.0 / m;
-  p_.inv_inertia[i] = 1.0 / (0.4 * m * r * r);
+  p_.radius[i] = cfg_.species.radius[s];
+  p_.inv_mass[i] = cfg_.species.inv_mass(s);
+  p_.inv_inertia[i] = cfg_.species.inv_inertia(s);
   force_rebuild_ = true;
 }
 
@@ -203,19 +202,21 @@ void Engine::turn_to(const double* x, const double* y) {
   const double norm = std::hypot(sx, sy);
   turn_x_ = norm > 0 ? -sy / norm : 1.0;
   turn_y_ = norm > 0 ? sx / norm : 0.0;
-  // Then a layer starts where two threads' shares are to meet (plan_blocks snaps the blocks to layer
+}
+
+void Engine::place_layers(const double* x, const double* y) {
+  if (!transverse_) return;
+  // A layer starts where two threads' shares are to meet (plan_blocks snaps the blocks to layer
   // starts): the first thread closes the grains below it in its sweep, the second those above it
   // less the first layer's, which wait for the barrier; so the first takes half of those fewer
   // grains (a grain's closing is about half of its sweep), in a histogram of the grains across.
   // At the plane through the axis (2,000 grains on 2 threads), the first thread's sweep had taken
   // 1.16x the second's, which waited for it at every step.
   constexpr int bins = 1024;
-  const double radius = cfg_.drum_radius, bin = 2 * radius / bins, width = layer_.width;
+  const double radius = cfg_.drum_radius, width = layer_.width;
+  const GridAxis across{bins, -radius, 2 * radius / bins, false};
   std::vector<std::int32_t> count(bins, 0);
-  for (std::size_t i = 0; i < p_.size(); ++i) {
-    const double u = turn_x_ * x[i] + turn_y_ * y[i];
-    ++count[static_cast<std::size_t>(std::clamp(static_cast<int>((u + radius) / bin), 0, bins - 1))];
-  }
+  for (std::size_t i = 0; i < p_.size(); ++i) ++count[static_cast<std::size_t>(across.at(turn_x_ * x[i] + turn_y_ * y[i]))];
   // The first bin past `share` grains.
   const auto bin_at = [&](double share) {
     int k = 0;
@@ -223,9 +224,9 @@ void Engine::turn_to(const double* x, const double* y) {
     return k;
   };
   const double n = static_cast<double>(p_.size());
-  const int median = bin_at(0.5 * n), end = std::min(bins, median + static_cast<int>(width / bin));
+  const int median = bin_at(0.5 * n), end = std::min(bins, median + static_cast<int>(width / across.width));
   const double first_layer = std::accumulate(count.begin() + median, count.begin() + end, 0.0);
-  const double cut = -radius + bin_at(0.5 * (n - 0.5 * first_layer)) * bin;
+  const double cut = across.origin + bin_at(0.5 * (n - 0.5 * first_layer)) * across.width;
   const int before = static_cast<int>(std::ceil((cut + radius) / width));
   const int after = static_cast<int>(std::ceil((radius - cut) / width));
   layer_.origin = cut - before * width;
@@ -234,6 +235,7 @@ void Engine::turn_to(const double* x, const double* y) {
 
 void Engine::order_by_cell(const double* x, const double* y, const double* z, std::vector<std::int32_t>& cell_id) {
   turn_to(x, y);
+  place_layers(x, y);
   const std::int64_t n = static_cast<std::int64_t>(p_.size());
   const int layer = row_.count * bin_.count, nz = layer_.count;
   cell_start_.resize(static_cast<std::size_t>(layer) * nz + 1);
@@ -735,10 +737,6 @@ Walls walls_of(const EngineConfig& cfg, double omega) {
     const double m = 1.0 / (1.0 / cfg.species.mass[s]);
     return Vec3{m * cfg.gravity.x, m * cfg.gravity.y, m * cfg.gravity.z};
   };
-  const auto inertia = [&](Species s) {
-    const double m = cfg.species.mass[s], r = cfg.species.radius[s];
-    return 1.0 / (0.4 * m * r * r);
-  };
   // Without caps the cap terms are evaluated against walls no grain can reach (finite, so that
   // the masked force is an exact zero, not 0 x inf).
   return {cfg.drum_radius,
@@ -750,8 +748,8 @@ Walls walls_of(const EngineConfig& cfg, double omega) {
           {cfg.table.cylinder[small], cfg.table.cylinder[large]},
           {cfg.table.cap[small], cfg.table.cap[large]},
           {weight(small), weight(large)},
-          {1.0 / cfg.species.mass[small], 1.0 / cfg.species.mass[large]},
-          {inertia(small), inertia(large)}};
+          {cfg.species.inv_mass(small), cfg.species.inv_mass(large)},
+          {cfg.species.inv_inertia(small), cfg.species.inv_inertia(large)}};
 }
 
 struct WallTally {

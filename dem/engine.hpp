@@ -211,7 +211,8 @@ private:
   void layer_pairs(int l0, int l1, const double* x, const double* y, const double* z, PairBuffer& out) const;
   // The grains' cells (cell_id), the order that sorts them by cell, stably (scratch_index_), and the
   // cells' starts in it (cell_start_): by layer, then within each layer, in parallel, the result
-  // that of one counting sort for any number of threads. Transversely, the layers' direction first (turn_to).
+  // that of one counting sort for any number of threads. Transversely, the layers' direction and
+  // place first (turn_to, place_layers).
   void order_by_cell(const double* x, const double* y, const double* z, std::vector<std::int32_t>& cell_id);
   // The positions of a build, copied as the reference positions (unless they are those).
   void set_reference(const double* x, const double* y, const double* z);
@@ -270,9 +271,10 @@ private:
   std::int32_t layer_first(int k) const {
     return cell_start_[static_cast<std::size_t>(k) * static_cast<std::size_t>(row_.count * bin_.count)];
   }
-  // The transverse layers' direction, from the centroid of the grains at x, y (a unit vector), and
-  // their origin and number.
+  // The transverse layers' direction, from the centroid of the grains at x, y (a unit vector).
   void turn_to(const double* x, const double* y);
+  // The transverse layers' origin and number, from the grains at x, y across that direction.
+  void place_layers(const double* x, const double* y);
   GridAxis layer_, row_, bin_;
   bool transverse_ = false;
   double turn_x_ = 1, turn_y_ = 0;

@@ -274,8 +274,8 @@ Particles load_particles(const h5::File& f, const Engine& engine) {
     const int s = p.species[i];
     if (s >= species_count) throw RunError(f.path() + ": /state/species holds an unknown species", exit_bad_input);
     p.radius[i] = sp.radius[s];
-    p.inv_mass[i] = 1.0 / sp.mass[s];
-    p.inv_inertia[i] = 1.0 / (0.4 * sp.mass[s] * sp.radius[s] * sp.radius[s]);
+    p.inv_mass[i] = sp.inv_mass(s);
+    p.inv_inertia[i] = sp.inv_inertia(s);
   }
   return p;
 }
