@@ -47,20 +47,23 @@ public:
       generation_.store(generation + 1, std::memory_order_release);
       return;
     }
-    for (int spins = 0; generation_.load(std::memory_order_acquire) == generation; ++spins) {
-      if (spins < 1024)
-        relax();
-      else
+    spin_until([&] { return generation_.load(std::memory_order_acquire) != generation; });
+  }
+
+  // Spins until ready() holds, then yields the core between tries after a while.
+  template <class Ready>
+  static void spin_until(Ready&& ready) {
+    for (int spins = 0; !ready(); ++spins) {
+      if (spins < 1024) {
+#if defined(__x86_64__) || defined(__i386__)
+        __builtin_ia32_pause();
+#endif
+      } else
         std::this_thread::yield();
     }
   }
 
 private:
-  static void relax() {
-#if defined(__x86_64__) || defined(__i386__)
-    __builtin_ia32_pause();
-#endif
-  }
   alignas(64) std::atomic<int> arrived_{0};
   alignas(64) std::atomic<int> generation_{0};
 };
@@ -92,6 +95,14 @@ int block_count_for(int layers, bool periodic) {
   // other, and the first thread's sweep took 2.5x the second's.
   return std::max(4, std::min(force_blocks - 1, layers / 2) / 2 * 2) + (periodic ? 1 : 0);
 }
+
+// The share of the meeting layer's grains (the second thread's first, which it closes once the
+// first thread's last block has run) that the first thread takes beyond half of all grains. 2,000
+// grains on 2 threads: the second thread's closing of that layer took 60 cycles a grain with the
+// vCPUs' cache-line round trip at ~370 ns and 20 at ~105 ns, and the two threads' steps took as long
+// at shares of about 1.3 and 0.3; 0.5 ran within 2 % of the best share of 0, 0.5, 1 and 1.5 in both
+// states (bench/results/README.md).
+constexpr double meet_share = 0.5;
 
 // From this many grains on, the pair loop prefetches. Its records then outgrow the last-level cache
 // (~0.7 kB a grain) and the hardware prefetchers lose track of the streams it reads (i and j in the
@@ -206,12 +217,11 @@ void Engine::turn_to(const double* x, const double* y) {
 
 void Engine::place_layers(const double* x, const double* y) {
   if (!transverse_) return;
-  // A layer starts where two threads' shares are to meet (plan_blocks snaps the blocks to layer
-  // starts): the first thread closes the grains below it in its sweep, the second those above it
-  // less the first layer's, which wait for the barrier; so the first takes half of those fewer
-  // grains (a grain's closing is about half of its sweep), in a histogram of the grains across.
-  // At the plane through the axis (2,000 grains on 2 threads), the first thread's sweep had taken
-  // 1.16x the second's, which waited for it at every step.
+  // A layer starts where two threads' shares are to meet (plan_blocks cuts the blocks there): each
+  // thread closes its own grains, but the second closes the first layer above the cut only once the
+  // first thread's last block has run, each grain at the cost of its lines crossing between the
+  // cores; so the first thread takes `meet_share` of that layer's grains more than half of them, in a
+  // histogram of the grains across.
   constexpr int bins = 1024;
   const double radius = cfg_.drum_radius, width = layer_.width;
   const GridAxis across{bins, -radius, 2 * radius / bins, false};
@@ -226,10 +236,11 @@ void Engine::place_layers(const double* x, const double* y) {
   const double n = static_cast<double>(p_.size());
   const int median = bin_at(0.5 * n), end = std::min(bins, median + static_cast<int>(width / across.width));
   const double first_layer = std::accumulate(count.begin() + median, count.begin() + end, 0.0);
-  const double cut = across.origin + bin_at(0.5 * (n - 0.5 * first_layer)) * across.width;
+  const double cut = across.origin + bin_at(0.5 * (n + meet_share * first_layer)) * across.width;
   const int before = static_cast<int>(std::ceil((cut + radius) / width));
   const int after = static_cast<int>(std::ceil((radius - cut) / width));
   layer_.origin = cut - before * width;
+  meet_layer_ = before;
   layer_.count = std::max(1, before + after);
 }
 
@@ -512,15 +523,22 @@ void Engine::plan_blocks() {
   for (int b = 0; b <= nblocks; ++b) cut[b] = regular * b / nblocks;
   if (transverse_) {
     // A transverse layer holds the bed's whole depth and length (~250 of 2,000 grains), and a block's
-    // pairs reach the layer after its last: cut at the layer starts nearest to the even shares, the
-    // next thread's first layer is all that a thread's last block reaches of the next one's grains
-    // (2,000 grains on 2 threads: 255 grains closed after the barrier, against 509 cut evenly).
+    // pairs reach the layer after its last. The middle cut is the start of the layer where
+    // place_layers put two threads' meeting, the others the layer starts nearest to even shares of
+    // the pairs on either side of it: the next thread's first layer is then all that a thread's last
+    // block reaches of its grains (2,000 grains on 2 threads: 255 grains where the threads meet,
+    // against 509 cut evenly).
     std::vector<std::size_t> starts(static_cast<std::size_t>(layer_.count));
     for (int k = 0; k < layer_.count; ++k)
       starts[k] = static_cast<std::size_t>(
           std::lower_bound(pair_i_.begin(), pair_i_.begin() + static_cast<std::ptrdiff_t>(regular), layer_first(k)) -
           pair_i_.begin());
+    const int mid = nblocks / 2;
+    cut[mid] = starts[static_cast<std::size_t>(std::clamp(meet_layer_, 0, layer_.count - 1))];
+    for (int b = 1; b < mid; ++b) cut[b] = cut[mid] * b / mid;
+    for (int b = mid + 1; b < nblocks; ++b) cut[b] = cut[mid] + (regular - cut[mid]) * (b - mid) / (nblocks - mid);
     for (int b = 1; b < nblocks; ++b) {
+      if (b == mid) continue;
       const auto above = std::lower_bound(starts.begin(), starts.end(), cut[b]);
       const std::size_t hi = above == starts.end() ? regular : *above, lo = above == starts.begin() ? 0 : above[-1];
       cut[b] = cut[b] - lo <= hi - cut[b] ? lo : hi;
@@ -1133,7 +1151,6 @@ void Engine::forces_and_close(Close close, Run& run) {
   const std::int64_t pairs = static_cast<std::int64_t>(pair_i_.size());
   const bool prefetch_close = p_.size() >= prefetch_grains;
   const std::size_t most = static_cast<std::size_t>(std::max(threads(), 1));
-  deferred_.resize(most);
   const std::size_t ring_size = 2 * most * static_cast<std::size_t>(cfg_.ring_slots);
   if (rings_.size() < ring_size) rings_.assign(ring_size, kernel::Slot{});
   // Each thread's sums of a step, in two sets, a step's and the next's, so that a thread may go on to
@@ -1143,6 +1160,12 @@ void Engine::forces_and_close(Close close, Run& run) {
     double max_overlap, max_d2, max_v2;
   };
   std::vector<Tally> tallies(3 * most);
+  // The step of this pass in which a block last ran, for the blocks whose windows reach another
+  // thread's grains: that thread closes those grains once it reads the step here.
+  struct alignas(64) Stamp {
+    std::atomic<std::int64_t> step{-1};
+  };
+  std::vector<Stamp> stamps(static_cast<std::size_t>(nb));
   SpinBarrier barrier;
 #pragma omp parallel if (parallel())
   {
@@ -1178,6 +1201,30 @@ void Engine::forces_and_close(Close close, Run& run) {
       return n;
     };
     const std::int64_t r0 = first_grain(t), r1 = t + 1 < nt ? first_grain(t + 1) : n;
+    // Whether block b's windows reach grains of another thread than its owner.
+    const auto reaches_out = [&](int b) {
+      const auto meets = [&](const Window& win, std::int64_t lo, std::int64_t hi) {
+        return win.lo < win.hi && win.lo < hi && lo < win.hi;
+      };
+      for (int u = 0; u < nt; ++u) {
+        if (u == owner[b]) continue;
+        const std::int64_t lo = first_grain(u), hi = u + 1 < nt ? first_grain(u + 1) : n;
+        if (meets(blocks_[b].own, lo, hi) || (blocks_[b].split && meets(blocks_[b].other, lo, hi))) return true;
+      }
+      return false;
+    };
+    // The thread's blocks in the order it runs them: first those that reach another thread's grains,
+    // so that the other thread finds them run by the end of its own sweep and closes those grains
+    // itself, before the step's one barrier.
+    int sequence[force_blocks];
+    bool exported[force_blocks];
+    int own_count = 0;
+    for (int pass = 0; pass < 2; ++pass)
+      for (int b = 0; b < nb; ++b) {
+        if (owner[b] != t) continue;
+        exported[b] = reaches_out(b);
+        if (exported[b] == (pass == 0)) sequence[own_count++] = b;
+      }
     SlotMap map[force_blocks];
     const int rings = map_slots(owner, nt, map);
 
@@ -1265,27 +1312,35 @@ void Engine::forces_and_close(Close close, Run& run) {
       }
     };
 
-    // The sweep: grains [r0, cursor) are closed or deferred. A block still to run, or another
-    // thread's, may read and add to the grains of its windows; those wait for the barrier. The
-    // block that runs reads no grain below `up` any more.
-    std::vector<Range>& later = deferred_[static_cast<std::size_t>(t)];
+    // The sweep: grains [r0, cursor) are closed or left for later. A block still to run, or another
+    // thread's, may read and add to the grains of its windows. The sweep stops at a grain that one of
+    // its own blocks still to run reaches, and leaves for the end of the step the grains that other
+    // threads' blocks reach, and those that its wrapping pairs reach in the first layer (so that it
+    // goes on past them). The block that runs reads no grain below `up` any more.
+    std::vector<Range> later;
     std::int64_t cursor = r0;
-    int current = -1;
+    bool ran[force_blocks];
+    int running = -1;
     const auto settle = [&](std::int64_t up) {
       up = std::min(up, r1);
       while (cursor < up) {
         std::int64_t covered = cursor, cut = up;
-        const auto test = [&](const Window& win) {
-          if (win.lo <= cursor && cursor < win.hi)
-            covered = std::max<std::int64_t>(covered, win.hi);
-          else if (win.lo > cursor)
+        bool stop = false;
+        const auto test = [&](const Window& win, bool mine) {
+          if (win.lo <= cursor && cursor < win.hi) {
+            if (mine)
+              stop = true;
+            else
+              covered = std::max<std::int64_t>(covered, win.hi);
+          } else if (win.lo > cursor)
             cut = std::min<std::int64_t>(cut, win.lo);
         };
         for (int b = 0; b < nb; ++b) {
-          if (owner[b] == t && b <= current) continue;
-          test(blocks_[b].own);
-          if (blocks_[b].split) test(blocks_[b].other);
+          if (owner[b] == t && (ran[b] || b == running)) continue;
+          test(blocks_[b].own, owner[b] == t);
+          if (blocks_[b].split) test(blocks_[b].other, false);
         }
+        if (stop) return;
         if (covered > cursor) {
           const std::int64_t end = std::min(up, covered);
           later.push_back({cursor, end});
@@ -1306,48 +1361,35 @@ void Engine::forces_and_close(Close close, Run& run) {
     // The steps, each closed as the last of the run (kick) or followed by the next one's opening
     // (kick and drift), until the run ends or the list is due: one region for them all and two
     // barriers a step, where a region a step had cost libgomp's futex calls to start and end it.
-    for (int parity = 0;; parity ^= 1) {
+    for (std::int64_t seq = 0, parity = 0;; ++seq, parity ^= 1) {
       if (close != Close::none) now = mine.done + 1 >= mine.steps ? Close::kick : Close::kick_and_drift;
       measure = !within_build(mine.travel + cfg_.measure_ahead * mine.last_travel);
       contacts = 0;
       max_overlap = max_d2 = max_v2 = 0;
       later.clear();
       cursor = r0;
-      current = -1;
-      for (int b = 0; b < nb; ++b) {
-        if (owner[b] != t) continue;
-        current = b;
+      std::fill(ran, ran + nb, false);
+      for (int k = 0; k < own_count; ++k) {
+        const int b = sequence[k];
+        running = b;
         lag = map[b].quarter > 0 ? std::min<std::int64_t>(settle_grains, map[b].quarter) : settle_grains;
         block_forces<Periodic>(b, map[b], law, refresh, chunk_done);
-        // Grains below the thread's next block are done with. The wrapping block's grains of the last
-        // layer wait for it, and are closed after it by the same thread, before the barrier (settled
-        // up to the range's end before it ran, they had been left for after the barrier, where the
-        // even shares gave the first thread a share of the next range: 6,300 grains on 2 threads, 1.05x).
-        std::int64_t next = r1;
-        for (int c = b + 1; c < nb; ++c)
-          if (owner[c] == t) {
-            next = blocks_[c].own.lo;
-            break;
-          }
-        settle(next);
+        if (exported[b]) stamps[b].step.store(seq, std::memory_order_release);
+        ran[b] = true;
+        running = -1;
+        settle(r1);
       }
-      current = nb;
-      settle(r1);
-      barrier.wait(nt);
-      // The grains the sweeps left, in even shares whichever sweep left them: most are the start of a
-      // thread's range, which the previous thread's last block reaches, so the first thread had
-      // none on a drum with caps and waited for the others here.
-      std::int64_t left = 0;
-      for (int u = 0; u < nt; ++u)
-        for (const Range& r : deferred_[static_cast<std::size_t>(u)]) left += r.hi - r.lo;
-      const std::int64_t from = left * t / nt, to = left * (t + 1) / nt;
-      std::int64_t at = 0;  // grains of the ranges before r
-      for (int u = 0; u < nt; ++u)
-        for (const Range& r : deferred_[static_cast<std::size_t>(u)]) {
-          const std::int64_t lo = std::max(r.lo, r.lo + from - at), hi = std::min(r.hi, r.lo + to - at);
-          if (lo < hi) close_grains(lo, hi);
-          at += r.hi - r.lo;
+      settle(r1);  // for a thread without blocks
+      // The grains left for later, once the other threads' blocks that reach them have run.
+      for (const Range& r : later) {
+        for (int b = 0; b < nb; ++b) {
+          if (owner[b] == t || owner[b] < 0) continue;
+          const auto meets = [&](const Window& win) { return win.lo < win.hi && win.lo < r.hi && r.lo < win.hi; };
+          if (meets(blocks_[b].own) || (blocks_[b].split && meets(blocks_[b].other)))
+            SpinBarrier::spin_until([&] { return stamps[b].step.load(std::memory_order_acquire) == seq; });
         }
+        close_grains(r.lo, r.hi);
+      }
       for (int b = 0; b < nb; ++b)
         if (owner[b] == t) {
           contacts += block_contacts_[b];

@@ -142,8 +142,9 @@ private:
   // force in block order, then the walls', and then, by `Close`, nothing more, the closing half
   // kick, or that and the next step's opening half kick, drift and records. A grain is so closed
   // while its records and slots are still in cache: at 2e5 grains they were fetched from memory
-  // again by a pass of their own. The grains that other threads' blocks read or add to wait for a
-  // barrier, and the step's sums for a second.
+  // again by a pass of their own. A thread runs first its blocks that reach other threads' grains,
+  // and closes the grains that other threads' blocks reach at the end of its sweep, once those
+  // blocks have run; the step's sums wait for a barrier.
   enum class Close { none, kick, kick_and_drift };
   // Steps of advance() taken by forces_and_close, which runs them in one parallel region until the
   // last (`steps`, cut short by the overlap limit) or a list rebuild is due.
@@ -245,14 +246,14 @@ private:
   // Cell grid: layers, rows in them and bins in those, sorted in that order (a row's grains by bin),
   // layers and rows as deep as the widest pair's reach (two large radii and the skin), bins a fraction
   // of it. The threads' shares of the pair list are runs of layers: they meet where one share's last
-  // layer reaches the next's first, and those grains wait for a barrier (forces_and_close). Axial
+  // layer reaches the next's first, and those grains wait for that block (forces_and_close). Axial
   // order (GridOrder): layers in z, rows in y, bins in x, so the shares meet at cross-sections, and
   // a periodic drum's two ends meet too. Transverse: layers across the cross-section along (turn_x_,
   // turn_y_), perpendicular to the direction of the grains' centroid from the axis at the last build;
   // rows in z; bins along the centroid's direction. The shares then meet near the plane through the
   // axis and the centroid, which crosses the bed across its depth (2,000 grains on 2 threads: 214
-  // grains closed after the barrier, against 255 with layers in x), at a layer start placed where
-  // the two threads' sweeps take about as long (turn_to).
+  // grains where the threads meet, against 255 with layers in x), at a layer start placed where the
+  // two threads' steps take about as long (place_layers).
   struct GridAxis {
     int count = 1;
     double origin = 0, width = 0;
@@ -277,6 +278,7 @@ private:
   void place_layers(const double* x, const double* y);
   GridAxis layer_, row_, bin_;
   bool transverse_ = false;
+  int meet_layer_ = 0;  // transverse: the layer at whose start place_layers put two threads' meeting
   double turn_x_ = 1, turn_y_ = 0;
   double reach_margin_ = 0;      // room for the rounding of the cells' bounds in the list search
   double r_max_ = 0;
@@ -323,11 +325,10 @@ private:
   std::vector<kernel::Motion> mot_scratch_;
   std::vector<std::int64_t> block_contacts_;
   std::vector<double> block_overlap_;
-  // Per thread, the grain ranges its sweep left for after the barrier (forces_and_close).
+  // Grains [lo, hi), which a thread's sweep leaves for its end (forces_and_close).
   struct Range {
     std::int64_t lo, hi;
   };
-  std::vector<std::vector<Range>> deferred_;
   std::vector<std::int32_t> rim_;  // plan_rim(), from the reference positions
   std::vector<std::int32_t> scratch_index_, by_layer_;
   std::vector<std::vector<double>> scratch_d_;  // one per permuted array
