@@ -131,6 +131,30 @@ constexpr std::int64_t close_piece = 256;
 }
 }  // namespace
 
+// The threads of the parallel region a rebuild runs in, all of which call its phases: each phase
+// splits its work by thread, and waits at sync() where the next part reads what other threads wrote.
+// One region with spinning barriers for a rebuild: its seven regions and libgomp's barriers had cost
+// ~35 us a rebuild on 2 threads with the lines between this VM's cores slow (a region's start and end
+// 3.4 us, a barrier 1.3, a spinning one 0.4).
+struct Engine::Team {
+  int t, nt;
+  SpinBarrier& barrier;
+  bool lead() const { return t == 0; }
+  void sync() const {
+    if (nt > 1) barrier.wait(nt);
+  }
+};
+
+template <class Phases>
+void Engine::in_team(Phases&& phases) {
+  SpinBarrier barrier;
+#pragma omp parallel if (parallel())
+  {
+    const Team team{omp_get_thread_num(), omp_get_num_threads(), barrier};
+    phases(team);
+  }
+}
+
 void Particles::resize(std::size_t n) {
   for (auto* v : {&x, &y, &z, &vx, &vy, &vz, &wx, &wy, &wz, &fx, &fy, &fz, &tx, &ty, &tz, &radius,
                   &inv_mass, &inv_inertia})
@@ -244,125 +268,130 @@ void Engine::place_layers(const double* x, const double* y) {
   layer_.count = std::max(1, before + after);
 }
 
-void Engine::order_by_cell(const double* x, const double* y, const double* z, std::vector<std::int32_t>& cell_id) {
-  turn_to(x, y);
-  place_layers(x, y);
+void Engine::order_by_cell(const Team& team, const double* x, const double* y, const double* z) {
   const std::int64_t n = static_cast<std::int64_t>(p_.size());
+  const int nt = team.nt;
+  if (team.lead()) {
+    turn_to(x, y);
+    place_layers(x, y);
+    cell_start_.resize(static_cast<std::size_t>(row_.count) * bin_.count * layer_.count + 1);
+    cell_start_.back() = static_cast<int>(n);
+    cell_id_.resize(p_.size());
+    scratch_index_.resize(p_.size());
+    by_layer_.resize(p_.size());
+    layer_counts_.assign(static_cast<std::size_t>(nt) * layer_.count, 0);
+  }
+  team.sync();
   const int layer = row_.count * bin_.count, nz = layer_.count;
-  cell_start_.resize(static_cast<std::size_t>(layer) * nz + 1);
-  cell_id.resize(p_.size());
-  scratch_index_.resize(p_.size());
-  by_layer_.resize(p_.size());
-  std::vector<std::int64_t> at;           // per thread and layer: counts, then where its grains go
-  std::vector<std::int64_t> layer_start(static_cast<std::size_t>(nz) + 1);
-#pragma omp parallel if (parallel())
-  {
-    const int t = omp_get_thread_num(), nt = omp_get_num_threads();
-#pragma omp single
-    at.assign(static_cast<std::size_t>(nt) * nz, 0);
-    const GrainRange r = thread_grains(n);
-    std::int64_t* mine = at.data() + static_cast<std::ptrdiff_t>(t) * nz;
-    for (std::int64_t i = r.first; i < r.second; ++i) {
-      cell_id[i] = cell_of(x[i], y[i], z[i]);
-      ++mine[cell_id[i] / layer];
-    }
-#pragma omp barrier
-#pragma omp single
-    {
-      std::int64_t sum = 0;
-      for (int l = 0; l < nz; ++l) {
-        layer_start[l] = sum;
-        for (int u = 0; u < nt; ++u) {
-          const std::int64_t c = at[static_cast<std::size_t>(u) * nz + l];
-          at[static_cast<std::size_t>(u) * nz + l] = sum;
-          sum += c;
-        }
-      }
-      layer_start[nz] = sum;
-    }
-    // Stable by layer: a thread's grains of a layer follow those of the threads before it.
-    for (std::int64_t i = r.first; i < r.second; ++i) by_layer_[mine[cell_id[i] / layer]++] = static_cast<std::int32_t>(i);
-#pragma omp barrier
-    // Then each layer by cell, stably, and the layer's part of the cells' starts.
-    std::vector<std::int32_t> count(static_cast<std::size_t>(layer) + 1);
-#pragma omp for schedule(static)
-    for (int l = 0; l < nz; ++l) {
-      std::fill(count.begin(), count.end(), 0);
-      const std::int64_t lo = layer_start[l], hi = layer_start[l + 1];
-      const int base = l * layer;
-      for (std::int64_t k = lo; k < hi; ++k) ++count[cell_id[by_layer_[k]] - base + 1];
-      for (int c = 0; c < layer; ++c) count[c + 1] += count[c];
-      for (int c = 0; c < layer; ++c) cell_start_[base + c] = static_cast<int>(lo + count[c]);
-      for (std::int64_t k = lo; k < hi; ++k) {
-        const std::int32_t i = by_layer_[k];
-        scratch_index_[lo + count[cell_id[i] - base]++] = i;
-      }
+  const GrainRange r = thread_grains(n);
+  std::int32_t* cell_id = cell_id_.data();
+  std::int64_t* mine = layer_counts_.data() + static_cast<std::ptrdiff_t>(team.t) * nz;
+  for (std::int64_t i = r.first; i < r.second; ++i) {
+    cell_id[i] = cell_of(x[i], y[i], z[i]);
+    ++mine[cell_id[i] / layer];
+  }
+  team.sync();
+  // Stable by layer: a thread's grains of a layer follow those of the layers before and of the
+  // threads before it in the layer (each thread adds up the counts for itself).
+  std::vector<std::int64_t> at(static_cast<std::size_t>(nz)), layer_start(static_cast<std::size_t>(nz) + 1);
+  std::int64_t sum = 0;
+  for (int l = 0; l < nz; ++l) {
+    layer_start[l] = sum;
+    for (int u = 0; u < nt; ++u) {
+      if (u == team.t) at[l] = sum;
+      sum += layer_counts_[static_cast<std::size_t>(u) * nz + l];
     }
   }
-  cell_start_.back() = static_cast<int>(n);
+  layer_start[nz] = sum;
+  for (std::int64_t i = r.first; i < r.second; ++i) by_layer_[at[cell_id[i] / layer]++] = static_cast<std::int32_t>(i);
+  team.sync();
+  // Then each layer by cell, stably, and the layer's part of the cells' starts.
+  std::vector<std::int32_t> count(static_cast<std::size_t>(layer) + 1);
+  for (int l = nz * team.t / nt; l < nz * (team.t + 1) / nt; ++l) {
+    std::fill(count.begin(), count.end(), 0);
+    const std::int64_t lo = layer_start[l], hi = layer_start[l + 1];
+    const int base = l * layer;
+    for (std::int64_t k = lo; k < hi; ++k) ++count[cell_id[by_layer_[k]] - base + 1];
+    for (int c = 0; c < layer; ++c) count[c + 1] += count[c];
+    for (int c = 0; c < layer; ++c) cell_start_[base + c] = static_cast<int>(lo + count[c]);
+    for (std::int64_t k = lo; k < hi; ++k) {
+      const std::int32_t i = by_layer_[k];
+      scratch_index_[lo + count[cell_id[i] - base]++] = i;
+    }
+  }
+  team.sync();
 }
 
-void Engine::sort_by_cell(bool columns) {
+void Engine::sort_by_cell(const Team& team, bool columns) {
   const std::size_t n = p_.size();
-  if (cfg_.periodic) {
-    const double l = cfg_.drum_length;
-    double* z = p_.z.data();
-#pragma omp parallel for schedule(static) if (parallel())
-    for (std::size_t i = 0; i < n; ++i) z[i] -= l * std::floor(z[i] / l);
-  }
-  std::vector<std::int32_t> cell_id;
-  order_by_cell(p_.x.data(), p_.y.data(), p_.z.data(), cell_id);
-
-  // Counting sort is stable: an already sorted state maps to itself (resume relies on it).
-  // Each array is gathered into its own scratch array and swapped, so capacity is reused.
+  // Inside advance() the records are the state: their positions are copied to the arrays, sorted
+  // with them, and the records sorted too, with the axial positions wrapped.
   std::vector<std::vector<double>*> arrays = {&p_.x, &p_.y, &p_.z, &p_.radius, &p_.inv_mass, &p_.inv_inertia};
   if (columns)
     arrays.insert(arrays.end(), {&p_.vx, &p_.vy, &p_.vz, &p_.wx, &p_.wy, &p_.wz, &p_.fx, &p_.fy, &p_.fz, &p_.tx,
                                  &p_.ty, &p_.tz});
   const int count = static_cast<int>(arrays.size());
-  scratch_d_.resize(static_cast<std::size_t>(count));
-  for (int a = 0; a < count; ++a) scratch_d_[a].resize(n);
-  if (!columns) {
-    pos_scratch_.resize(n);
-    mot_scratch_.resize(n);
-  }
-  const std::int32_t* order = scratch_index_.data();
-  std::vector<unsigned char> species(n);
-  std::vector<std::int64_t> id(n);
-  std::vector<std::int32_t> label(n);
-  // By grain range (thread_grains), not by array: split by array, half of every thread's
-  // grains would sit in the other core's cache after every rebuild.
-#pragma omp parallel if (parallel())
-  {
-    const GrainRange r = thread_grains(static_cast<std::int64_t>(n));
-    for (int a = 0; a < count; ++a) {
-      const double* v = arrays[a]->data();
-      double* tmp = scratch_d_[a].data();
-      for (std::int64_t k = r.first; k < r.second; ++k) tmp[k] = v[order[k]];
-    }
-    for (std::int64_t k = r.first; k < r.second; ++k) {
-      species[k] = p_.species[order[k]];
-      id[k] = p_.id[order[k]];
-      label[k] = p_.label[order[k]];
-    }
-    // Inside advance() the records are the state: they are sorted, with the axial positions wrapped.
+  if (team.lead()) {
+    scratch_d_.resize(static_cast<std::size_t>(count));
+    for (int a = 0; a < count; ++a) scratch_d_[a].resize(n);
+    species_scratch_.resize(n);
+    id_scratch_.resize(n);
+    label_scratch_.resize(n);
     if (!columns) {
-      const double* z = scratch_d_[2].data();
-      for (std::int64_t k = r.first; k < r.second; ++k) {
-        pos_scratch_[k] = pos_[order[k]];
-        pos_scratch_[k].z = z[k];
-        mot_scratch_[k] = mot_[order[k]];
-      }
+      pos_scratch_.resize(n);
+      mot_scratch_.resize(n);
     }
   }
-  for (int a = 0; a < count; ++a) arrays[a]->swap(scratch_d_[a]);
-  p_.species.swap(species);
-  p_.id.swap(id);
-  p_.label.swap(label);
-  if (!columns) {
-    pos_.swap(pos_scratch_);
-    mot_.swap(mot_scratch_);
+  const GrainRange r = thread_grains(static_cast<std::int64_t>(n));
+  double *x = p_.x.data(), *y = p_.y.data(), *z = p_.z.data();
+  if (!columns)
+    for (std::int64_t i = r.first; i < r.second; ++i) {
+      x[i] = pos_[i].x;
+      y[i] = pos_[i].y;
+      z[i] = pos_[i].z;
+    }
+  if (cfg_.periodic) {
+    const double l = cfg_.drum_length;
+    for (std::int64_t i = r.first; i < r.second; ++i) z[i] -= l * std::floor(z[i] / l);
   }
+  team.sync();
+  order_by_cell(team, x, y, z);
+
+  // Counting sort is stable: an already sorted state maps to itself (resume relies on it).
+  // Each array is gathered into its own scratch array and swapped, so capacity is reused. By grain
+  // range (thread_grains), not by array: split by array, half of every thread's grains would sit in
+  // the other core's cache after every rebuild.
+  const std::int32_t* order = scratch_index_.data();
+  for (int a = 0; a < count; ++a) {
+    const double* v = arrays[a]->data();
+    double* tmp = scratch_d_[a].data();
+    for (std::int64_t k = r.first; k < r.second; ++k) tmp[k] = v[order[k]];
+  }
+  for (std::int64_t k = r.first; k < r.second; ++k) {
+    species_scratch_[k] = p_.species[order[k]];
+    id_scratch_[k] = p_.id[order[k]];
+    label_scratch_[k] = p_.label[order[k]];
+  }
+  if (!columns) {
+    const double* wrapped = scratch_d_[2].data();
+    for (std::int64_t k = r.first; k < r.second; ++k) {
+      pos_scratch_[k] = pos_[order[k]];
+      pos_scratch_[k].z = wrapped[k];
+      mot_scratch_[k] = mot_[order[k]];
+    }
+  }
+  team.sync();
+  if (team.lead()) {
+    for (int a = 0; a < count; ++a) arrays[a]->swap(scratch_d_[a]);
+    p_.species.swap(species_scratch_);
+    p_.id.swap(id_scratch_);
+    p_.label.swap(label_scratch_);
+    if (!columns) {
+      pos_.swap(pos_scratch_);
+      mot_.swap(mot_scratch_);
+    }
+  }
+  team.sync();
 }
 
 // The pairs of the cell layers [l0, l1) in serial order. A grain's candidates are the later grains
@@ -431,54 +460,109 @@ void Engine::layer_pairs(int l0, int l1, const double* px, const double* py, con
   out.count = n;
 }
 
-void Engine::build_pairs(const double* px, const double* py, const double* pz) {
+void Engine::build_pairs(const Team& team, const double* px, const double* py, const double* pz) {
   // Each thread finds the pairs of a contiguous range of layers that holds about an even share of the
   // grains, and the parts are joined in range order, so the list is the serial one for any number of
   // threads. (Shared out as ranges of an even number of layers, the threads' parts had been uneven:
   // 2,000 grains across 16 layers, most of them on one side of the axis, took 118 us a build on 2
   // threads, against 132 us on 1.)
-  const int nz = layer_.count;
+  const int nz = layer_.count, t = team.t, nt = team.nt;
   const std::int64_t n = static_cast<std::int64_t>(p_.size());
-  if (grain_index_.size() != p_.size()) {
-    grain_index_.resize(p_.size());
-    std::iota(grain_index_.begin(), grain_index_.end(), 0);
-  }
-  std::vector<std::size_t> at;
-#pragma omp parallel if (parallel())
-  {
-    const int t = omp_get_thread_num(), nt = omp_get_num_threads();
-#pragma omp single
-    {
-      if (layer_buffers_.size() < static_cast<std::size_t>(nt)) layer_buffers_.resize(static_cast<std::size_t>(nt));
-      at.assign(static_cast<std::size_t>(nt) + 1, 0);
+  if (team.lead()) {
+    if (grain_index_.size() != p_.size()) {
+      grain_index_.resize(p_.size());
+      std::iota(grain_index_.begin(), grain_index_.end(), 0);
     }
-    // The first layer of thread u's range: the first that starts at or past its share of the grains.
-    const auto first_layer = [&](int u) {
-      if (u == 0) return 0;
-      if (u == nt) return nz;
-      int k = 0;
-      while (k < nz && layer_first(k) < n * u / nt) ++k;
-      return k;
-    };
-    PairBuffer& mine = layer_buffers_[static_cast<std::size_t>(t)];
-    if (cfg_.periodic)
-      layer_pairs<true>(first_layer(t), first_layer(t + 1), px, py, pz, mine);
-    else
-      layer_pairs<false>(first_layer(t), first_layer(t + 1), px, py, pz, mine);
-#pragma omp barrier
-#pragma omp single
-    {
-      for (int u = 0; u < nt; ++u) at[u + 1] = at[u] + layer_buffers_[static_cast<std::size_t>(u)].count;
-      pair_i_.resize(at[nt]);
-      pair_j_.resize(at[nt]);
-    }
-    // Joined by the thread that found them, which is about the one whose blocks use them.
-    std::copy_n(mine.i.begin(), mine.count, pair_i_.begin() + static_cast<std::ptrdiff_t>(at[t]));
-    std::copy_n(mine.j.begin(), mine.count, pair_j_.begin() + static_cast<std::ptrdiff_t>(at[t]));
+    if (layer_buffers_.size() < static_cast<std::size_t>(nt)) layer_buffers_.resize(static_cast<std::size_t>(nt));
   }
+  team.sync();
+  // The first layer of thread u's range: the first that starts at or past its share of the grains.
+  const auto first_layer = [&](int u) {
+    if (u == 0) return 0;
+    if (u == nt) return nz;
+    int k = 0;
+    while (k < nz && layer_first(k) < n * u / nt) ++k;
+    return k;
+  };
+  PairBuffer& mine = layer_buffers_[static_cast<std::size_t>(t)];
+  if (cfg_.periodic)
+    layer_pairs<true>(first_layer(t), first_layer(t + 1), px, py, pz, mine);
+  else
+    layer_pairs<false>(first_layer(t), first_layer(t + 1), px, py, pz, mine);
+  team.sync();
+  std::size_t at = 0, total = 0;
+  for (int u = 0; u < nt; ++u) {
+    if (u == t) at = total;
+    total += layer_buffers_[static_cast<std::size_t>(u)].count;
+  }
+  if (team.lead()) {
+    pair_i_.resize(total);
+    pair_j_.resize(total);
+  }
+  team.sync();
+  // Joined by the thread that found them, which is about the one whose blocks use them.
+  std::copy_n(mine.i.begin(), mine.count, pair_i_.begin() + static_cast<std::ptrdiff_t>(at));
+  std::copy_n(mine.j.begin(), mine.count, pair_j_.begin() + static_cast<std::ptrdiff_t>(at));
 }
 
-void Engine::plan_blocks() {
+void Engine::plan_blocks(const Team& team) {
+  team.sync();  // the list, and the reference positions, whole
+  const std::size_t np = pair_i_.size();
+  if (team.lead()) cut_blocks();
+  team.sync();
+  // The grain ranges of each block's i and j, in parallel (a pass over the list); the windows
+  // then follow one another in block order.
+  const int block_count = static_cast<int>(blocks_.size());
+  for (int b = block_count * team.t / team.nt; b < block_count * (team.t + 1) / team.nt; ++b) {
+    const std::int32_t n = static_cast<std::int32_t>(p_.size());
+    Span sp{n, 0, n, 0, 0, 0};
+    for (std::size_t k = blocks_[b].pair_begin; k < blocks_[b].pair_end; ++k) {
+      sp.lo_i = std::min(sp.lo_i, pair_i_[k]);
+      sp.hi_i = std::max(sp.hi_i, pair_i_[k] + 1);
+      sp.lo_j = std::min(sp.lo_j, pair_j_[k]);
+      sp.hi_j = std::max(sp.hi_j, pair_j_[k] + 1);
+      sp.ahead = std::max(sp.ahead, pair_j_[k] - pair_i_[k]);
+      sp.behind = std::max(sp.behind, pair_i_[k] - pair_j_[k]);
+    }
+    spans_[b] = sp;
+  }
+  team.sync();
+  if (!team.lead()) return;
+  std::size_t offset = 0;
+  const auto window = [&](std::int32_t lo, std::int32_t hi) {
+    if (hi <= lo) lo = hi = 0;
+    const Window w{lo, hi, offset};
+    offset += static_cast<std::size_t>(hi - lo);
+    return w;
+  };
+  for (int b = 0; b < block_count; ++b) {
+    Block& blk = blocks_[b];
+    const Span& sp = spans_[b];
+    // Two windows where the i and the j are apart (the wrapping pairs): one buffer over both
+    // would span every grain in between and cost a pass over all of them at every step.
+    blk.split = sp.hi_j <= sp.lo_i;
+    blk.ahead = sp.ahead;
+    blk.behind = blk.split ? 0 : sp.behind;
+    if (blk.split) {
+      blk.own = window(sp.lo_i, sp.hi_i);
+      blk.other = window(sp.lo_j, sp.hi_j);
+    } else {
+      blk.own = blk.other = window(std::min(sp.lo_i, sp.lo_j), std::max(sp.hi_i, sp.hi_j));
+    }
+  }
+  // Every drain leaves the slots zero, so only slots new to the vector need zeroing (resize does
+  // that); zeroing all of them here was a serial pass over ~1.5 slots per grain at every rebuild.
+  slots_.resize(offset);
+  near_i_.resize(np);
+  near_j_.resize(np);
+  near_count_.assign(block_count, 0);
+  near_stale_ = true;
+  block_contacts_.assign(block_count, 0);
+  block_overlap_.assign(block_count, 0.0);
+  plan_rim();
+}
+
+void Engine::cut_blocks() {
   // Pairs that wrap around periodic layers touch both ends of the particle order; they go to a last
   // block of their own so the other blocks keep compact buffer ranges. (Pairs that wrap around
   // periodic rows stay in their layer, and in their blocks.)
@@ -512,13 +596,7 @@ void Engine::plan_blocks() {
   const int block_count = block_count_for(transverse_ ? layer_.count / 2 : layer_.count, layer_.wrap);
   const int nblocks = block_count - (layer_.wrap ? 1 : 0);
   blocks_.assign(block_count, Block{});
-  std::size_t offset = 0;
-  const auto window = [&](std::int32_t lo, std::int32_t hi) {
-    if (hi <= lo) lo = hi = 0;
-    const Window w{lo, hi, offset};
-    offset += static_cast<std::size_t>(hi - lo);
-    return w;
-  };
+  spans_.resize(static_cast<std::size_t>(block_count));
   std::vector<std::size_t> cut(static_cast<std::size_t>(nblocks) + 1);
   for (int b = 0; b <= nblocks; ++b) cut[b] = regular * b / nblocks;
   if (transverse_) {
@@ -552,51 +630,6 @@ void Engine::plan_blocks() {
     blocks_.back().pair_begin = regular;
     blocks_.back().pair_end = np;
   }
-  // The grain ranges of each block's i and j, in parallel (a pass over the list); the windows
-  // then follow one another in block order.
-  struct Span {
-    std::int32_t lo_i, hi_i, lo_j, hi_j, ahead, behind;
-  };
-  std::vector<Span> spans(block_count);
-#pragma omp parallel for schedule(static) if (parallel())
-  for (int b = 0; b < block_count; ++b) {
-    const std::int32_t n = static_cast<std::int32_t>(p_.size());
-    Span sp{n, 0, n, 0, 0, 0};
-    for (std::size_t k = blocks_[b].pair_begin; k < blocks_[b].pair_end; ++k) {
-      sp.lo_i = std::min(sp.lo_i, pair_i_[k]);
-      sp.hi_i = std::max(sp.hi_i, pair_i_[k] + 1);
-      sp.lo_j = std::min(sp.lo_j, pair_j_[k]);
-      sp.hi_j = std::max(sp.hi_j, pair_j_[k] + 1);
-      sp.ahead = std::max(sp.ahead, pair_j_[k] - pair_i_[k]);
-      sp.behind = std::max(sp.behind, pair_i_[k] - pair_j_[k]);
-    }
-    spans[b] = sp;
-  }
-  for (int b = 0; b < block_count; ++b) {
-    Block& blk = blocks_[b];
-    const Span& sp = spans[b];
-    // Two windows where the i and the j are apart (the wrapping pairs): one buffer over both
-    // would span every grain in between and cost a pass over all of them at every step.
-    blk.split = sp.hi_j <= sp.lo_i;
-    blk.ahead = sp.ahead;
-    blk.behind = blk.split ? 0 : sp.behind;
-    if (blk.split) {
-      blk.own = window(sp.lo_i, sp.hi_i);
-      blk.other = window(sp.lo_j, sp.hi_j);
-    } else {
-      blk.own = blk.other = window(std::min(sp.lo_i, sp.lo_j), std::max(sp.hi_i, sp.hi_j));
-    }
-  }
-  // Every drain leaves the slots zero, so only slots new to the vector need zeroing (resize does
-  // that); zeroing all of them here was a serial pass over ~1.5 slots per grain at every rebuild.
-  slots_.resize(offset);
-  near_i_.resize(np);
-  near_j_.resize(np);
-  near_count_.assign(block_count, 0);
-  near_stale_ = true;
-  block_contacts_.assign(block_count, 0);
-  block_overlap_.assign(block_count, 0.0);
-  plan_rim();
 }
 
 void Engine::plan_rim() {
@@ -616,9 +649,13 @@ void Engine::plan_rim() {
 void Engine::rebuild() {
   const auto t0 = std::chrono::steady_clock::now();
   const double c0 = process_cpu_seconds();
-  sort_by_cell(true);
-  pack_all();
-  build_lists();
+  in_team([&](const Team& team) {
+    sort_by_cell(team, true);
+    pack_all(team);
+    build_lists(team);
+  });
+  force_rebuild_ = false;
+  ++rebuilds_;
   rebuild_time_.wall += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   rebuild_time_.cpu += process_cpu_seconds() - c0;
 }
@@ -626,28 +663,20 @@ void Engine::rebuild() {
 void Engine::rebuild_from_records() {
   const auto t0 = std::chrono::steady_clock::now();
   const double c0 = process_cpu_seconds();
-  const std::int64_t n = static_cast<std::int64_t>(p_.size());
-#pragma omp parallel if (parallel())
-  {
-    const GrainRange r = thread_grains(n);
-    for (std::int64_t i = r.first; i < r.second; ++i) {
-      p_.x[i] = pos_[i].x;
-      p_.y[i] = pos_[i].y;
-      p_.z[i] = pos_[i].z;
-    }
-  }
-  sort_by_cell(false);
-  build_lists();
+  in_team([&](const Team& team) {
+    sort_by_cell(team, false);
+    build_lists(team);
+  });
+  force_rebuild_ = false;
+  ++rebuilds_;
   rebuild_time_.wall += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   rebuild_time_.cpu += process_cpu_seconds() - c0;
 }
 
-void Engine::build_lists() {
-  build_pairs(p_.x.data(), p_.y.data(), p_.z.data());
-  set_reference(p_.x.data(), p_.y.data(), p_.z.data());
-  plan_blocks();
-  force_rebuild_ = false;
-  ++rebuilds_;
+void Engine::build_lists(const Team& team) {
+  build_pairs(team, p_.x.data(), p_.y.data(), p_.z.data());
+  set_reference(team, p_.x.data(), p_.y.data(), p_.z.data());
+  plan_blocks(team);
 }
 
 bool Engine::restore(Particles p, std::vector<double> ref_x, std::vector<double> ref_y,
@@ -659,17 +688,17 @@ bool Engine::restore(Particles p, std::vector<double> ref_x, std::vector<double>
   ref_x_ = std::move(ref_x);
   ref_y_ = std::move(ref_y);
   ref_z_ = std::move(ref_z);
-  std::vector<std::int32_t> cell_id;
-  order_by_cell(ref_x_.data(), ref_y_.data(), ref_z_.data(), cell_id);
+  in_team([&](const Team& team) { order_by_cell(team, ref_x_.data(), ref_y_.data(), ref_z_.data()); });
   step_ = step;
-  if (!std::is_sorted(cell_id.begin(), cell_id.end())) {
+  if (!std::is_sorted(cell_id_.begin(), cell_id_.end())) {
     rebuild();
     return false;
   }
-  pack_all();
-  build_pairs(ref_x_.data(), ref_y_.data(), ref_z_.data());
-  set_reference(ref_x_.data(), ref_y_.data(), ref_z_.data());
-  plan_blocks();
+  in_team([&](const Team& team) {
+    pack_all(team);
+    build_pairs(team, ref_x_.data(), ref_y_.data(), ref_z_.data());
+    plan_blocks(team);
+  });
   force_rebuild_ = false;
   return true;
 }
@@ -1468,28 +1497,24 @@ void Engine::store_columns(const kernel::GrainColumns& c, std::int64_t i0, std::
   for (const auto& [from, to] : fields) std::copy_n(from, count, to->data() + i0);
 }
 
-void Engine::pack_all() {
-  const std::int64_t n = static_cast<std::int64_t>(p_.size());
-  pos_.resize(p_.size());
-  mot_.resize(p_.size());
-#pragma omp parallel if (parallel())
-  {
-    const GrainRange r = thread_grains(n);
-    pack_range(r.first, r.second);
+void Engine::pack_all(const Team& team) {
+  if (team.lead()) {
+    pos_.resize(p_.size());
+    mot_.resize(p_.size());
   }
+  team.sync();
+  const GrainRange r = thread_grains(static_cast<std::int64_t>(p_.size()));
+  pack_range(r.first, r.second);
 }
 
-void Engine::set_reference(const double* px, const double* py, const double* pz) {
-  const std::int64_t n = static_cast<std::int64_t>(p_.size());
-  if (px == ref_x_.data()) return;
-  for (auto* v : {&ref_x_, &ref_y_, &ref_z_}) v->resize(p_.size());
-#pragma omp parallel if (parallel())
-  {
-    const GrainRange r = thread_grains(n);
-    std::copy(px + r.first, px + r.second, ref_x_.data() + r.first);
-    std::copy(py + r.first, py + r.second, ref_y_.data() + r.first);
-    std::copy(pz + r.first, pz + r.second, ref_z_.data() + r.first);
-  }
+void Engine::set_reference(const Team& team, const double* px, const double* py, const double* pz) {
+  if (team.lead())
+    for (auto* v : {&ref_x_, &ref_y_, &ref_z_}) v->resize(p_.size());
+  team.sync();
+  const GrainRange r = thread_grains(static_cast<std::int64_t>(p_.size()));
+  std::copy(px + r.first, px + r.second, ref_x_.data() + r.first);
+  std::copy(py + r.first, py + r.second, ref_y_.data() + r.first);
+  std::copy(pz + r.first, pz + r.second, ref_z_.data() + r.first);
 }
 
 void Engine::kick_and_drift(Run& run) {
@@ -1527,7 +1552,7 @@ void Engine::compute_forces() {
   if (force_rebuild_)
     rebuild();
   else
-    pack_all();
+    in_team([&](const Team& team) { pack_all(team); });
   Run run;
   forces_and_close(Close::none, run);
 }

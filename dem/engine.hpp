@@ -199,10 +199,15 @@ private:
   // Sorts the grains by cell. `columns`: the arrays of velocities, spins and forces are the grains'
   // and are sorted too (outside advance()); else the records are sorted instead, and those arrays,
   // stale inside advance(), are left as they are: the run's last closing kick writes them all.
-  void sort_by_cell(bool columns);
+  // The threads of the region a rebuild's phases run in (engine.cpp), and that region.
+  struct Team;
+  template <class Phases>
+  void in_team(Phases&& phases);
+  // Phases of a rebuild, each called by every thread of a Team.
+  void sort_by_cell(const Team& team, bool columns);
   // The list, the reference positions and the blocks, from the sorted arrays' positions.
-  void build_lists();
-  void build_pairs(const double* x, const double* y, const double* z);
+  void build_lists(const Team& team);
+  void build_pairs(const Team& team, const double* x, const double* y, const double* z);
   struct PairBuffer {
     std::vector<std::int32_t> i, j;
     std::size_t count = 0;
@@ -210,19 +215,21 @@ private:
   };
   template <bool Periodic>
   void layer_pairs(int l0, int l1, const double* x, const double* y, const double* z, PairBuffer& out) const;
-  // The grains' cells (cell_id), the order that sorts them by cell, stably (scratch_index_), and the
+  // The grains' cells (cell_id_), the order that sorts them by cell, stably (scratch_index_), and the
   // cells' starts in it (cell_start_): by layer, then within each layer, in parallel, the result
   // that of one counting sort for any number of threads. Transversely, the layers' direction and
   // place first (turn_to, place_layers).
-  void order_by_cell(const double* x, const double* y, const double* z, std::vector<std::int32_t>& cell_id);
-  // The positions of a build, copied as the reference positions (unless they are those).
-  void set_reference(const double* x, const double* y, const double* z);
-  void plan_blocks();
+  void order_by_cell(const Team& team, const double* x, const double* y, const double* z);
+  // The positions of a build, copied as the reference positions.
+  void set_reference(const Team& team, const double* x, const double* y, const double* z);
+  // The blocks of the list (cut_blocks, by the first thread), and their windows.
+  void plan_blocks(const Team& team);
+  void cut_blocks();
   // The grains, in the order of the last build, that the cylinder can reach before the next.
   void plan_rim();
   // The records of grains [i0, i1) from the arrays (inside a parallel region), or of all of them.
   void pack_range(std::int64_t i0, std::int64_t i1);
-  void pack_all();
+  void pack_all(const Team& team);
   // Inside advance() the records are the grains' positions and motions: the drifts write them
   // alone; a rebuild copies their positions to the arrays and sorts them (rebuild_from_records), and
   // the last step's closing kick writes the arrays (store_columns: a piece's columns, at grain i0).
@@ -330,7 +337,16 @@ private:
     std::int64_t lo, hi;
   };
   std::vector<std::int32_t> rim_;  // plan_rim(), from the reference positions
-  std::vector<std::int32_t> scratch_index_, by_layer_;
+  std::vector<std::int32_t> scratch_index_, by_layer_, cell_id_;
+  std::vector<std::int64_t> layer_counts_;  // per thread and layer, the sort's counts
+  std::vector<unsigned char> species_scratch_;
+  std::vector<std::int64_t> id_scratch_;
+  std::vector<std::int32_t> label_scratch_;
+  // Per block, the least and greatest i and j of its pairs (+1), and its largest j - i and i - j.
+  struct Span {
+    std::int32_t lo_i, hi_i, lo_j, hi_j, ahead, behind;
+  };
+  std::vector<Span> spans_;
   std::vector<std::vector<double>> scratch_d_;  // one per permuted array
 };
 
