@@ -1388,8 +1388,8 @@ void Engine::forces_and_close(Close close, Run& run) {
       if (up - cursor >= lag) settle(up);
     };
     // The steps, each closed as the last of the run (kick) or followed by the next one's opening
-    // (kick and drift), until the run ends or the list is due: one region for them all and two
-    // barriers a step, where a region a step had cost libgomp's futex calls to start and end it.
+    // (kick and drift), until the run ends or the list is due: one region for them all and one
+    // barrier a step, where a region a step had cost libgomp's futex calls to start and end it.
     for (std::int64_t seq = 0, parity = 0;; ++seq, parity ^= 1) {
       if (close != Close::none) now = mine.done + 1 >= mine.steps ? Close::kick : Close::kick_and_drift;
       measure = !within_build(mine.travel + cfg_.measure_ahead * mine.last_travel);
