@@ -28,10 +28,10 @@ double process_cpu_seconds() {
 // Below this many grains a parallel region costs more than it saves.
 constexpr std::int64_t parallel_threshold = 1024;
 // Nor in a drum of fewer cell layers: there the layers the threads' blocks share (and a periodic
-// drum's two end layers) are most of the grains, closed after the barrier by either thread, and their
-// records and slots cross between the cores at every step. 1,998 grains in 5 layers, periodic, on 2
-// threads: 1.03x of 1 thread (3 rounds), where each thread closes its ~430 grains after the barrier
-// at ~26 ns a grain, against ~7 ns before it; an earlier engine, which balanced the threads' blocks
+// drum's two end layers) are most of the grains, and their records and slots cross between the cores
+// at every step. 1,998 grains in 5 layers, periodic, on 2 threads (when such grains waited for a
+// barrier and were shared out): 1.03x of 1 thread (3 rounds), each thread closing its ~430 of them
+// at ~26 ns a grain, against ~7 ns in its sweep; an earlier engine, which balanced the threads' blocks
 // worse, had run 0.85x. (That drum is now sorted transversely, 16 layers across: 1.27x.)
 constexpr int parallel_layers = 5;
 
