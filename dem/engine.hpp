@@ -196,14 +196,14 @@ private:
   // Whether a displacement bound keeps every grain within the rebuild's displacement, with room for
   // the rounding of the measured squares.
   bool within_build(double travel) const { return travel < 0.5 * cfg_.skin * (1 - 1e-9); }
-  // Sorts the grains by cell. `columns`: the arrays of velocities, spins and forces are the grains'
-  // and are sorted too (outside advance()); else the records are sorted instead, and those arrays,
-  // stale inside advance(), are left as they are: the run's last closing kick writes them all.
-  // The threads of the region a rebuild's phases run in (engine.cpp), and that region.
+  // The threads of the region a rebuild's phases run in (engine.cpp), and that region. The phases
+  // below that take a Team are called by every thread of one.
   struct Team;
   template <class Phases>
   void in_team(Phases&& phases);
-  // Phases of a rebuild, each called by every thread of a Team.
+  // Sorts the grains by cell. `columns`: the arrays of velocities, spins and forces are the grains'
+  // and are sorted too (outside advance()); else the records are sorted instead, and those arrays,
+  // stale inside advance(), are left as they are: the run's last closing kick writes them all.
   void sort_by_cell(const Team& team, bool columns);
   // The list, the reference positions and the blocks, from the sorted arrays' positions.
   void build_lists(const Team& team);
@@ -227,7 +227,7 @@ private:
   void cut_blocks();
   // The grains, in the order of the last build, that the cylinder can reach before the next.
   void plan_rim();
-  // The records of grains [i0, i1) from the arrays (inside a parallel region), or of all of them.
+  // The records of grains [i0, i1) from the arrays, or of all of them.
   void pack_range(std::int64_t i0, std::int64_t i1);
   void pack_all(const Team& team);
   // Inside advance() the records are the grains' positions and motions: the drifts write them
