@@ -646,25 +646,16 @@ void Engine::plan_rim() {
   }
 }
 
-void Engine::rebuild() {
-  const auto t0 = std::chrono::steady_clock::now();
-  const double c0 = process_cpu_seconds();
-  in_team([&](const Team& team) {
-    sort_by_cell(team, true);
-    pack_all(team);
-    build_lists(team);
-  });
-  force_rebuild_ = false;
-  ++rebuilds_;
-  rebuild_time_.wall += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  rebuild_time_.cpu += process_cpu_seconds() - c0;
-}
+void Engine::rebuild() { rebuild(true); }
 
-void Engine::rebuild_from_records() {
+void Engine::rebuild_from_records() { rebuild(false); }
+
+void Engine::rebuild(bool columns) {
   const auto t0 = std::chrono::steady_clock::now();
   const double c0 = process_cpu_seconds();
   in_team([&](const Team& team) {
-    sort_by_cell(team, false);
+    sort_by_cell(team, columns);
+    if (columns) pack_all(team);
     build_lists(team);
   });
   force_rebuild_ = false;
@@ -1120,9 +1111,6 @@ kernel::PairLaw Engine::pair_law() const {
 int Engine::map_slots(const int* owner, int nt, SlotMap* map) {
   const int nb = static_cast<int>(blocks_.size());
   const std::int32_t w = cfg_.ring_slots;
-  const auto meet = [](const Window& a, const Window& b) {
-    return a.lo < a.hi && b.lo < b.hi && a.lo < b.hi && b.lo < a.hi;
-  };
   std::vector<std::int32_t> ring_end(2 * static_cast<std::size_t>(nt), std::numeric_limits<std::int32_t>::min());
   std::vector<int> own_blocks(static_cast<std::size_t>(nt), 0);
   int rings = 0;
@@ -1143,7 +1131,7 @@ int Engine::map_slots(const int* owner, int nt, SlotMap* map) {
     bool alone = true;
     for (int c = 0; c < nb && alone; ++c)
       if (c != b && (owner[c] != u || blocks_[c].split))
-        alone = !meet(blk.own, blocks_[c].own) && !meet(blk.own, blocks_[c].other);
+        alone = !blocks_[c].reaches(blk.own.lo, blk.own.hi);
     // The thread's blocks take its two rings in turn; one reuses a ring once the block before it in
     // that ring is closed, which its window ending before this one's begins ensures.
     const std::size_t r = 2 * static_cast<std::size_t>(u) + static_cast<std::size_t>(k % 2);
@@ -1229,17 +1217,12 @@ void Engine::forces_and_close(Close close, Run& run) {
         if (owner[b] >= u && !blocks_[b].split && blocks_[b].own.hi > blocks_[b].own.lo) return blocks_[b].own.lo;
       return n;
     };
-    const std::int64_t r0 = first_grain(t), r1 = t + 1 < nt ? first_grain(t + 1) : n;
+    const auto last_grain = [&](int u) { return u + 1 < nt ? first_grain(u + 1) : n; };
+    const std::int64_t r0 = first_grain(t), r1 = last_grain(t);
     // Whether block b's windows reach grains of another thread than its owner.
     const auto reaches_out = [&](int b) {
-      const auto meets = [&](const Window& win, std::int64_t lo, std::int64_t hi) {
-        return win.lo < win.hi && win.lo < hi && lo < win.hi;
-      };
-      for (int u = 0; u < nt; ++u) {
-        if (u == owner[b]) continue;
-        const std::int64_t lo = first_grain(u), hi = u + 1 < nt ? first_grain(u + 1) : n;
-        if (meets(blocks_[b].own, lo, hi) || (blocks_[b].split && meets(blocks_[b].other, lo, hi))) return true;
-      }
+      for (int u = 0; u < nt; ++u)
+        if (u != owner[b] && blocks_[b].reaches(first_grain(u), last_grain(u))) return true;
       return false;
     };
     // The thread's blocks in the order it runs them: first those that reach another thread's grains,
@@ -1411,12 +1394,9 @@ void Engine::forces_and_close(Close close, Run& run) {
       settle(r1);  // for a thread without blocks
       // The grains left for later, once the other threads' blocks that reach them have run.
       for (const Range& r : later) {
-        for (int b = 0; b < nb; ++b) {
-          if (owner[b] == t || owner[b] < 0) continue;
-          const auto meets = [&](const Window& win) { return win.lo < win.hi && win.lo < r.hi && r.lo < win.hi; };
-          if (meets(blocks_[b].own) || (blocks_[b].split && meets(blocks_[b].other)))
+        for (int b = 0; b < nb; ++b)
+          if (owner[b] != t && owner[b] >= 0 && blocks_[b].reaches(r.lo, r.hi))
             SpinBarrier::spin_until([&] { return stamps[b].step.load(std::memory_order_acquire) == seq; });
-        }
         close_grains(r.lo, r.hi);
       }
       for (int b = 0; b < nb; ++b)

@@ -239,6 +239,8 @@ private:
   // radii, inverse masses); unpacking, sorting and packing every array had been ~400 bytes a grain
   // of memory traffic per rebuild.
   void rebuild_from_records();
+  // Either rebuild, timed: `columns` as for sort_by_cell.
+  void rebuild(bool columns);
   int cell_of(double x, double y, double z) const;
 
   EngineConfig cfg_;
@@ -299,6 +301,8 @@ private:
   struct Window {
     std::int32_t lo = 0, hi = 0;
     std::size_t offset = 0;
+    // Whether it holds any of grains [a, b).
+    bool meets(std::int64_t a, std::int64_t b) const { return lo < hi && a < b && lo < b && a < hi; }
   };
   // Its pairs' i fall in `own`, their j in `other`: the same window, except for the block of
   // pairs that wrap around a periodic axis, whose i lie at the end of the order and j at the start.
@@ -308,6 +312,8 @@ private:
     bool split = false;
     std::int32_t ahead = 0;   // the largest j - i of its pairs
     std::int32_t behind = 0;  // the largest i - j of its pairs (0 for none): a transverse grid's row that wraps
+    // Whether its windows hold any of grains [a, b).
+    bool reaches(std::int64_t a, std::int64_t b) const { return own.meets(a, b) || (split && other.meets(a, b)); }
   };
   std::vector<Block> blocks_;
   // The most a drift's rounding moves a grain: half an ulp of each coordinate, which stay within the
