@@ -550,7 +550,7 @@ void Engine::plan_blocks(const Team& team) {
       blk.own = blk.other = window(std::min(sp.lo_i, sp.lo_j), std::max(sp.hi_i, sp.hi_j));
     }
   }
-  // Every drain leaves the slots zero, so only slots new to the vector need zeroing (resize does
+  // Every step leaves the slots zero, so only slots new to the vector need zeroing (resize does
   // that); zeroing all of them here was a serial pass over ~1.5 slots per grain at every rebuild.
   slots_.resize(offset);
   near_i_.resize(np);
@@ -1239,6 +1239,63 @@ void Engine::forces_and_close(Close close, Run& run) {
       }
     SlotMap map[force_blocks];
     const int rings = map_slots(owner, nt, map);
+    // Each block's windows' share of grains [lo, hi), as slot ranges.
+    struct Part {
+      int block;
+      std::int64_t lo, hi;
+      std::ptrdiff_t offset;  // of grain g's slot: g + offset
+      bool fetched;
+    };
+    const auto parts_of = [&](int b, std::int64_t lo, std::int64_t hi, std::vector<Part>& out) {
+      const auto part = [&](const Window& win) {
+        const std::int64_t a = std::max<std::int64_t>(win.lo, lo), z = std::min<std::int64_t>(win.hi, hi);
+        if (a < z) out.push_back({b, a, z, static_cast<std::ptrdiff_t>(win.offset) - win.lo, false});
+      };
+      part(blocks_[b].own);
+      if (blocks_[b].split) part(blocks_[b].other);
+    };
+    // Whether thread u's grains take sums of other threads' blocks.
+    const auto takes_in = [&](int u) {
+      for (int b = 0; b < nb; ++b)
+        if (owner[b] != u && owner[b] >= 0 && blocks_[b].reaches(first_grain(u), last_grain(u))) return true;
+      return false;
+    };
+    // Who zeroes a block's slots of another thread's grains once they are added. A thread whose own
+    // grains take no other thread's sums (the first of two in the transverse order) ends its sweep
+    // early and waits at the barrier for the one that closes the grains where they meet: it zeroes
+    // them itself after the barrier, so that that one only reads them (2,000 grains on 2 threads:
+    // 1.04x). Where every thread takes others' sums (a periodic drum's axial order), each zeroes the
+    // slots it adds, as it reads them: zeroed by their owners after the barrier, they had cost 0.94x
+    // at 6,300 grains.
+    bool owner_clears[force_blocks];
+    for (int b = 0; b < nb; ++b) owner_clears[b] = owner[b] >= 0 && map[b].quarter == 0 && !takes_in(owner[b]);
+    // The parts this thread zeroes after the barrier: its blocks' windows beyond its grains.
+    std::vector<Part> clears;
+    for (int b = 0; b < nb; ++b)
+      if (owner[b] == t && owner_clears[b]) {
+        parts_of(b, 0, r0, clears);
+        parts_of(b, r1, n, clears);
+      }
+    // The thread's grains that other threads' blocks add to: their slots in those blocks and their
+    // records are fetched for the closing as soon as the block has run (`fetch_ready`), while the
+    // thread's own blocks still run. Fetched by the closing itself, those lines crossing between the
+    // cores had kept it waiting: their latency (~400 ns in this host's slow state) over the few misses
+    // a core keeps in flight (2,000 grains on 2 threads: 1.03x, 6,300: 1.01x).
+    std::vector<Part> fetches;
+    for (int b = 0; b < nb; ++b)
+      if (owner[b] != t && owner[b] >= 0 && map[b].quarter == 0) parts_of(b, r0, r1, fetches);
+    std::int64_t step_seq = 0;
+    const auto fetch_ready = [&] {
+      for (Part& f : fetches) {
+        if (f.fetched || stamps[f.block].step.load(std::memory_order_acquire) != step_seq) continue;
+        f.fetched = true;
+        for (std::int64_t g = f.lo; g < f.hi; ++g) {
+          __builtin_prefetch(slots_.data() + g + f.offset, 1);
+          __builtin_prefetch(pos_.data() + g, 1);
+          __builtin_prefetch(mot_.data() + g, 1);
+        }
+      }
+    };
 
     // Closes grains [lo, hi): per grain, gravity, then the blocks in block order, then the walls,
     // the same order for any number of threads. The sums of a piece of grains at a time, from
@@ -1258,18 +1315,18 @@ void Engine::forces_and_close(Close close, Run& run) {
           for (const double* column : {ref_x_.data(), ref_y_.data(), ref_z_.data()}) __builtin_prefetch(column + g);
       kernel::unpack<kernel::native>(pos_.data() + i0, mot_.data() + i0, columns.columns(), count);
       gravity_sums(columns.r, w, sums, count);
-      const auto drain = [&](const Window& win) {
+      const auto drain = [&](const Window& win, bool clear) {
         const std::int64_t lo = std::max<std::int64_t>(i0, win.lo), hi = std::min<std::int64_t>(i1, win.hi);
         if (lo >= hi) return;
         const std::ptrdiff_t o = static_cast<std::ptrdiff_t>(win.offset) - win.lo;
-        kernel::drain<kernel::native>(sums.from(lo - i0), slots_.data() + (lo + o), hi - lo);
+        kernel::drain<kernel::native>(sums.from(lo - i0), slots_.data() + (lo + o), hi - lo, clear);
       };
       // A ring's slots run on to its end and on from its start.
       const auto drain_ring = [&](const SlotMap& m, const Window& win) {
         const std::int64_t lo = std::max<std::int64_t>(i0, win.lo), hi = std::min<std::int64_t>(i1, win.hi);
         for (std::int64_t g = lo; g < hi;) {
           const std::int64_t at = g & m.mask, end = std::min(hi, g + (m.mask + 1 - at));
-          kernel::drain<kernel::native>(sums.from(g - i0), m.slots + at, end - g);
+          kernel::drain<kernel::native>(sums.from(g - i0), m.slots + at, end - g, true);
           g = end;
         }
       };
@@ -1277,8 +1334,9 @@ void Engine::forces_and_close(Close close, Run& run) {
         if (map[b].quarter > 0)
           drain_ring(map[b], blocks_[b].own);
         else {
-          drain(blocks_[b].own);
-          if (blocks_[b].split) drain(blocks_[b].other);
+          const bool clear = owner[b] == t || !owner_clears[b];
+          drain(blocks_[b].own, clear);
+          if (blocks_[b].split) drain(blocks_[b].other, clear);
         }
       }
       // The cylinder's term goes into the sums of the rim's grains first (add_cylinder); then the
@@ -1368,6 +1426,7 @@ void Engine::forces_and_close(Close close, Run& run) {
     constexpr std::int64_t settle_grains = 1024;
     std::int64_t lag = settle_grains;  // for a block in a ring, a quarter of it at most
     const auto chunk_done = [&](std::int32_t up) {
+      if (!fetches.empty()) fetch_ready();
       if (up - cursor >= lag) settle(up);
     };
     // The steps, each closed as the last of the run (kick) or followed by the next one's opening
@@ -1379,6 +1438,8 @@ void Engine::forces_and_close(Close close, Run& run) {
       contacts = 0;
       max_overlap = max_d2 = max_v2 = 0;
       later.clear();
+      for (Part& f : fetches) f.fetched = false;
+      step_seq = seq;
       cursor = r0;
       std::fill(ran, ran + nb, false);
       for (int k = 0; k < own_count; ++k) {
@@ -1389,6 +1450,7 @@ void Engine::forces_and_close(Close close, Run& run) {
         if (exported[b]) stamps[b].step.store(seq, std::memory_order_release);
         ran[b] = true;
         running = -1;
+        if (!fetches.empty()) fetch_ready();
         settle(r1);
       }
       settle(r1);  // for a thread without blocks
@@ -1397,6 +1459,7 @@ void Engine::forces_and_close(Close close, Run& run) {
         for (int b = 0; b < nb; ++b)
           if (owner[b] != t && owner[b] >= 0 && blocks_[b].reaches(r.lo, r.hi))
             SpinBarrier::spin_until([&] { return stamps[b].step.load(std::memory_order_acquire) == seq; });
+        if (!fetches.empty()) fetch_ready();
         close_grains(r.lo, r.hi);
       }
       for (int b = 0; b < nb; ++b)
@@ -1407,6 +1470,7 @@ void Engine::forces_and_close(Close close, Run& run) {
       Tally* set = tallies.data() + static_cast<std::size_t>(parity) * most;
       set[t] = {contacts, max_overlap, max_d2, max_v2};
       barrier.wait(nt);
+      for (const Part& c : clears) std::fill(slots_.begin() + (c.lo + c.offset), slots_.begin() + (c.hi + c.offset), kernel::Slot{});
       contacts = 0;
       max_overlap = max_d2 = max_v2 = 0;
       for (int u = 0; u < nt; ++u) {

@@ -43,7 +43,7 @@ void unpack_portable(const Position* pos, const Motion* mot, const FieldColumns&
   }
 }
 
-void drain_portable(const SumColumns& f, Slot* slots, std::int64_t count) {
+void drain_portable(const SumColumns& f, Slot* slots, std::int64_t count, bool clear) {
   for (std::int64_t g = 0; g < count; ++g) {
     Slot& s = slots[g];
     f.fx[g] += s.fx;
@@ -52,7 +52,7 @@ void drain_portable(const SumColumns& f, Slot* slots, std::int64_t count) {
     f.tx[g] += s.tx;
     f.ty[g] += s.ty;
     f.tz[g] += s.tz;
-    s = {};
+    if (clear) s = {};
   }
 }
 
@@ -496,7 +496,7 @@ void unpack_avx2(const Position* pos, const Motion* mot, const FieldColumns& c, 
   unpack_portable(pos + k, mot + k, c.from(k), count - k);
 }
 
-void drain_avx2(const SumColumns& f, Slot* slots, std::int64_t count) {
+void drain_avx2(const SumColumns& f, Slot* slots, std::int64_t count, bool clear) {
   double* __restrict s = &slots[0].fx;
   const Y zero = _mm256_setzero_pd();
   std::int64_t g = 0;
@@ -511,9 +511,10 @@ void drain_avx2(const SumColumns& f, Slot* slots, std::int64_t count) {
     _mm256_storeu_pd(f.tx + g, _mm256_add_pd(_mm256_loadu_pd(f.tx + g), a.d));
     _mm256_storeu_pd(f.ty + g, _mm256_add_pd(_mm256_loadu_pd(f.ty + g), b.a));
     _mm256_storeu_pd(f.tz + g, _mm256_add_pd(_mm256_loadu_pd(f.tz + g), b.b));
-    for (int q = 0; q < 8; ++q) _mm256_store_pd(at + 4 * q, zero);
+    if (clear)
+      for (int q = 0; q < 8; ++q) _mm256_store_pd(at + 4 * q, zero);
   }
-  drain_portable(f.from(g), slots + g, count - g);
+  drain_portable(f.from(g), slots + g, count - g, clear);
 }
 
 }  // namespace
@@ -845,7 +846,7 @@ void unpack_avx512(const Position* pos, const Motion* mot, const FieldColumns& c
   unpack_portable(pos + k, mot + k, c.from(k), count - k);
 }
 
-void drain_avx512(const SumColumns& f, Slot* slots, std::int64_t count) {
+void drain_avx512(const SumColumns& f, Slot* slots, std::int64_t count, bool clear) {
   double *__restrict fx = f.fx, *__restrict fy = f.fy, *__restrict fz = f.fz;
   double *__restrict tx = f.tx, *__restrict ty = f.ty, *__restrict tz = f.tz;
   double* __restrict s = &slots[0].fx;
@@ -862,9 +863,10 @@ void drain_avx512(const SumColumns& f, Slot* slots, std::int64_t count) {
     _mm512_storeu_pd(tx + g, _mm512_add_pd(_mm512_loadu_pd(tx + g), sums.v3));
     _mm512_storeu_pd(ty + g, _mm512_add_pd(_mm512_loadu_pd(ty + g), sums.v4));
     _mm512_storeu_pd(tz + g, _mm512_add_pd(_mm512_loadu_pd(tz + g), sums.v5));
-    for (int q = 0; q < 8; ++q) _mm512_store_pd(at + 8 * q, zero);
+    if (clear)
+      for (int q = 0; q < 8; ++q) _mm512_store_pd(at + 8 * q, zero);
   }
-  drain_portable(f.from(g), slots + g, count - g);
+  drain_portable(f.from(g), slots + g, count - g, clear);
 }
 
 }  // namespace
@@ -934,14 +936,14 @@ std::size_t append_within(std::int32_t i, double x, double y, double z, double r
 }
 
 template <Isa isa>
-void drain(const SumColumns& f, Slot* slots, std::int64_t count) {
+void drain(const SumColumns& f, Slot* slots, std::int64_t count, bool clear) {
 #ifdef __AVX512F__
-  if constexpr (isa == Isa::avx512) return drain_avx512(f, slots, count);
+  if constexpr (isa == Isa::avx512) return drain_avx512(f, slots, count, clear);
 #endif
 #ifdef __AVX2__
-  if constexpr (isa == Isa::avx2) return drain_avx2(f, slots, count);
+  if constexpr (isa == Isa::avx2) return drain_avx2(f, slots, count, clear);
 #endif
-  drain_portable(f, slots, count);
+  drain_portable(f, slots, count, clear);
 }
 
 template void pack<Isa::portable>(const GrainColumns&, Position*, Motion*, std::int64_t, std::int64_t);
@@ -962,7 +964,7 @@ template std::size_t append_within<Isa::portable, false>(std::int32_t, double, d
 template std::size_t append_within<Isa::portable, true>(std::int32_t, double, double, double, double,
                                                         const Candidates&, std::size_t, std::size_t, double,
                                                         std::int32_t*, std::int32_t*, std::size_t);
-template void drain<Isa::portable>(const SumColumns&, Slot*, std::int64_t);
+template void drain<Isa::portable>(const SumColumns&, Slot*, std::int64_t, bool);
 #ifdef __AVX512F__
 template void pack<Isa::avx512>(const GrainColumns&, Position*, Motion*, std::int64_t, std::int64_t);
 template void unpack<Isa::avx512>(const Position*, const Motion*, const FieldColumns&, std::int64_t);
@@ -982,7 +984,7 @@ template std::size_t append_within<Isa::avx512, false>(std::int32_t, double, dou
 template std::size_t append_within<Isa::avx512, true>(std::int32_t, double, double, double, double,
                                                       const Candidates&, std::size_t, std::size_t, double,
                                                       std::int32_t*, std::int32_t*, std::size_t);
-template void drain<Isa::avx512>(const SumColumns&, Slot*, std::int64_t);
+template void drain<Isa::avx512>(const SumColumns&, Slot*, std::int64_t, bool);
 #endif
 #ifdef __AVX2__
 template void pack<Isa::avx2>(const GrainColumns&, Position*, Motion*, std::int64_t, std::int64_t);
@@ -1003,7 +1005,7 @@ template std::size_t append_within<Isa::avx2, false>(std::int32_t, double, doubl
 template std::size_t append_within<Isa::avx2, true>(std::int32_t, double, double, double, double,
                                                       const Candidates&, std::size_t, std::size_t, double,
                                                       std::int32_t*, std::int32_t*, std::size_t);
-template void drain<Isa::avx2>(const SumColumns&, Slot*, std::int64_t);
+template void drain<Isa::avx2>(const SumColumns&, Slot*, std::int64_t, bool);
 #endif
 
 }  // namespace drumseg::dem::kernel

@@ -109,8 +109,8 @@ std::size_t append_within(std::int32_t i, double x, double y, double z, double r
                           std::size_t k0, std::size_t k1, double length, std::int32_t* out_i, std::int32_t* out_j,
                           std::size_t n);
 
-// Adds slots [0, count) into the sums [0, count) and leaves them zero.
+// Adds slots [0, count) into the sums [0, count), and with `clear` leaves them zero.
 template <Isa isa>
-void drain(const SumColumns& f, Slot* slots, std::int64_t count);
+void drain(const SumColumns& f, Slot* slots, std::int64_t count, bool clear);
 
 }  // namespace drumseg::dem::kernel

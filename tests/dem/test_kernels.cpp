@@ -230,8 +230,8 @@ void expect_kernels_equal_portable(bool periodic) {
     const SumColumns ca{fa[0].data(), fa[1].data(), fa[2].data(), fa[3].data(), fa[4].data(), fa[5].data()};
     const SumColumns cb{fb[0].data(), fb[1].data(), fb[2].data(), fb[3].data(), fb[4].data(), fb[5].data()};
     const std::int64_t lo = 1, hi = static_cast<std::int64_t>(n);
-    drain<Isa::portable>(ca.from(lo), sa.data() + lo + oi, hi - lo);
-    drain<isa>(cb.from(lo), sb.data() + lo + oi, hi - lo);
+    drain<Isa::portable>(ca.from(lo), sa.data() + lo + oi, hi - lo, true);
+    drain<isa>(cb.from(lo), sb.data() + lo + oi, hi - lo, true);
     for (int q = 0; q < 6; ++q) EXPECT_TRUE(same_bits(fa[q].data(), fb[q].data(), n * sizeof(double))) << q;
     ASSERT_TRUE(same_bits(sa.data(), sb.data(), sa.size() * sizeof(Slot)));
     for (std::int64_t g = lo; g < hi; ++g) EXPECT_EQ(sb[g + oi].fx, 0.0);

@@ -376,8 +376,9 @@ TEST(Advance, IsBitwiseAsSingleStepsOnOneThreadInShortAndPeriodicDrums) {
   // barrier, and its own last layer is closed right after it; in a 5-layer drum 43 % of the grains
   // are left for after the barrier. Sorted transversely, the threads meet at a plane through the
   // axis and each layer's rows wrap (pairs whose j precede their i). A grain closed before a block
-  // added to it, or read before another thread closed it, changes the state: 2 threads' advance()
-  // must equal 1 thread's steps.
+  // added to it, or read before another thread closed it, or a block's slot of another thread's
+  // grain left unzeroed after the step (by its owner in the transverse order, by the reader in the
+  // periodic axial one), changes the state: 2 threads' advance() must equal 1 thread's steps.
   const std::vector<std::string> short_drum = {"drum.length=0.06", "grains.n_small=1120", "grains.n_large=140"};
   struct Drum {
     bool periodic;
