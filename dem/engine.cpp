@@ -1219,10 +1219,12 @@ void Engine::forces_and_close(Close close, Run& run) {
     };
     const auto last_grain = [&](int u) { return u + 1 < nt ? first_grain(u + 1) : n; };
     const std::int64_t r0 = first_grain(t), r1 = last_grain(t);
+    // Whether block b's windows reach thread u's grains.
+    const auto reaches_thread = [&](int b, int u) { return blocks_[b].reaches(first_grain(u), last_grain(u)); };
     // Whether block b's windows reach grains of another thread than its owner.
     const auto reaches_out = [&](int b) {
       for (int u = 0; u < nt; ++u)
-        if (u != owner[b] && blocks_[b].reaches(first_grain(u), last_grain(u))) return true;
+        if (u != owner[b] && reaches_thread(b, u)) return true;
       return false;
     };
     // The thread's blocks in the order it runs them: first those that reach another thread's grains,
@@ -1257,7 +1259,7 @@ void Engine::forces_and_close(Close close, Run& run) {
     // Whether thread u's grains take sums of other threads' blocks.
     const auto takes_in = [&](int u) {
       for (int b = 0; b < nb; ++b)
-        if (owner[b] != u && owner[b] >= 0 && blocks_[b].reaches(first_grain(u), last_grain(u))) return true;
+        if (owner[b] != u && owner[b] >= 0 && reaches_thread(b, u)) return true;
       return false;
     };
     // Who zeroes a block's slots of another thread's grains once they are added. A thread whose own
@@ -1284,10 +1286,10 @@ void Engine::forces_and_close(Close close, Run& run) {
     std::vector<Part> fetches;
     for (int b = 0; b < nb; ++b)
       if (owner[b] != t && owner[b] >= 0 && map[b].quarter == 0) parts_of(b, r0, r1, fetches);
-    std::int64_t step_seq = 0;
+    std::int64_t seq = 0;  // the pass's step, as the stamps count them
     const auto fetch_ready = [&] {
       for (Part& f : fetches) {
-        if (f.fetched || stamps[f.block].step.load(std::memory_order_acquire) != step_seq) continue;
+        if (f.fetched || stamps[f.block].step.load(std::memory_order_acquire) != seq) continue;
         f.fetched = true;
         for (std::int64_t g = f.lo; g < f.hi; ++g) {
           __builtin_prefetch(slots_.data() + g + f.offset, 1);
@@ -1432,14 +1434,13 @@ void Engine::forces_and_close(Close close, Run& run) {
     // The steps, each closed as the last of the run (kick) or followed by the next one's opening
     // (kick and drift), until the run ends or the list is due: one region for them all and one
     // barrier a step, where a region a step had cost libgomp's futex calls to start and end it.
-    for (std::int64_t seq = 0, parity = 0;; ++seq, parity ^= 1) {
+    for (std::int64_t parity = 0;; ++seq, parity ^= 1) {
       if (close != Close::none) now = mine.done + 1 >= mine.steps ? Close::kick : Close::kick_and_drift;
       measure = !within_build(mine.travel + cfg_.measure_ahead * mine.last_travel);
       contacts = 0;
       max_overlap = max_d2 = max_v2 = 0;
       later.clear();
       for (Part& f : fetches) f.fetched = false;
-      step_seq = seq;
       cursor = r0;
       std::fill(ran, ran + nb, false);
       for (int k = 0; k < own_count; ++k) {

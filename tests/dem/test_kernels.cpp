@@ -230,9 +230,19 @@ void expect_kernels_equal_portable(bool periodic) {
     const SumColumns ca{fa[0].data(), fa[1].data(), fa[2].data(), fa[3].data(), fa[4].data(), fa[5].data()};
     const SumColumns cb{fb[0].data(), fb[1].data(), fb[2].data(), fb[3].data(), fb[4].data(), fb[5].data()};
     const std::int64_t lo = 1, hi = static_cast<std::int64_t>(n);
+    // First without clearing (a slot another thread zeroes): the same sums, the slots left as they were.
+    std::vector<double> ga[6];
+    for (int q = 0; q < 6; ++q) ga[q] = fa[q];
+    const SumColumns cg{ga[0].data(), ga[1].data(), ga[2].data(), ga[3].data(), ga[4].data(), ga[5].data()};
+    const std::vector<Slot> kept = sb;
+    drain<isa>(cg.from(lo), sb.data() + lo + oi, hi - lo, false);
+    ASSERT_TRUE(same_bits(kept.data(), sb.data(), sb.size() * sizeof(Slot)));
     drain<Isa::portable>(ca.from(lo), sa.data() + lo + oi, hi - lo, true);
     drain<isa>(cb.from(lo), sb.data() + lo + oi, hi - lo, true);
-    for (int q = 0; q < 6; ++q) EXPECT_TRUE(same_bits(fa[q].data(), fb[q].data(), n * sizeof(double))) << q;
+    for (int q = 0; q < 6; ++q) {
+      EXPECT_TRUE(same_bits(fa[q].data(), fb[q].data(), n * sizeof(double))) << q;
+      EXPECT_TRUE(same_bits(fa[q].data(), ga[q].data(), n * sizeof(double))) << q << ", not cleared";
+    }
     ASSERT_TRUE(same_bits(sa.data(), sb.data(), sa.size() * sizeof(Slot)));
     for (std::int64_t g = lo; g < hi; ++g) EXPECT_EQ(sb[g + oi].fx, 0.0);
   }
