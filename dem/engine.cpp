@@ -115,6 +115,12 @@ constexpr std::size_t prefetch_grains = 100000;
 constexpr int x_bins = 8;
 // Grains closed at a time (forces_and_close): their sums, 6 x 8 bytes a grain, stay in L1.
 constexpr std::int64_t close_piece = 256;
+// Slots between two block buffers, or two rings: a page (4 KiB). A core's hardware prefetchers
+// stop at a page's end, so they then do not run on from one buffer into the next, which another core
+// may be adding into or reading. 2,000 grains on 2 threads, with the vCPUs' cache-line round trip
+// at ~400 ns: the pairs of the second thread's first block, whose buffer followed the end of the
+// first thread's last, had cost 1.63x their time on 1 thread, and 1.33x with the gap (1.02x overall).
+constexpr std::size_t buffer_gap = 4096 / sizeof(kernel::Slot);
 
 // The cache lines of grains [from, to) in the pair loop's positions, motions and slots (grain g at
 // (g + o) & mask), fetched into L2 ahead of the filter and the force kernel, whose first pass fetches
@@ -532,7 +538,7 @@ void Engine::plan_blocks(const Team& team) {
   const auto window = [&](std::int32_t lo, std::int32_t hi) {
     if (hi <= lo) lo = hi = 0;
     const Window w{lo, hi, offset};
-    offset += static_cast<std::size_t>(hi - lo);
+    offset += static_cast<std::size_t>(hi - lo) + buffer_gap;
     return w;
   };
   for (int b = 0; b < block_count; ++b) {
@@ -1137,7 +1143,7 @@ int Engine::map_slots(const int* owner, int nt, SlotMap* map) {
     const std::size_t r = 2 * static_cast<std::size_t>(u) + static_cast<std::size_t>(k % 2);
     if (!alone || ring_end[r] > blk.own.lo) continue;
     ring_end[r] = blk.own.hi;
-    map[b] = {rings_.data() + r * static_cast<std::size_t>(w), 0, 0, w - 1, w / 4};
+    map[b] = {rings_.data() + r * (static_cast<std::size_t>(w) + buffer_gap), 0, 0, w - 1, w / 4};
     ++rings;
   }
   return rings;
@@ -1168,7 +1174,7 @@ void Engine::forces_and_close(Close close, Run& run) {
   const std::int64_t pairs = static_cast<std::int64_t>(pair_i_.size());
   const bool prefetch_close = p_.size() >= prefetch_grains;
   const std::size_t most = static_cast<std::size_t>(std::max(threads(), 1));
-  const std::size_t ring_size = 2 * most * static_cast<std::size_t>(cfg_.ring_slots);
+  const std::size_t ring_size = 2 * most * (static_cast<std::size_t>(cfg_.ring_slots) + buffer_gap);
   if (rings_.size() < ring_size) rings_.assign(ring_size, kernel::Slot{});
   // Each thread's sums of a step, in two sets, a step's and the next's, so that a thread may go on to
   // the next step while another still reads the last one's; a third for displacements measured late.

@@ -326,8 +326,8 @@ private:
   bool near_stale_ = true;
   std::vector<std::int32_t> near_i_, near_j_;
   std::vector<std::size_t> near_count_;
-  std::vector<kernel::Slot> slots_;  // the blocks' buffers, one after another
-  std::vector<kernel::Slot> rings_;  // two rings a thread (EngineConfig::ring_slots)
+  std::vector<kernel::Slot> slots_;  // the blocks' buffers, one after another, a page apart
+  std::vector<kernel::Slot> rings_;  // two rings a thread (EngineConfig::ring_slots), a page apart
   int ring_blocks_ = 0;
   // The pair loop's copy of the grains' positions, radii, velocities and spins, packed (see
   // dem/pair_kernel.hpp): written wherever those change before a force pass (the drift passes,
