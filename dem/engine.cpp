@@ -15,6 +15,10 @@
 #include <thread>
 #include <type_traits>
 
+#if defined(__CLWB__)
+#include <immintrin.h>
+#endif
+
 namespace drumseg::dem {
 
 namespace {
@@ -136,6 +140,22 @@ constexpr std::size_t buffer_gap = 4096 / sizeof(kernel::Slot);
   }
 }
 }  // namespace
+
+// Writes the cache lines of [begin, end) back to memory, keeping them cached, clean (a hint, where
+// the machine has the instruction): for the records of the grains a thread closes at the end of a
+// step, which another thread's first block reads in the next while this thread's first block reads
+// them too. On this host a line that one core has modified moves whole to the other core that reads
+// it, and back at this core's next read (two threads reading 256 such lines in turn: 5.9 cycles a
+// line each, against 3.4 alone); a clean line is copied to both. 2,000 grains on 2 threads, with the
+// cores' lines slow: the second thread's first block 1.16x its time on 1 thread, against 1.35x.
+template <class T>
+void write_back([[maybe_unused]] const T* begin, [[maybe_unused]] const T* end) {
+#if defined(__CLWB__)
+  const auto line = [](const void* p) { return reinterpret_cast<std::uintptr_t>(p) & ~std::uintptr_t{63}; };
+  for (std::uintptr_t a = line(begin); a < reinterpret_cast<std::uintptr_t>(end); a += 64)
+    _mm_clwb(reinterpret_cast<void*>(a));
+#endif
+}
 
 // The threads of the parallel region a rebuild runs in, all of which call its phases: each phase
 // splits its work by thread, and waits at sync() where the next part reads what other threads wrote.
@@ -1277,13 +1297,51 @@ void Engine::forces_and_close(Close close, Run& run) {
     // at 6,300 grains.
     bool owner_clears[force_blocks];
     for (int b = 0; b < nb; ++b) owner_clears[b] = owner[b] >= 0 && map[b].quarter == 0 && !takes_in(owner[b]);
-    // The parts this thread zeroes after the barrier: its blocks' windows beyond its grains.
-    std::vector<Part> clears;
+    // The slots this thread zeroes after the barrier: its blocks' windows beyond its grains, where the
+    // blocks' near pairs reach them (no other pair adds to a slot), as runs of grains found again
+    // whenever the near list is. Zeroed in the whole windows, three times as many lines had come back
+    // from the core that read them: 2,000 grains on 2 threads, 80 of 219 grains, ~1.9 us a step with
+    // the lines slow. (The zeroing then took a fifth of the time, but the thread reached the other's
+    // grains in its first block sooner, while that one's first block still read them: 1.01x, and 1.03x
+    // to 1.05x with those grains' records written back, write_back; run B, 13,050 grains: 1.01x.)
+    std::vector<Part> beyond, clears;
     for (int b = 0; b < nb; ++b)
       if (owner[b] == t && owner_clears[b]) {
-        parts_of(b, 0, r0, clears);
-        parts_of(b, r1, n, clears);
+        parts_of(b, 0, r0, beyond);
+        parts_of(b, r1, n, beyond);
       }
+    std::vector<unsigned char> reached(beyond.empty() ? 0 : static_cast<std::size_t>(n), 0);
+    // Whether the records of this thread's grains closed at the end of a step are written back
+    // (write_back): where the blocks that read them are zeroed by their owner. Where every thread
+    // takes others' sums, no block's slots are, and writing back both ends' grains had cost 0.99x
+    // (20,000 grains on 2 threads).
+    bool late_clean = false;
+    for (int b = 0; b < nb; ++b)
+      if (owner[b] != t && owner_clears[b] && reaches_thread(b, t)) late_clean = true;
+    const auto find_clears = [&] {
+      clears.clear();
+      for (std::size_t k = 0; k < beyond.size(); ++k) {
+        const int b = beyond[k].block;
+        if (k == 0 || beyond[k - 1].block != b) {
+          const std::size_t first = blocks_[b].pair_begin, last = first + near_count_[b];
+          for (std::size_t q = first; q < last; ++q) {
+            const std::int32_t i = near_i_[q], j = near_j_[q];
+            if (i < r0 || i >= r1) reached[static_cast<std::size_t>(i)] = 1;
+            if (j < r0 || j >= r1) reached[static_cast<std::size_t>(j)] = 1;
+          }
+        }
+        const Part& f = beyond[k];
+        for (std::int64_t g = f.lo; g < f.hi; ++g) {
+          if (!reached[static_cast<std::size_t>(g)]) continue;
+          reached[static_cast<std::size_t>(g)] = 0;
+          if (!clears.empty() && clears.back().block == b && clears.back().offset == f.offset && clears.back().hi == g)
+            ++clears.back().hi;
+          else
+            clears.push_back({b, g, g + 1, f.offset, false});
+        }
+      }
+    };
+    if (!refresh) find_clears();
     // The thread's grains that other threads' blocks add to: their slots in those blocks and their
     // records are fetched for the closing as soon as the block has run (`fetch_ready`), while the
     // thread's own blocks still run. Fetched by the closing itself, those lines crossing between the
@@ -1468,6 +1526,10 @@ void Engine::forces_and_close(Close close, Run& run) {
             SpinBarrier::spin_until([&] { return stamps[b].step.load(std::memory_order_acquire) == seq; });
         if (!fetches.empty()) fetch_ready();
         close_grains(r.lo, r.hi);
+        if (late_clean) {
+          write_back(pos_.data() + r.lo, pos_.data() + r.hi);
+          write_back(mot_.data() + r.lo, mot_.data() + r.hi);
+        }
       }
       for (int b = 0; b < nb; ++b)
         if (owner[b] == t) {
@@ -1476,6 +1538,7 @@ void Engine::forces_and_close(Close close, Run& run) {
         }
       Tally* set = tallies.data() + static_cast<std::size_t>(parity) * most;
       set[t] = {contacts, max_overlap, max_d2, max_v2};
+      if (refresh) find_clears();
       barrier.wait(nt);
       for (const Part& c : clears) std::fill(slots_.begin() + (c.lo + c.offset), slots_.begin() + (c.hi + c.offset), kernel::Slot{});
       contacts = 0;
