@@ -1045,8 +1045,8 @@ Travel kick_drift_range(const GrainArrays a, double* __restrict x, double* __res
 }  // namespace
 
 // One block of the pair list.
-template <bool Periodic, class ChunkDone>
-void Engine::block_forces(int b, const SlotMap& map, const kernel::PairLaw& law, bool refresh_near,
+template <bool Periodic, class Reach, class ChunkDone>
+void Engine::block_forces(int b, const SlotMap& map, const kernel::PairLaw& law, bool refresh_near, Reach&& reach,
                           ChunkDone&& chunk_done) {
   constexpr kernel::Isa isa = kernel::native;
   const kernel::Position* pos = pos_.data();
@@ -1109,6 +1109,7 @@ void Engine::block_forces(int b, const SlotMap& map, const kernel::PairLaw& law,
       const auto [from, to] = ahead.next(near_i, c0, chunk, m);
       prefetch_lines(pos, mot, slots, oi, mask, from, to);
     }
+    reach(blk.split ? static_cast<std::int32_t>(p_.size()) : near_i[std::min(m, c0 + cn + chunk) - 1] + blk.ahead + 1);
     const std::size_t k = kernel::close_pairs<isa, Periodic>(near_i + c0, near_j + c0, cn, 0.0, pos, law.length, ti, tj);
     n += k;
     max_overlap =
@@ -1491,6 +1492,19 @@ void Engine::forces_and_close(Close close, Run& run) {
     // the blocks, three wall variants, the records) small, its data still in the core's cache.
     constexpr std::int64_t settle_grains = 1024;
     std::int64_t lag = settle_grains;  // for a block in a ring, a quarter of it at most
+    // The records of other threads' grains that the running block's near pairs reach (its runs of
+    // `clears`), fetched a chunk before the one that reads them: written back clean by their thread
+    // (write_back), they are copied here while that thread's first block reads them too (2,000
+    // grains on 2 threads, the lines slow: 1.03x; fetched while they were still modified there, they
+    // had moved away from it: 0.99x).
+    std::size_t ahead_clear = 0;  // the next run of `clears` to fetch
+    const auto reach = [&](std::int32_t up) {
+      for (; ahead_clear < clears.size() && clears[ahead_clear].block == running && clears[ahead_clear].lo < up; ++ahead_clear)
+        for (std::int64_t g = clears[ahead_clear].lo; g < clears[ahead_clear].hi; ++g) {
+          __builtin_prefetch(pos_.data() + g);
+          __builtin_prefetch(mot_.data() + g);
+        }
+    };
     const auto chunk_done = [&](std::int32_t up) {
       if (!fetches.empty()) fetch_ready();
       if (up - cursor >= lag) settle(up);
@@ -1511,7 +1525,9 @@ void Engine::forces_and_close(Close close, Run& run) {
         const int b = sequence[k];
         running = b;
         lag = map[b].quarter > 0 ? std::min<std::int64_t>(settle_grains, map[b].quarter) : settle_grains;
-        block_forces<Periodic>(b, map[b], law, refresh, chunk_done);
+        ahead_clear = 0;
+        while (ahead_clear < clears.size() && clears[ahead_clear].block != b) ++ahead_clear;
+        block_forces<Periodic>(b, map[b], law, refresh, reach, chunk_done);
         if (exported[b]) stamps[b].step.store(seq, std::memory_order_release);
         ran[b] = true;
         running = -1;

@@ -173,10 +173,11 @@ private:
   // Each block's slot map, for nt threads and the blocks' owners (-1: none); returns the rings'
   // number. Every thread finds the same maps.
   int map_slots(const int* owner, int nt, SlotMap* map);
-  // One block of the pair list; `chunk_done(i)` after each chunk of its near pairs but the last,
-  // with i the first grain of the rest (none below it is read or added to by the rest).
-  template <bool Periodic, class ChunkDone>
-  void block_forces(int block, const SlotMap& map, const kernel::PairLaw& law, bool refresh_near,
+  // One block of the pair list; `reach(g)` before each chunk of its near pairs, with g past the
+  // last grain that its pairs and the next chunk's read, and `chunk_done(i)` after each chunk but the
+  // last, with i the first grain of the rest (none below it is read or added to by the rest).
+  template <bool Periodic, class Reach, class ChunkDone>
+  void block_forces(int block, const SlotMap& map, const kernel::PairLaw& law, bool refresh_near, Reach&& reach,
                     ChunkDone&& chunk_done);
   kernel::PairLaw pair_law() const;
   // The opening half kick and drift of a step not preceded by one, which sets the run's max_d2 (the
