@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # The machine's two cores, REPS times (default 5), interleaved with nothing else: the round trip of a
-# cache line between them and each core's sweep rate alone and beside the other (bench/cores.cpp).
+# cache line between them, a core's re-read of lines it wrote after the other core read them (and
+# after writing them back clean), and each core's sweep rate alone and beside the other
+# (bench/cores.cpp).
 # Appends to bench/results/cores.csv (rep, date, machine per row) and prints the medians.
 #   bench/cores.sh [REPS] [SECONDS]
 set -euo pipefail
