@@ -145,9 +145,10 @@ constexpr std::size_t buffer_gap = 4096 / sizeof(kernel::Slot);
 // the machine has the instruction): for the records of the grains a thread closes at the end of a
 // step, which another thread's first block reads in the next while this thread's first block reads
 // them too. On this host a line that one core has modified moves whole to the other core that reads
-// it, and back at this core's next read (two threads reading 256 such lines in turn: 5.9 cycles a
-// line each, against 3.4 alone); a clean line is copied to both. 2,000 grains on 2 threads, with the
-// cores' lines slow: the second thread's first block 1.16x its time on 1 thread, against 1.35x.
+// it, and back at this core's next read; a clean line is copied to both (bench/cores.cpp's `reread`
+// rows: this core's read 2.69 ns a line after the other's, 0.61 without it, 0.85 written back). 2,000
+// grains on 2 threads, the cores' lines slow: the second thread's first block 1.16x its time on 1
+// thread, against 1.35x.
 template <class T>
 void write_back([[maybe_unused]] const T* begin, [[maybe_unused]] const T* end) {
 #if defined(__CLWB__)
