@@ -30,18 +30,26 @@ bool pin(int cpu) {
   return pthread_setaffinity_np(pthread_self(), sizeof set, &set) == 0;
 }
 
-// Two threads hand one flag back and forth; the time per hand-over and back is two line transfers.
-double round_trip_ns(double seconds) {
-  alignas(128) std::atomic<long> flag{0};
-  std::thread echo([&] {
+// A thread on CPU 1 that, each time `turn` reaches the next odd number k, runs work() and sets it to
+// k + 1; it ends when `turn` is negative.
+template <class Work>
+std::thread partner(std::atomic<long>& turn, Work work) {
+  return std::thread([&turn, work] {
     pin(1);
     for (long k = 1;; k += 2) {
       long seen;
-      while ((seen = flag.load(std::memory_order_acquire)) != k)
+      while ((seen = turn.load(std::memory_order_acquire)) != k)
         if (seen < 0) return;
-      flag.store(k + 1, std::memory_order_release);
+      work();
+      turn.store(k + 1, std::memory_order_release);
     }
   });
+}
+
+// Two threads hand one flag back and forth; the time per hand-over and back is two line transfers.
+double round_trip_ns(double seconds) {
+  alignas(128) std::atomic<long> flag{0};
+  std::thread echo = partner(flag, [] {});
   pin(0);
   long trips = 0;
   const auto t0 = Clock::now();
@@ -91,19 +99,12 @@ double reread_ns(bool other_reads, bool clean, double seconds) {
   };
   std::vector<Line> buf(lines);
   std::atomic<long> turn{0};  // odd: core 1 reads round (turn + 1) / 2; even: core 0 goes on
-  std::thread reader([&] {
-    pin(1);
-    for (long k = 1;; k += 2) {
-      long seen;
-      while ((seen = turn.load(std::memory_order_acquire)) != k)
-        if (seen < 0) return;
-      double s = 0;
-      if (other_reads)
-        for (const Line& l : buf) s += l.v[0];
-      volatile double sink = s;
-      (void)sink;
-      turn.store(k + 1, std::memory_order_release);
-    }
+  std::thread reader = partner(turn, [&buf, other_reads] {
+    double s = 0;
+    if (other_reads)
+      for (const Line& l : buf) s += l.v[0];
+    volatile double sink = s;
+    (void)sink;
   });
   pin(0);
   double timed = 0, elapsed = 0;
