@@ -2,7 +2,9 @@
 
 #include "dem/collision.hpp"
 #include "dem/contact.hpp"
+#include "dem/fill.hpp"
 
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -38,8 +40,15 @@ void print_contacts(const ContactsOptions& o) {
                   p.t_contact, sim[k].duration, p.e_analytic, sim[k].restitution, p.dt_limit, p.tangential_stiffness,
                   k < 4 ? "," : "");
     }
-    std::printf("  },\n  \"dt\": %.10g,\n  \"dt_limit\": %.10g,\n  \"dt_over_limit\": %.10g\n}\n", t.dt, t.dt_limit,
-                t.dt / t.dt_limit);
+    // What a run of this scene costs (scripts/reproduce.sh sizes its campaigns and fingerprints by it).
+    const dem::GrainCounts n = dem::grain_counts(scene);
+    const double steps_per_rotation = scene.drum.rotation_rate == 0 ? 0.0 : 1.0 / (std::abs(scene.drum.rotation_rate) * t.dt);
+    std::printf("  },\n  \"dt\": %.10g,\n  \"dt_limit\": %.10g,\n  \"dt_over_limit\": %.10g,\n"
+                "  \"run\": {\"n_small\": %lld, \"n_large\": %lld, \"length\": %.10g, \"rotations\": %.10g, "
+                "\"steps_per_rotation\": %.10g, \"particle_steps\": %.10g}\n}\n",
+                t.dt, t.dt_limit, t.dt / t.dt_limit, static_cast<long long>(n.small), static_cast<long long>(n.large),
+                scene.drum.length, scene.time.rotations, steps_per_rotation,
+                static_cast<double>(n.small + n.large) * scene.time.rotations * steps_per_rotation);
     return;
   }
   std::printf("contact law of %s: scaling = %s, tangential = %s, impact speed %.3g m/s\n", o.scene_path.c_str(),

@@ -99,6 +99,9 @@ std::string make_report(const ReportOptions& opt) {
   fs::create_directories(opt.output);
   const bool snaps = !a.snapshots.empty();
   const std::string no_snaps = "the run file has no /snapshots (a continuum run, or none written).";
+  // A compact copy may keep only z: the figures drawn across the drum need x (and y for depth).
+  const bool across = snaps && !a.snapshots.back().x.empty() && !a.snapshots.back().y.empty();
+  const std::string no_across = "its snapshots keep only the axial position (a compact copy).";
   struct Entry {
     std::string file, title;
     Plot plot;
@@ -114,9 +117,11 @@ std::string make_report(const ReportOptions& opt) {
       {"band_count.png", "Band count N(t) and coarsening arrest", plot_band_count, true, ""},
       {"core_fraction.png", "Radial core: small-grain fraction in each L-band's core", plot_core_fraction,
        a.core.has_value(), "the run file has no core field (/fields/core_small or core counts)."},
-      {"drum_snapshot.png", "The drum at the last snapshot (paper fig. 1b)", plot_drum_snapshot, snaps, no_snaps},
+      {"drum_snapshot.png", "The drum at the last snapshot (paper fig. 1b)", plot_drum_snapshot, across,
+       snaps ? no_across : no_snaps},
       {"large_by_origin.png", "Large grains coloured by origin band (paper fig. 5a)", plot_large_by_origin,
-       a.tracking.has_value(), snaps ? "no L-band at the origin snapshot." : no_snaps},
+       a.tracking.has_value() && across,
+       !snaps ? no_snaps : !across ? no_across : "no L-band at the origin snapshot."},
   };
   std::vector<Figure> figures;
   for (const Entry& e : entries) {
@@ -126,7 +131,7 @@ std::string make_report(const ReportOptions& opt) {
     }
     figures.push_back({e.file, e.title, e.possible, e.why_not});
   }
-  if (snaps) {
+  if (across) {
     write_cross_section(run, (fs::path(opt.output) / "cross_section.png").string());
     figures.push_back({"cross_section.png", "Cross-section at z = l/2, last snapshot", true, ""});
   }

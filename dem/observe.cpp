@@ -13,6 +13,61 @@ int slice_of(double z, int slices, double length) {
   return std::clamp(s, 0, slices - 1);
 }
 
+namespace {
+
+// Volume-weighted first and second moments of a set of grains' (x, y).
+struct Moments {
+  double w = 0, x = 0, y = 0, xx = 0, yy = 0, xy = 0;
+  int count = 0;
+  void add(double wi, double xi, double yi) {
+    w += wi;
+    x += wi * xi;
+    y += wi * yi;
+    xx += wi * xi * xi;
+    yy += wi * yi * yi;
+    xy += wi * xi * yi;
+    ++count;
+  }
+  void add(const Moments& o) {
+    w += o.w;
+    x += o.x;
+    y += o.y;
+    xx += o.xx;
+    yy += o.yy;
+    xy += o.xy;
+    count += o.count;
+  }
+};
+
+// A slice's bed cross-section as an ellipse: its centroid and the inverse of its covariance. The
+// core is the grains of smallest Mahalanobis distance, so a bed that is shifted, tilted or fuller
+// in one slice than in another has its core placed by its own shape.
+struct Section {
+  double cx = 0, cy = 0;
+  double ixx = 1, iyy = 1, ixy = 0;  // inverse covariance (isotropic when the shape is unknown)
+
+  explicit Section(const Moments& m) {
+    if (m.w <= 0) return;
+    cx = m.x / m.w;
+    cy = m.y / m.w;
+    const double cxx = m.xx / m.w - cx * cx, cyy = m.yy / m.w - cy * cy, cxy = m.xy / m.w - cx * cy;
+    const double det = cxx * cyy - cxy * cxy;
+    // Fewer grains than make a shape, or a degenerate one (grains in a line): distance alone.
+    if (m.count >= min_grains && det > 1e-12 * (cxx + cyy) * (cxx + cyy)) {
+      ixx = cyy / det;
+      iyy = cxx / det;
+      ixy = -cxy / det;
+    }
+  }
+  double distance2(double x, double y) const {
+    const double dx = x - cx, dy = y - cy;
+    return ixx * dx * dx + 2 * ixy * dx * dy + iyy * dy * dy;
+  }
+  static constexpr int min_grains = 6;
+};
+
+}  // namespace
+
 Observation observe(const Particles& p, int slices, double length, double core_fraction,
                     double omega) {
   const std::size_t n = p.size();
@@ -25,9 +80,13 @@ Observation observe(const Particles& p, int slices, double length, double core_f
   if (n == 0) return o;
 
   std::vector<double> vol(n);
+  std::vector<int> slice(n);
+  std::vector<Moments> own(slices);
   double vtot = 0, cx = 0, cy = 0;
   for (std::size_t i = 0; i < n; ++i) {
     vol[i] = p.radius[i] * p.radius[i] * p.radius[i];
+    slice[i] = slice_of(p.z[i], slices, length);
+    own[slice[i]].add(vol[i], p.x[i], p.y[i]);
     vtot += vol[i];
     cx += vol[i] * p.x[i];
     cy += vol[i] * p.y[i];
@@ -35,53 +94,59 @@ Observation observe(const Particles& p, int slices, double length, double core_f
   cx /= vtot;
   cy /= vtot;
 
-  std::vector<double> d(n);
-  for (std::size_t i = 0; i < n; ++i) d[i] = std::hypot(p.x[i] - cx, p.y[i] - cy);
+  // Each slice's shape from it and its two neighbours: a slice one small grain thick holds too
+  // few grains for a steady second moment.
+  std::vector<Section> section;
+  section.reserve(slices);
+  for (int s = 0; s < slices; ++s) {
+    Moments m = own[s];
+    if (s > 0) m.add(own[s - 1]);
+    if (s + 1 < slices) m.add(own[s + 1]);
+    section.emplace_back(m);
+  }
+
+  // Per slice, the grains nearest its section's centre (in its own metric) holding core_fraction
+  // of the slice's solid volume form the core; ties go by id, so the split is deterministic.
+  std::vector<double> d2(n);
+  for (std::size_t i = 0; i < n; ++i) d2[i] = section[slice[i]].distance2(p.x[i], p.y[i]);
   std::vector<std::size_t> order(n);
   std::iota(order.begin(), order.end(), 0);
   std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
-    return d[a] < d[b] || (d[a] == d[b] && p.id[a] < p.id[b]);
+    if (slice[a] != slice[b]) return slice[a] < slice[b];
+    return d2[a] < d2[b] || (d2[a] == d2[b] && p.id[a] < p.id[b]);
   });
   std::vector<char> in_core(n, 0);
-  double acc = 0;
+  std::vector<double> acc(slices, 0);
   for (std::size_t k : order) {
-    if (acc >= core_fraction * vtot) break;
+    const int s = slice[k];
+    if (acc[s] >= core_fraction * own[s].w) continue;
     in_core[k] = 1;
-    acc += vol[k];
+    acc[s] += vol[k];
   }
 
-  // Per-slice second moments of the cross-section, volume weighted.
-  std::vector<double> sw(slices, 0), sx(slices, 0), sy(slices, 0), sxx(slices, 0), syy(slices, 0),
-      sxy(slices, 0);
   double d_small = 0, d_large = 0, d_all = 0;
   std::int64_t count[2] = {0, 0};
   double core_volume[2] = {0, 0}, shell_volume[2] = {0, 0};
   for (std::size_t i = 0; i < n; ++i) {
-    const int s = slice_of(p.z[i], slices, length);
+    const int s = slice[i];
     const bool is_small = p.species[i] == small;
     (is_small ? f.n_small : f.n_large)[s]++;
     if (in_core[i])
       (is_small ? f.n_small_core : f.n_large_core)[s]++;
     else
       (is_small ? f.n_small_shell : f.n_large_shell)[s]++;
-    const double w = vol[i];
-    sw[s] += w;
-    sx[s] += w * p.x[i];
-    sy[s] += w * p.y[i];
-    sxx[s] += w * p.x[i] * p.x[i];
-    syy[s] += w * p.y[i] * p.y[i];
-    sxy[s] += w * p.x[i] * p.y[i];
-    (is_small ? d_small : d_large) += d[i];
-    d_all += d[i];
+    const double d = std::hypot(p.x[i] - section[s].cx, p.y[i] - section[s].cy);
+    (is_small ? d_small : d_large) += d;
+    d_all += d;
     count[is_small ? 0 : 1]++;
-    (in_core[i] ? core_volume : shell_volume)[is_small ? 0 : 1] += w;
+    (in_core[i] ? core_volume : shell_volume)[is_small ? 0 : 1] += vol[i];
   }
   const double direction = omega < 0 ? -1.0 : 1.0;
   for (int s = 0; s < slices; ++s) {
     if (f.n_small[s] + f.n_large[s] < 3) continue;
-    const double mx = sx[s] / sw[s], my = sy[s] / sw[s];
-    const double cxx = sxx[s] / sw[s] - mx * mx, cyy = syy[s] / sw[s] - my * my,
-                 cxy = sxy[s] / sw[s] - mx * my;
+    const Moments& m = own[s];
+    const double mx = m.x / m.w, my = m.y / m.w;
+    const double cxx = m.xx / m.w - mx * mx, cyy = m.yy / m.w - my * my, cxy = m.xy / m.w - mx * my;
     f.angle[s] = direction * 0.5 * std::atan2(2 * cxy, cxx - cyy);
   }
 

@@ -107,6 +107,7 @@ void write_scene(h5::File& f, const Scene& scene, int threads) {
   }
   f.set_attr("/scene", "program_version", std::string(DRUMSEG_VERSION));
   f.set_attr("/scene", "git_commit", std::string(DRUMSEG_GIT_COMMIT));
+  f.set_attr("/scene", "output_version", run_output_version);
   f.set_attr("/scene", "date", now_iso());
   f.set_attr("/scene", "threads", static_cast<std::int64_t>(threads));
   f.set_attr("/scene", "machine", machine_description());
@@ -130,6 +131,10 @@ void create_layout(h5::File& f, const Scene& scene, const ContactTable& table) {
   f.set_attr("/series/max_overlap", "unit", std::string("fraction of the smaller radius"));
   f.set_attr("/fields", "dt", table.dt);
   f.set_attr("/fields", "core_fraction", scene.output.core_fraction);
+  f.set_attr("/fields", "core_geometry",
+             std::string("per slice: the grains of smallest Mahalanobis distance from the centroid of the slice's "
+                         "and its two neighbours' bed cross-section (volume weighted), holding core_fraction of "
+                         "the slice's solid volume"));
 }
 
 void append_frame(h5::File& f, const Observation& o, const Engine& e, double t, double rot) {
@@ -175,10 +180,9 @@ void write_snapshot(h5::File& f, std::int64_t index, const Particles& p, double 
   f.flush();
 }
 
-// Each large grain is labelled by the axial bin it sits in (0..bins-1); small grains get -1.
-void label_large_grains(Particles& p, int bins, double length) {
-  for (std::size_t i = 0; i < p.size(); ++i)
-    p.label[i] = p.species[i] == large ? slice_of(p.z[i], bins, length) : -1;
+// Every grain, small and large, is labelled by the axial bin it sits in (0..bins-1).
+void label_grains(Particles& p, int bins, double length) {
+  for (std::size_t i = 0; i < p.size(); ++i) p.label[i] = slice_of(p.z[i], bins, length);
 }
 
 struct Progress {
@@ -343,6 +347,13 @@ h5::File resume_run_file(const std::string& run_file, const Scene& scene, Engine
   if (!h5_readable(run_file) && std::filesystem::exists(safe_copy_path(run_file)))
     std::filesystem::copy_file(safe_copy_path(run_file), run_file, std::filesystem::copy_options::overwrite_existing);
   h5::File file = h5::File::open(run_file, h5::File::Mode::read_write);
+  const std::int64_t version =
+      file.has_attr("/scene", "output_version") ? file.attr_int("/scene", "output_version") : 1;
+  if (version != run_output_version)
+    throw RunError(run_file + ": cannot resume: its frames were recorded by run output version " +
+                       std::to_string(version) + ", this program records version " +
+                       std::to_string(run_output_version) + " (the frames would not be one data set)",
+                   exit_bad_input);
   const h5::File c = h5::File::open(ck, h5::File::Mode::read_only);
   if (c.attr_int("/state", "format") != checkpoint_format)
     throw RunError(ck + ": unknown checkpoint format", exit_bad_input);
@@ -362,6 +373,9 @@ h5::File resume_run_file(const std::string& run_file, const Scene& scene, Engine
       if (std::stoll(name) >= pr.snapshots) file.remove("/snapshots/" + name);
   file.write_string("/scene/toml", to_toml(scene));
   file.set_attr("/scene", "time.rotations", scene.time.rotations);
+  const std::string resumed = file.has_attr("/scene", "resumed_by") ? file.attr_string("/scene", "resumed_by") + "; " : "";
+  file.set_attr("/scene", "resumed_by",
+                resumed + std::string(DRUMSEG_GIT_COMMIT) + " at step " + std::to_string(engine.step_count()));
   file.flush();
   return file;
 }
@@ -512,7 +526,7 @@ RunSummary run(const RunOptions& opt, std::ostream& log) {
   };
   const auto label_if_due = [&]() {
     if (!pr.labelled && engine->step_count() >= sched.label) {
-      label_large_grains(engine->particles(), scene.output.label_bins, scene.drum.length);
+      label_grains(engine->particles(), scene.output.label_bins, scene.drum.length);
       pr.labelled = true;
     }
   };

@@ -33,6 +33,11 @@ inline constexpr int exit_bad_input = 2;
 inline constexpr int exit_unstable = 3;
 inline constexpr int exit_interrupted = 130;
 
+// What a run records: raised whenever a change alters the frames, series or snapshots a scene
+// gives (their layout or their values), so that a run file is never continued by a program that
+// would record it differently. 2: each slice's core from its own bed section; small grains labelled.
+inline constexpr std::int64_t run_output_version = 2;
+
 struct RunOptions {
   std::string scene_path;    // names the scene in messages; read unless scene_text is given
   std::string scene_text;    // a scene given as text (the demo's built-in scene)

@@ -92,7 +92,7 @@ struct OutputSpec {
   double snapshot_interval = 5.0;   // rotations
   double checkpoint_interval = 1.0; // rotations
   double core_fraction = 0.3;       // share of the bed's solid volume nearest its centre = core
-  double label_time = 0.0;          // rotation at which large grains get their tracking label
+  double label_time = 0.0;          // rotation at which every grain gets its tracking label
   int label_bins = 3;               // labels = axial bin (of this many) a grain sits in then
 };
 

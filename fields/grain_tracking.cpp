@@ -15,14 +15,21 @@ std::vector<Snapshot> read_snapshots(const h5::File& run) {
     Snapshot s;
     s.name = name;
     s.rotations = run.attr_double(g, "rotations");
-    s.x = run.read<double>(g + "/x");
-    s.y = run.read<double>(g + "/y");
     s.z = run.read<double>(g + "/z");
-    s.radius = run.read<double>(g + "/radius");
     s.species = run.read<std::uint8_t>(g + "/species");
     s.id = run.read<std::int64_t>(g + "/id");
+    // A compact copy (drumseg compact) may keep z alone and no radii: the radii are the species'.
+    if (run.exists(g + "/x")) s.x = run.read<double>(g + "/x");
+    if (run.exists(g + "/y")) s.y = run.read<double>(g + "/y");
+    if (run.exists(g + "/radius")) {
+      s.radius = run.read<double>(g + "/radius");
+    } else {
+      const double r[2] = {run.attr_double("/scene", "grains.small_radius"), run.attr_double("/scene", "grains.large_radius")};
+      for (const std::uint8_t sp : s.species) s.radius.push_back(r[sp == 0 ? 0 : 1]);
+    }
     const std::size_t n = s.z.size();
-    if (s.x.size() != n || s.y.size() != n || s.radius.size() != n || s.species.size() != n || s.id.size() != n)
+    const auto fits = [n](const std::vector<double>& v) { return v.empty() || v.size() == n; };
+    if (!fits(s.x) || !fits(s.y) || s.radius.size() != n || s.species.size() != n || s.id.size() != n)
       throw std::runtime_error(run.path() + ": arrays of " + g + " differ in length");
     out.push_back(std::move(s));
   }

@@ -17,7 +17,7 @@ namespace drumseg::fields {
 struct Snapshot {
   std::string name;  // group under /snapshots
   double rotations = 0;
-  std::vector<double> x, y, z, radius;
+  std::vector<double> x, y, z, radius;  // x and y empty when the file kept only z (drumseg compact)
   std::vector<std::uint8_t> species;  // 0 small, 1 large
   std::vector<std::int64_t> id;
 };

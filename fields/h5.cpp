@@ -317,6 +317,16 @@ std::vector<hsize_t> extent(const File& file, hid_t dataset, const std::string& 
 
 template <class T>
 void File::write(const std::string& path, const std::vector<T>& data, std::vector<hsize_t> dims) {
+  write_dataset(path, data, std::move(dims), false);
+}
+
+template <class T>
+void File::write_packed(const std::string& path, const std::vector<T>& data, std::vector<hsize_t> dims) {
+  write_dataset(path, data, std::move(dims), true);
+}
+
+template <class T>
+void File::write_dataset(const std::string& path, const std::vector<T>& data, std::vector<hsize_t> dims, bool packed) {
   if (dims.empty()) dims = {static_cast<hsize_t>(data.size())};
   if (element_count(dims) != data.size())
     fail("dimensions do not match the number of elements for dataset", path);
@@ -324,14 +334,31 @@ void File::write(const std::string& path, const std::vector<T>& data, std::vecto
   ensure_parent(path);
   const Handle space(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), H5Sclose);
   if (!space.valid()) fail("cannot make dataspace for", path);
+  const Handle dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
+  if (packed && !data.empty()) {
+    // Chunks of about 1 MiB along the first dimension: whole rows, each compressed on its own.
+    std::vector<hsize_t> chunk = dims;
+    const hsize_t row = element_count(dims) / dims[0] * sizeof(T);
+    chunk[0] = std::clamp<hsize_t>((hsize_t{1} << 20) / std::max<hsize_t>(row, 1), 1, dims[0]);
+    if (H5Pset_chunk(dcpl.get(), static_cast<int>(chunk.size()), chunk.data()) < 0 || H5Pset_shuffle(dcpl.get()) < 0 ||
+        H5Pset_deflate(dcpl.get(), 6) < 0)
+      fail("cannot set compression for", path);
+  }
   const Handle ds(H5Dcreate2(file_.get(), path.c_str(), Type<T>::native(), space.get(), H5P_DEFAULT,
-                             H5P_DEFAULT, H5P_DEFAULT),
+                             dcpl.get(), H5P_DEFAULT),
                   H5Dclose);
   if (!ds.valid()) fail("cannot create dataset", path);
   // HDF5 rejects a null buffer even for zero elements, and there is nothing to write.
   if (data.empty()) return;
   if (H5Dwrite(ds.get(), Type<T>::native(), H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()) < 0)
     fail("cannot write dataset", path);
+}
+
+void File::copy_from(const File& source, const std::string& path) {
+  remove(path);
+  ensure_parent(path);
+  if (H5Ocopy(source.id(), path.c_str(), file_.get(), path.c_str(), H5P_DEFAULT, H5P_DEFAULT) < 0)
+    fail("cannot copy from " + source.path() + " the object", path);
 }
 
 template <class T> std::vector<T> File::read(const std::string& path) const {
@@ -433,6 +460,7 @@ hsize_t File::rows(const std::string& path) const {
 
 #define DRUMSEG_H5_INSTANTIATE(T)                                                                  \
   template void File::write<T>(const std::string&, const std::vector<T>&, std::vector<hsize_t>); \
+  template void File::write_packed<T>(const std::string&, const std::vector<T>&, std::vector<hsize_t>); \
   template std::vector<T> File::read<T>(const std::string&) const;                              \
   template void File::create_appendable<T>(const std::string&, hsize_t, hsize_t);              \
   template void File::append_row<T>(const std::string&, const T*, hsize_t);

@@ -76,8 +76,14 @@ public:
   // Whole datasets, row-major; dims empty means 1-D of data.size(). Replaces an existing one.
   template <class T>
   void write(const std::string& path, const std::vector<T>& data, std::vector<hsize_t> dims = {});
+  // The same, chunked and compressed (byte shuffle, deflate): for files written once, never
+  // appended to (a compressed run file is a compact copy; see the appendable datasets below).
+  template <class T>
+  void write_packed(const std::string& path, const std::vector<T>& data, std::vector<hsize_t> dims = {});
   template <class T> std::vector<T> read(const std::string& path) const;
   void write_string(const std::string& path, const std::string& text);  // scalar variable-length string
+  // Copies a group or dataset of another file, with its attributes and everything below it.
+  void copy_from(const File& source, const std::string& path);
   std::string read_string(const std::string& path) const;
   std::vector<hsize_t> dims(const std::string& path) const;
 
@@ -98,6 +104,8 @@ public:
 private:
   File(Handle file, std::string path) : file_(std::move(file)), path_(std::move(path)) {}
   void ensure_parent(const std::string& path);
+  template <class T>
+  void write_dataset(const std::string& path, const std::vector<T>& data, std::vector<hsize_t> dims, bool packed);
   [[noreturn]] void fail(const std::string& what, const std::string& object) const;
   hid_t appendable(const std::string& path);
   void forget_open(const std::string& path);

@@ -36,6 +36,8 @@ void write_xdmf(const h5::File& run, const std::string& ref, const std::string& 
     out << "<Grid Name=\"particles\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
     for (const std::string& name : run.children("/snapshots")) {
       const std::string g = "/snapshots/" + name;
+      // A compact copy's snapshots (drumseg compact) keep no full positions and velocities.
+      if (!run.exists(g + "/x") || !run.exists(g + "/y") || !run.exists(g + "/vx")) continue;
       const std::string n = std::to_string(run.dims(g + "/x").at(0));
       out << "<Grid Name=\"snapshot " << name << "\" GridType=\"Uniform\">\n<Time Value=\""
           << run.attr_double(g, "rotations") << "\"/>\n<Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << n
