@@ -157,8 +157,15 @@ void plot_segregation(const fields::RunAnalysis& a, const std::string& png) {
   plot_series(*pls, r, s.left, series(0));
   plot_series(*pls, r, s.right, series(1));
   plot_series(*pls, r, s.total, ink);
-  top_legend(*pls, {{"#gD#dseg#u (whole drum)", ink}, {"#gD#dleft#u [0, l/2]", series(0)},
-                    {"#gD#dright#u [l/2, l]", series(1)}});
+  std::vector<std::pair<std::string, int>> legend = {
+      {"#gD#dseg#u (whole drum)", ink}, {"#gD#dleft#u [0, l/2]", series(0)}, {"#gD#dright#u [l/2, l]", series(1)}};
+  if (a.floor) {
+    pls->lsty(2);
+    plot_series(*pls, r, a.floor->total, ink);
+    pls->lsty(1);
+    legend.push_back({"dashed: a random mixture's #gD#dseg#u (noise floor)", ink});
+  }
+  top_legend(*pls, legend);
 }
 
 void plot_power_spectrum(const fields::RunAnalysis& a, const std::string& png) {
@@ -248,7 +255,10 @@ void plot_core_fraction(const fields::RunAnalysis& a, const std::string& png) {
   int k = 0;
   for (const auto& band : core.bands) {
     if (band.rotations.size() < 2) continue;
+    plot_series(*pls, band.rotations, band.minimum, series(k));
+    pls->lsty(3);
     plot_series(*pls, band.rotations, band.fraction, series(k++));
+    pls->lsty(1);
   }
   PLFLT xs[2] = {r.front(), r.back()}, ys[2] = {core.threshold, core.threshold};
   pls->col0(ink);
@@ -256,8 +266,8 @@ void plot_core_fraction(const fields::RunAnalysis& a, const std::string& png) {
   pls->line(2, xs, ys);
   pls->lsty(1);
   const std::string loss = std::isnan(core.loss_rotations) ? "no overall loss" : "all cores lost at " + fixed(core.loss_rotations, 1) + " rot";
-  top_legend(*pls, {{"one curve per L-band", ink}, {"dashed: threshold " + fixed(core.threshold, 2), ink},
-                    {loss, series(3)}});
+  top_legend(*pls, {{"a colour per L-band: solid its central minimum, dotted its mean", ink},
+                    {"dashed: threshold " + fixed(core.threshold, 2), ink}, {loss + " (from the minima)", series(3)}});
 }
 
 void plot_drum_snapshot(const fields::RunAnalysis& a, const std::string& png) {

@@ -18,14 +18,40 @@ std::string num(double v, const char* format = "%.3g") {
 
 std::string percent(double share) { return num(100 * share, "%.1f") + " %"; }
 
+// Where each origin band's grains went by the last snapshot, and what each last band is made of.
+void tracking_lines(std::ostringstream& md, const fields::Tracking& t) {
+  const char k = fields::letter(t.kind);
+  md << "  - origin: the " << t.origin_bands.size() << " " << k << "-bands at rotation " << num(t.origin_rotations)
+     << " (their " << (t.kind == fields::BandKind::large ? "large" : "small") << " grains)\n";
+  if (t.later.empty()) return;
+  const auto& last = t.later.back();
+  for (std::size_t o = 0; o < last.destination.size(); ++o) {
+    md << "  - grains of origin " << k << "-band " << o + 1 << " at rotation " << num(last.rotations) << ": ";
+    for (std::size_t b = 0; b < last.destination[o].size(); ++b)
+      md << percent(last.destination[o][b]) << " in " << k << "-band " << b + 1 << (b + 1 < last.destination[o].size() ? ", " : "");
+    md << "\n";
+  }
+  for (std::size_t b = 0; b < last.by_origin.size(); ++b) {
+    md << "  - " << k << "-band " << b + 1 << " at rotation " << num(last.rotations) << " is made of: ";
+    for (std::size_t o = 0; o < last.by_origin[b].size(); ++o)
+      md << percent(last.by_origin[b][o]) << " from origin " << o + 1 << (o + 1 < last.by_origin[b].size() ? ", " : "");
+    md << "\n";
+  }
+}
+
 void numbers_for(std::ostringstream& md, const std::string& file, const fields::RunAnalysis& a) {
   const auto& s = a.segregation;
   const auto& c = a.coarsening;
   const auto& o = a.oscillation;
   if (file == "segregation.png") {
     md << "  - Delta_seg: first frame " << num(s.total.front()) << ", last " << num(s.total.back())
-       << "; Delta_left last " << num(s.left.back()) << ", Delta_right last " << num(s.right.back()) << "\n"
-       << "  - plateau of Delta_seg from rotation " << num(c.plateau_start_rotations) << "\n";
+       << "; Delta_left last " << num(s.left.back()) << ", Delta_right last " << num(s.right.back()) << "\n";
+    if (a.floor)
+      md << "  - a random mixture at these slice contents gives Delta_seg " << num(a.floor->total.back())
+         << " (the noise floor, last frame; first " << num(a.floor->total.front()) << "): Delta_seg exceeds it by "
+         << num(s.total.back() - a.floor->total.back()) << " at the end, by " << num(s.total.front() - a.floor->total.front())
+         << " at the start\n";
+    md << "  - plateau of Delta_seg from rotation " << num(c.plateau_start_rotations) << "\n";
   } else if (file == "band_count.png") {
     md << "  - bands in the last frame: " << c.count.back() << " (" << c.count_small.back() << " S, "
        << c.count_large.back() << " L); bands at the end walls: " << c.left_wall << " (left), " << c.right_wall
@@ -71,27 +97,13 @@ void numbers_for(std::ostringstream& md, const std::string& file, const fields::
       if (b.had_core && b.rotations.size() >= lasting)
         md << "    - L-band track " << b.track << " (rotations " << num(b.rotations.front()) << " to "
            << num(b.rotations.back()) << "): "
-           << (std::isnan(b.loss_rotations) ? std::string("kept its core to the end of the band")
-                                             : "core lost at rotation " + num(b.loss_rotations))
+           << (std::isnan(b.loss_rotations) ? std::string("its core's central minimum stayed above the threshold to the end")
+                                             : "core lost (central minimum) at rotation " + num(b.loss_rotations))
+           << "; from its mean: " << (std::isnan(b.mean_loss_rotations) ? std::string("kept") : "lost at rotation " + num(b.mean_loss_rotations))
            << "\n";
   } else if (file == "large_by_origin.png" && a.tracking) {
-    const auto& t = *a.tracking;
-    md << "  - origin: the " << t.origin_bands.size() << " L-bands at rotation " << num(t.origin_rotations) << "\n";
-    if (!t.later.empty()) {
-      const auto& last = t.later.back();
-      for (std::size_t k = 0; k < last.destination.size(); ++k) {
-        md << "  - grains of origin L-band " << k + 1 << " at rotation " << num(last.rotations) << ": ";
-        for (std::size_t b = 0; b < last.destination[k].size(); ++b)
-          md << percent(last.destination[k][b]) << " in L-band " << b + 1 << (b + 1 < last.destination[k].size() ? ", " : "");
-        md << "\n";
-      }
-      for (std::size_t b = 0; b < last.by_origin.size(); ++b) {
-        md << "  - L-band " << b + 1 << " at rotation " << num(last.rotations) << " is made of: ";
-        for (std::size_t k = 0; k < last.by_origin[b].size(); ++k)
-          md << percent(last.by_origin[b][k]) << " from origin " << k + 1 << (k + 1 < last.by_origin[b].size() ? ", " : "");
-        md << "\n";
-      }
-    }
+    tracking_lines(md, *a.tracking);
+    if (a.small_tracking) tracking_lines(md, *a.small_tracking);
   }
 }
 

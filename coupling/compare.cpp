@@ -149,7 +149,7 @@ FieldAnalysis analyse_field(const fields::RunFields& f, const CompareOptions& o,
   FieldAnalysis a;
   const fields::SpaceTimeField& c = f.small;
   a.segregation = fields::segregation_series(c);
-  a.bands = fields::detect_band_frames(c, o.oscillation.bands);
+  a.bands = fields::band_frames(f, o.oscillation.bands);
   a.history = fields::follow_bands(a.bands, c.rotations);
   a.coarsening = fields::coarsening(a.bands, c.rotations, a.segregation.total, o.coarsening);
   if (f.core) {

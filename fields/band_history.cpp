@@ -1,5 +1,8 @@
 #include "fields/band_history.hpp"
 
+#include <algorithm>
+#include <cmath>
+#include <limits>
 #include <stdexcept>
 
 namespace drumseg::fields {
@@ -84,6 +87,52 @@ BandHistory follow_bands(const std::vector<std::vector<Band>>& frames, const std
     h.track_of.push_back(std::move(ids));
   }
   return h;
+}
+
+namespace {
+
+// The same bands: as many, of the same kinds in order, each overlapping its counterpart.
+bool same_bands(const std::vector<Band>& a, const std::vector<Band>& b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t k = 0; k < a.size(); ++k)
+    if (!overlap(a[k], b[k])) return false;
+  return true;
+}
+
+}  // namespace
+
+std::vector<std::vector<Band>> lasting_band_frames(const SpaceTimeField& c, const SpaceTimeField& sd,
+                                                   const BandOptions& options) {
+  c.check("lasting_band_frames");
+  if (sd.values.size() != c.values.size()) throw std::invalid_argument("lasting_band_frames: sd and counts differ in size");
+  const SpaceTimeField profile = smoothed(c, options);
+  BandOptions in_time = options;
+  in_time.smooth_slices = 1;
+  const SpaceTimeField sums = smoothed(c, in_time);
+  const std::size_t nt = c.n_t(), nz = c.n_z();
+  std::vector<signed char> previous(nz, 0);
+  std::vector<std::vector<Band>> frames;
+  for (std::size_t t = 0; t < nt; ++t) {
+    const RunNoise noise{sums.row(t), sd.row(t), options.min_significance, options.keep_significance,
+                         t > 0 ? std::span<const signed char>(previous) : std::span<const signed char>()};
+    frames.push_back(detect_bands(profile.row(t), profile.z, profile.length, options.min_width_slices, &noise));
+    std::fill(previous.begin(), previous.end(), 0);
+    for (const Band& b : frames.back())
+      for (std::size_t j = b.first_slice; j <= b.last_slice; ++j) previous[j] = b.kind == BandKind::small ? 1 : 2;
+  }
+  // A change that is undone within min_life_rotations was noise: those frames keep the bands before it.
+  const double frame_dt = nt > 1 ? (c.rotations.back() - c.rotations.front()) / static_cast<double>(nt - 1) : 1.0;
+  const auto life = static_cast<std::size_t>(std::max(1.0, std::round(options.min_life_rotations / frame_dt)));
+  for (std::size_t t = 1; t < nt; ++t) {
+    if (same_bands(frames[t], frames[t - 1])) continue;
+    for (std::size_t g = t + 1; g < nt && g <= t + life; ++g)
+      if (same_bands(frames[g], frames[t - 1])) {
+        for (std::size_t k = t; k < g; ++k) frames[k] = frames[t - 1];
+        t = g;
+        break;
+      }
+  }
+  return frames;
 }
 
 }  // namespace drumseg::fields

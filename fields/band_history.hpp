@@ -44,4 +44,13 @@ struct BandHistory {
 
 BandHistory follow_bands(const std::vector<std::vector<Band>>& frames, const std::vector<double>& rotations);
 
+// Bands of every frame of counts c that stand out from counting noise (sd: a random mixture's
+// standard deviation of each slice's count, fields/noise_floor.hpp; BandOptions' min_significance
+// for a new band, keep_significance for one over a band of its kind of the frame before) and last:
+// a change of the frame's bands undone within BandOptions::min_life_rotations (a band that vanishes
+// and returns, two that join and part again, one that appears and goes) was noise, and the frames
+// in between keep the bands before it.
+std::vector<std::vector<Band>> lasting_band_frames(const SpaceTimeField& c, const SpaceTimeField& sd,
+                                                   const BandOptions& options);
+
 }  // namespace drumseg::fields

@@ -1,6 +1,8 @@
 #include "fields/bands.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 #include <numeric>
 #include <stdexcept>
 
@@ -26,6 +28,52 @@ std::vector<Run> runs_of(std::span<const double> p, double mean) {
   return runs;
 }
 
+// Joins run i with its neighbours, which are of the other kind (runs alternate).
+void absorb(std::vector<Run>& runs, std::size_t i) {
+  const std::size_t lo = i == 0 ? 0 : i - 1;
+  const std::size_t hi = std::min(runs.size() - 1, i + 1);
+  Run joined{runs[i == 0 ? hi : lo].kind, runs[lo].first, runs[hi].last};
+  runs.erase(runs.begin() + static_cast<std::ptrdiff_t>(lo), runs.begin() + static_cast<std::ptrdiff_t>(hi) + 1);
+  runs.insert(runs.begin() + static_cast<std::ptrdiff_t>(lo), joined);
+}
+
+double run_significance(const Run& r, const RunNoise& noise, double mean) {
+  double sum = 0, var = 0;
+  for (std::size_t i = r.first; i <= r.last; ++i) {
+    sum += noise.values[i] - mean;
+    var += noise.sd[i] * noise.sd[i];
+  }
+  return var > 0 ? std::abs(sum) / std::sqrt(var) : std::numeric_limits<double>::infinity();
+}
+
+// What run r needs: less when it lies over a band of its kind of the frame before.
+double run_threshold(const Run& r, const RunNoise& noise) {
+  if (noise.previous.empty()) return noise.min_significance;
+  const signed char own = r.kind == BandKind::small ? 1 : 2;
+  for (std::size_t i = r.first; i <= r.last; ++i)
+    if (noise.previous[i] == own) return noise.keep_significance;
+  return noise.min_significance;
+}
+
+// Absorbs the run furthest below its threshold while one is; the runs' significances.
+std::vector<double> absorb_insignificant_runs(std::vector<Run>& runs, const RunNoise& noise) {
+  const double mean =
+      std::accumulate(noise.values.begin(), noise.values.end(), 0.0) / static_cast<double>(noise.values.size());
+  std::vector<double> z;
+  while (true) {
+    z.clear();
+    std::size_t weakest = 0;
+    double worst = 0;
+    for (std::size_t r = 0; r < runs.size(); ++r) {
+      z.push_back(run_significance(runs[r], noise, mean));
+      const double shortfall = run_threshold(runs[r], noise) - z.back();
+      if (shortfall > worst) worst = shortfall, weakest = r;
+    }
+    if (runs.size() == 1 || worst <= 0) return z;
+    absorb(runs, weakest);
+  }
+}
+
 // Flipping the narrowest short run joins it with its neighbours (runs alternate in kind);
 // repeat until every run is wide enough or one run is left.
 void absorb_narrow_runs(std::vector<Run>& runs, std::size_t min_width) {
@@ -33,12 +81,7 @@ void absorb_narrow_runs(std::vector<Run>& runs, std::size_t min_width) {
     const auto narrowest = std::min_element(runs.begin(), runs.end(),
                                             [](const Run& a, const Run& b) { return a.size() < b.size(); });
     if (narrowest->size() >= min_width) return;
-    const auto i = static_cast<std::size_t>(narrowest - runs.begin());
-    const std::size_t lo = i == 0 ? 0 : i - 1;
-    const std::size_t hi = std::min(runs.size() - 1, i + 1);
-    Run joined{runs[i == 0 ? hi : lo].kind, runs[lo].first, runs[hi].last};
-    runs.erase(runs.begin() + static_cast<std::ptrdiff_t>(lo), runs.begin() + static_cast<std::ptrdiff_t>(hi) + 1);
-    runs.insert(runs.begin() + static_cast<std::ptrdiff_t>(lo), joined);
+    absorb(runs, static_cast<std::size_t>(narrowest - runs.begin()));
   }
 }
 
@@ -66,12 +109,19 @@ std::vector<double> moving_average(std::span<const double> x, std::size_t stride
 }  // namespace
 
 std::vector<Band> detect_bands(std::span<const double> profile, std::span<const double> z, double length,
-                               int min_width_slices) {
+                               int min_width_slices, const RunNoise* noise) {
   if (profile.empty() || profile.size() != z.size())
     throw std::invalid_argument("detect_bands: profile and slice centres differ in size or are empty");
   const double mean = std::accumulate(profile.begin(), profile.end(), 0.0) / static_cast<double>(profile.size());
   std::vector<Run> runs = runs_of(profile, mean);
   absorb_narrow_runs(runs, static_cast<std::size_t>(std::max(1, min_width_slices)));
+  std::vector<double> significance(runs.size(), std::numeric_limits<double>::infinity());
+  if (noise) {
+    if (noise->values.size() != profile.size() || noise->sd.size() != profile.size())
+      throw std::invalid_argument("detect_bands: noise and profile differ in size");
+    significance = absorb_insignificant_runs(runs, *noise);
+    if (runs.size() == 1) return {};  // nothing stands out: a mixed bed
+  }
   std::vector<Band> bands;
   for (std::size_t r = 0; r < runs.size(); ++r) {
     Band b;
@@ -80,6 +130,7 @@ std::vector<Band> detect_bands(std::span<const double> profile, std::span<const 
     b.last_slice = runs[r].last;
     b.lower = r == 0 ? 0.0 : bands.back().upper;
     b.upper = r + 1 == runs.size() ? length : crossing(profile, z, runs[r].last, mean);
+    b.significance = significance[r];
     bands.push_back(b);
   }
   return bands;

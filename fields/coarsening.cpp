@@ -18,11 +18,12 @@ Coarsening coarsening(const std::vector<std::vector<Band>>& frames, const std::v
     c.count.push_back(static_cast<int>(bands.size()));
     c.count_small.push_back(static_cast<int>(small));
     c.count_large.push_back(static_cast<int>(bands.size()) - static_cast<int>(small));
+    if (bands.empty()) continue;  // a mixed frame (noisy counts with nothing standing out)
     left_small += bands.front().kind == BandKind::small;
     right_small += bands.back().kind == BandKind::small;
   }
-  c.left_wall = letter(frames.back().front().kind);
-  c.right_wall = letter(frames.back().back().kind);
+  c.left_wall = frames.back().empty() ? '-' : letter(frames.back().front().kind);
+  c.right_wall = frames.back().empty() ? '-' : letter(frames.back().back().kind);
   c.left_wall_small_share = left_small / static_cast<double>(n);
   c.right_wall_small_share = right_small / static_cast<double>(n);
 

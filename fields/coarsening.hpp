@@ -24,7 +24,7 @@ struct Coarsening {
   double plateau_start_rotations = 0;
   double arrest_rotations = 0;
   bool arrested = false;
-  char left_wall = '?', right_wall = '?';  // kind of the band at each end wall, last frame
+  char left_wall = '?', right_wall = '?';  // kind of the band at each end wall, last frame; '-' if it has none
   double left_wall_small_share = 0, right_wall_small_share = 0;  // share of frames with an S-band there
 };
 

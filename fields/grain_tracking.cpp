@@ -36,11 +36,11 @@ std::vector<Snapshot> read_snapshots(const h5::File& run) {
   return out;
 }
 
-int large_band_at(double z, const std::vector<Band>& bands) {
+int band_at(double z, const std::vector<Band>& bands, BandKind kind) {
   int best = -1, index = 0;
   double best_distance = std::numeric_limits<double>::infinity();
   for (const Band& b : bands) {
-    if (b.kind != BandKind::large) continue;
+    if (b.kind != kind) continue;
     const double d = z < b.lower ? b.lower - z : (z > b.upper ? z - b.upper : 0.0);
     if (d < best_distance) {
       best_distance = d;
@@ -53,10 +53,10 @@ int large_band_at(double z, const std::vector<Band>& bands) {
 
 namespace {
 
-std::vector<Band> large_only(const std::vector<Band>& bands) {
+std::vector<Band> of_kind(const std::vector<Band>& bands, BandKind kind) {
   std::vector<Band> out;
   for (const Band& b : bands)
-    if (b.kind == BandKind::large) out.push_back(b);
+    if (b.kind == kind) out.push_back(b);
   return out;
 }
 
@@ -73,32 +73,34 @@ std::vector<std::vector<double>> normalised_rows(std::vector<std::vector<double>
 }  // namespace
 
 Tracking track_grains(const std::vector<Snapshot>& snaps, std::size_t origin,
-                      const std::vector<std::vector<Band>>& bands_per_snapshot) {
+                      const std::vector<std::vector<Band>>& bands_per_snapshot, BandKind kind) {
   if (origin >= snaps.size() || bands_per_snapshot.size() != snaps.size())
     throw std::invalid_argument("track_grains: origin or band list does not match the snapshots");
+  const std::uint8_t species = kind == BandKind::large ? 1 : 0;
   Tracking t;
+  t.kind = kind;
   const Snapshot& o = snaps[origin];
   t.origin_rotations = o.rotations;
-  t.origin_bands = large_only(bands_per_snapshot[origin]);
+  t.origin_bands = of_kind(bands_per_snapshot[origin], kind);
   const std::size_t n_origin = t.origin_bands.size();
   std::unordered_map<std::int64_t, int> origin_by_id;
   for (std::size_t i = 0; i < o.z.size(); ++i) {
-    const int band = o.species[i] == 1 ? large_band_at(o.z[i], bands_per_snapshot[origin]) : -1;
+    const int band = o.species[i] == species ? band_at(o.z[i], bands_per_snapshot[origin], kind) : -1;
     t.origin_of.push_back(band);
     if (band >= 0) origin_by_id.emplace(o.id[i], band);
   }
   for (std::size_t s = origin + 1; s < snaps.size(); ++s) {
     Composition c;
     c.rotations = snaps[s].rotations;
-    c.large_bands = large_only(bands_per_snapshot[s]);
-    std::vector<std::vector<double>> counts(c.large_bands.size(), std::vector<double>(n_origin, 0.0));
+    c.bands = of_kind(bands_per_snapshot[s], kind);
+    std::vector<std::vector<double>> counts(c.bands.size(), std::vector<double>(n_origin, 0.0));
     for (std::size_t i = 0; i < snaps[s].z.size(); ++i) {
       const auto found = origin_by_id.find(snaps[s].id[i]);
       if (found == origin_by_id.end()) continue;
-      const int band = large_band_at(snaps[s].z[i], bands_per_snapshot[s]);
+      const int band = band_at(snaps[s].z[i], bands_per_snapshot[s], kind);
       if (band >= 0) counts[static_cast<std::size_t>(band)][static_cast<std::size_t>(found->second)] += 1;
     }
-    std::vector<std::vector<double>> transposed(n_origin, std::vector<double>(c.large_bands.size(), 0.0));
+    std::vector<std::vector<double>> transposed(n_origin, std::vector<double>(c.bands.size(), 0.0));
     for (std::size_t b = 0; b < counts.size(); ++b)
       for (std::size_t k = 0; k < n_origin; ++k) transposed[k][b] = counts[b][k];
     c.by_origin = normalised_rows(std::move(counts));

@@ -27,7 +27,8 @@ RunAnalysis analyse_run(const h5::File& run, const RunAnalysisOptions& options,
   a.fields = read_run_fields(run);
   const SpaceTimeField& c = a.fields.small;
   a.segregation = segregation_series(c);
-  a.bands = detect_band_frames(c, options.oscillation.bands);
+  if (a.fields.noise) a.floor = segregation_floor(*a.fields.noise);
+  a.bands = band_frames(a.fields, options.oscillation.bands);
   a.history = follow_bands(a.bands, c.rotations);
   a.coarsening = coarsening(a.bands, c.rotations, a.segregation.total, options.coarsening);
   if (a.fields.core) {
@@ -42,7 +43,12 @@ RunAnalysis analyse_run(const h5::File& run, const RunAnalysisOptions& options,
     a.snapshot_frame.push_back(nearest_frame(c.rotations, s.rotations));
     snapshot_bands.push_back(a.bands[a.snapshot_frame.back()]);
   }
-  if (std::isnan(options.origin_rotations)) {
+  // The scene's label time is the origin it asks for (run C's 40 rotations, the paper's fig. 5a).
+  double origin_rotations = options.origin_rotations;
+  if (std::isnan(origin_rotations) && run.has_attr("/scene", "output.label_time") &&
+      run.attr_double("/scene", "output.label_time") > 0)
+    origin_rotations = run.attr_double("/scene", "output.label_time");
+  if (std::isnan(origin_rotations)) {
     // Bands exist once Delta_seg has grown to half its final value; before that the "bands" of a
     // frame are the noise of a mixed bed.
     const double half = 0.5 * a.segregation.total.back();
@@ -57,10 +63,12 @@ RunAnalysis analyse_run(const h5::File& run, const RunAnalysisOptions& options,
   } else {
     std::vector<double> times;
     for (const Snapshot& s : a.snapshots) times.push_back(s.rotations);
-    a.origin_snapshot = nearest_frame(times, options.origin_rotations);
+    a.origin_snapshot = nearest_frame(times, origin_rotations);
   }
   if (large_count(snapshot_bands[a.origin_snapshot]) > 0)
     a.tracking = track_grains(a.snapshots, a.origin_snapshot, snapshot_bands);
+  if (snapshot_bands[a.origin_snapshot].size() > large_count(snapshot_bands[a.origin_snapshot]))
+    a.small_tracking = track_grains(a.snapshots, a.origin_snapshot, snapshot_bands, BandKind::small);
   return a;
 }
 

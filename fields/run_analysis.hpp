@@ -18,9 +18,10 @@ namespace drumseg::fields {
 struct RunAnalysisOptions {
   OscillationOptions oscillation;
   CoarseningOptions coarsening;
-  // Rotation of the snapshot whose L-bands define the grains' origin; NaN: among the snapshots
-  // taken once Delta_seg has reached half its final value (bands have formed), the earliest with
-  // the most L-bands (before mergings have removed any).
+  // Rotation of the snapshot whose bands define the grains' origin; NaN: the scene's
+  // output.label_time when it is positive, else among the snapshots taken once Delta_seg has
+  // reached half its final value (bands have formed), the earliest with the most L-bands (before
+  // mergings have removed any).
   double origin_rotations = std::numeric_limits<double>::quiet_NaN();
   // Core threshold; NaN: the mixture's small-grain volume fraction.
   double core_threshold = std::numeric_limits<double>::quiet_NaN();
@@ -29,14 +30,17 @@ struct RunAnalysisOptions {
 struct RunAnalysis {
   RunFields fields;
   SegregationSeries segregation;
-  std::vector<std::vector<Band>> bands;  // per frame
+  // A random mixture's Delta_seg at the run's own slice contents (DEM runs; fields/noise_floor.hpp).
+  std::optional<SegregationFloor> floor;
+  std::vector<std::vector<Band>> bands;  // per frame; on DEM counts, those that stand out from the noise and last
   BandHistory history;
   Coarsening coarsening;
   std::optional<CoreSummary> core;
   Oscillation oscillation;
   std::vector<Snapshot> snapshots;
   std::vector<std::size_t> snapshot_frame;  // the field frame nearest each snapshot
-  std::optional<Tracking> tracking;
+  std::optional<Tracking> tracking;        // large grains by L-band
+  std::optional<Tracking> small_tracking;  // small grains by S-band
   std::size_t origin_snapshot = 0;
 };
 

@@ -1,5 +1,7 @@
 #include "fields/run_fields.hpp"
 
+#include "fields/band_history.hpp"
+
 #include <cmath>
 #include <cstdint>
 #include <stdexcept>
@@ -66,11 +68,25 @@ RunFields read_run_fields(const h5::File& run) {
       throw std::runtime_error(run.path() + ": core field has fewer frames than the concentration");
     trim(*out.core);
   }
+  if (!run.exists("/fields/c_small") && run.exists("/fields/n_large")) {
+    SpaceTimeField large = with_values(shape, as_doubles(run.read<std::int32_t>("/fields/n_large")));
+    if (large.values.size() < frames * shape.n_z())
+      throw std::runtime_error(run.path() + ": /fields/n_large has fewer frames than /fields/n_small");
+    trim(large);
+    const double rs = run.attr_double("/scene", "grains.small_radius");
+    const double rl = run.attr_double("/scene", "grains.large_radius");
+    out.noise = mixture_noise(out.small, large, rs * rs * rs, rl * rl * rl);
+  }
   if (run.has_attr("/scene", "grains.volume_ratio")) {
     const double ratio = run.attr_double("/scene", "grains.volume_ratio");
     out.mixed_small_fraction = ratio / (1 + ratio);
   }
   return out;
+}
+
+std::vector<std::vector<Band>> band_frames(const RunFields& fields, const BandOptions& options) {
+  return fields.noise ? lasting_band_frames(fields.small, fields.noise->sd, options)
+                      : detect_band_frames(fields.small, options);
 }
 
 }  // namespace drumseg::fields

@@ -43,13 +43,16 @@ TEST_F(Compare, TheParticleColumnGivesTheSyntheticRunsKnownValues) {
   const fields::h5::File run = fields::h5::File::open(path_.string(), fields::h5::File::Mode::read_only);
   const CompareTable t = compare_run(run);
   ASSERT_EQ(t.columns.size(), 1u);
-  // One merging. The detection absorbs a band narrower than 2 slices, which the middle band
-  // (20 slices at rotation 0, shrinking linearly to none at 15) becomes at rotation 13.5; the
-  // 3-frame smoothing moves it by at most one frame (0.1 rotation) either way.
+  // One merging. The middle band (20 slices at rotation 0, shrinking linearly to none at 15) is
+  // absorbed once it no longer stands out from a random mixture's counts: its slices hold 21 small
+  // grains over the mean against a random mixture's sd of 8.1, a significance of 2.6 sqrt(w) for w
+  // slices, and the run found on the 3-slice average takes in parts of its neighbours, so it falls
+  // below a continuing band's threshold 3 at 2 to 3 slices wide: rotations 12.75 to 13.5 (the
+  // 3-frame smoothing moves it by one frame, 0.1 rotation, either way).
   const Cell& merge = row(t, "merging").cells[0];
   ASSERT_TRUE(merge.available);
   ASSERT_EQ(merge.numbers.size(), 1u) << merge.text;
-  EXPECT_GE(merge.numbers[0], 13.5 - 0.1);
+  EXPECT_GE(merge.numbers[0], 12.75 - 0.1);
   EXPECT_LE(merge.numbers[0], 15.0 + 0.1);
   // Core loss: the core fraction 0.8 - 0.02 r reaches the threshold 0.5 at rotation 15. The
   // band's mean takes in its edge slices, richer in small grains (about 2 of 70 slices at up to

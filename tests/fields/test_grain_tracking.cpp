@@ -52,7 +52,7 @@ TEST(GrainTracking, CompositionAfterAMerging) {
   ASSERT_EQ(t.origin_bands.size(), 3u);
   ASSERT_EQ(t.later.size(), 1u);
   const Composition& c = t.later[0];
-  ASSERT_EQ(c.large_bands.size(), 2u);
+  ASSERT_EQ(c.bands.size(), 2u);
   // Left final band: 4 left grains + 1 middle grain.
   EXPECT_DOUBLE_EQ(c.by_origin[0][0], 4.0 / 5);
   EXPECT_DOUBLE_EQ(c.by_origin[0][1], 1.0 / 5);
@@ -65,6 +65,33 @@ TEST(GrainTracking, CompositionAfterAMerging) {
   EXPECT_DOUBLE_EQ(c.destination[1][1], 0.75);
   EXPECT_DOUBLE_EQ(c.destination[0][0], 1.0);
   EXPECT_EQ(t.origin_of.back(), -1);  // the small grain has no origin
+}
+
+// An S-band that is not at a wall splits and feeds both neighbours (paper, run A): small grains
+// 0-3 in the left S-band, 4-7 in the middle one, 8-11 in the right; the middle S-band is gone later,
+// two of its grains in each neighbour. Large grains are not counted.
+TEST(GrainTracking, SmallGrainsOfASplittingSBand) {
+  const std::vector<Band> before{band(BandKind::small, 0, 1), band(BandKind::large, 1, 2), band(BandKind::small, 2, 3),
+                                 band(BandKind::large, 3, 4), band(BandKind::small, 4, 5)};
+  const std::vector<Band> after{band(BandKind::small, 0, 2), band(BandKind::large, 2, 3), band(BandKind::small, 3, 5)};
+  Snapshot s0, s1;
+  for (int g = 0; g < 12; ++g) {
+    for (Snapshot* s : {&s0, &s1}) s->id.push_back(g), s->species.push_back(0);
+    s0.z.push_back(0.5 + 2 * (g / 4) + 0.1 * (g % 4));
+    s1.z.push_back(g < 4 || g == 4 || g == 5 ? 0.5 + 0.1 * g : 4.0);
+  }
+  for (Snapshot* s : {&s0, &s1}) s->id.push_back(100), s->species.push_back(1), s->z.push_back(2.5);
+  s0.rotations = 40;
+  s1.rotations = 75;
+  const Tracking t = track_grains({s0, s1}, 0, {before, after}, BandKind::small);
+  EXPECT_EQ(t.kind, BandKind::small);
+  ASSERT_EQ(t.origin_bands.size(), 3u);
+  ASSERT_EQ(t.later[0].bands.size(), 2u);
+  EXPECT_DOUBLE_EQ(t.later[0].destination[1][0], 0.5);  // the middle S-band's grains: half left,
+  EXPECT_DOUBLE_EQ(t.later[0].destination[1][1], 0.5);  // half right
+  EXPECT_DOUBLE_EQ(t.later[0].destination[0][0], 1.0);
+  EXPECT_DOUBLE_EQ(t.later[0].destination[2][1], 1.0);
+  EXPECT_EQ(t.origin_of.back(), -1);  // the large grain
 }
 
 }  // namespace

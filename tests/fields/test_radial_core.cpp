@@ -67,5 +67,37 @@ TEST(RadialCore, EmptyCoreSlicesAreSkipped) {
   EXPECT_NEAR(s.bands[0].fraction[0], 0.9, 1e-12);
 }
 
+// The line through the core breaks at its thinnest point: 24 slices, S [0,6) L [6,18) S [18,24).
+// The L-band's core is 0.8 everywhere but at slice 12 (central), where it falls to 0.3 from
+// rotation 5 on; its mean stays above the threshold 0.5 (11 x 0.8 + 0.3) / 12 = 0.76, so only the
+// minimum tells the loss. A dip at slice 6 (its edge, outside the middle half) is not the centre's.
+TEST(RadialCore, LossFromTheCentralMinimum) {
+  CoreCase k;
+  for (SpaceTimeField* f : {&k.c, &k.core}) {
+    for (int j = 0; j < 24; ++j) f->z.push_back((j + 0.5) / 24.0);
+    f->length = 1;
+  }
+  for (int i = 0; i <= 10; ++i) {
+    for (SpaceTimeField* f : {&k.c, &k.core}) f->rotations.push_back(i);
+    for (int j = 0; j < 24; ++j) {
+      const bool small = j < 6 || j >= 18;
+      k.c.values.push_back(small ? 2.0 : 0.5);
+      k.core.values.push_back(small ? 1.0 : (j == 12 && i >= 5) || j == 6 ? 0.3 : 0.8);
+    }
+  }
+  const auto frames = detect_band_frames(k.c, BandOptions{1, 1, 2});
+  const CoreSummary s = radial_core(frames, follow_bands(frames, k.c.rotations), k.core, 0.5, 1);
+  ASSERT_EQ(s.bands.size(), 1u);
+  EXPECT_NEAR(s.bands[0].minimum[4], 0.8, 1e-12);  // the edge's dip is outside the central part
+  EXPECT_NEAR(s.bands[0].minimum[5], 0.3, 1e-12);
+  EXPECT_DOUBLE_EQ(s.bands[0].loss_rotations, 5);
+  EXPECT_TRUE(std::isnan(s.bands[0].mean_loss_rotations));
+  EXPECT_DOUBLE_EQ(s.loss_rotations, 5);
+  // Averaged over 3 frames, the centre reads (0.8 + 0.3 + 0.3) / 3 at rotation 5, still below 0.5,
+  // and (0.8 + 0.8 + 0.3) / 3 = 0.63 at rotation 4: the loss stays at 5.
+  const CoreSummary smooth = radial_core(frames, follow_bands(frames, k.c.rotations), k.core, 0.5, 3);
+  EXPECT_DOUBLE_EQ(smooth.bands[0].loss_rotations, 5);
+}
+
 }  // namespace
 }  // namespace drumseg::fields
