@@ -25,8 +25,12 @@
 # is continued by a different commit only if that commit records the fingerprint bitwise alike;
 # otherwise the driver refuses, naming both commits, so that one run file never mixes two programs.
 set -euo pipefail
-root=$(cd "$(dirname "$0")/.." && pwd)
+# DRUMSEG_ROOT: the repository, when this runs as the campaign folder's copy (--background).
+root=${DRUMSEG_ROOT:-$(cd "$(dirname "$0")/.." && pwd)}
+# DRUMSEG runs the scenes (a program kept apart, so that rebuilding the tree cannot change a run);
+# DRUMSEG_ANALYSER makes the compact copies and analyses (the newest analysis; rerun with --analyse).
 drumseg=${DRUMSEG:-$root/build/apps/drumseg}
+analyser=${DRUMSEG_ANALYSER:-$drumseg}
 
 die() { echo "reproduce: $*" >&2; exit 2; }
 
@@ -225,22 +229,28 @@ finish_one() {
   mkdir -p "$results"
   out=$results/$id.h5
   if [ -n "${keeps[$k]}" ]; then
-    "$drumseg" compact "$d/run.h5" "$d/compact.h5" --positions "${keeps[$k]}" --snapshot-every 1.99 > /dev/null
+    "$analyser" compact "$d/run.h5" "$d/compact.h5" --positions "${keeps[$k]}" --snapshot-every 1.99 > /dev/null
   else
-    "$drumseg" compact "$d/run.h5" "$d/compact.h5" --no-snapshots > /dev/null
+    "$analyser" compact "$d/run.h5" "$d/compact.h5" --no-snapshots > /dev/null
   fi
   h5repack -f SHUF -f GZIP=6 "$d/compact.h5" "$out.tmp" && mv "$out.tmp" "$out"
   rm -f "$d/compact.h5"
-  local spectrum="drumseg spectrum $id.h5 --json: $id.spectrum.json"
-  if ! "$drumseg" spectrum "$out" --json > "$results/$id.spectrum.json" 2> "$d/spectrum.log"; then
-    rm -f "$results/$id.spectrum.json"
-    spectrum="drumseg spectrum failed: $(tail -1 "$d/spectrum.log")"
-  fi
+  local analyses="" what
+  for what in spectrum analyse; do
+    local flag=--json
+    [ "$what" = analyse ] && flag=""
+    if "$analyser" "$what" "$out" $flag > "$results/$id.$what.json" 2> "$d/$what.log"; then
+      analyses+="drumseg $what $id.h5 $flag > $id.$what.json ($("$analyser" --version))"$'\n'
+    else
+      rm -f "$results/$id.$what.json"
+      analyses+="drumseg $what failed: $(tail -1 "$d/$what.log")"$'\n'
+    fi
+  done
   { echo "# $id"; echo; echo "Made by scripts/reproduce.sh from ${campaign#"$root"/}; commands (UTC date, commit):"; echo
-    sed 's/^/    /' "$d/commands"; echo; echo "Last progress line: $(cat "$d/done")"; echo; echo "$spectrum"; } > "$results/$id.md"
+    sed 's/^/    /' "$d/commands"; echo; echo "Last progress line: $(cat "$d/done")"; echo; echo "$analyses"; } > "$results/$id.md"
   if [ "$commit_results" = 1 ]; then
-    local files=("$results/$id.h5" "$results/$id.md")
-    [ -f "$results/$id.spectrum.json" ] && files+=("$results/$id.spectrum.json")
+    local files=("$results/$id.h5" "$results/$id.md") f
+    for f in "$results/$id.spectrum.json" "$results/$id.analyse.json"; do [ -f "$f" ] && files+=("$f"); done
     git -C "$root" add -- "${files[@]}"
     git -C "$root" commit -q -m "reproduce/$name: $id finished ($(sed 's/^drumseg run: //' "$d/done"))" -- "${files[@]}" ||
       echo "reproduce: $id: git commit failed" >&2
@@ -277,9 +287,10 @@ case $mode in
   list) printf '%s\n' "${ids[@]}"; exit 0 ;;
   status) status; exit 0 ;;
   stop)
-    [ -f "$dir/driver.pid" ] && kill -0 "$(cat "$dir/driver.pid")" 2>/dev/null || die "$name: no driver running (no live $dir/driver.pid)"
-    kill -TERM "$(cat "$dir/driver.pid")"
-    while kill -0 "$(cat "$dir/driver.pid")" 2>/dev/null; do sleep 0.5; done
+    pid=$(cat "$dir/driver.pid" 2>/dev/null || true)
+    [ -n "$pid" ] && kill -0 "$pid" 2>/dev/null || die "$name: no driver running (no live $dir/driver.pid)"
+    kill -TERM "$pid"
+    while kill -0 "$pid" 2>/dev/null; do sleep 0.5; done
     echo "reproduce: $name: stopped (its run checkpointed)"; exit 0 ;;
 esac
 
@@ -287,7 +298,11 @@ esac
 if [ "$background" = 1 ]; then
   args=("$campaign" --dir "$dir" --results "$results" --threads "$threads")
   [ "$commit_results" = 1 ] && args+=(--commit)
-  setsid nohup bash "$0" "${args[@]}" >> "$dir/driver.log" 2>&1 < /dev/null &
+  # The detached driver runs a copy: bash reads a script as it goes, so an edit of the tree's copy
+  # must not reach a driver that is running.
+  cp "$0" "$dir/driver.sh"
+  DRUMSEG_ROOT=$root DRUMSEG=$drumseg DRUMSEG_ANALYSER=$analyser \
+    setsid nohup bash "$dir/driver.sh" "${args[@]}" >> "$dir/driver.log" 2>&1 < /dev/null &
   echo "reproduce: $name: running in the background (pid $!); log $dir/driver.log; --status, --stop"
   exit 0
 fi

@@ -13,7 +13,7 @@ drive() { bash "$driver" "$campaign" --threads 1 "$@"; }
 drive --dir "$work/a" --results "$work/ra" > "$work/a.log" 2>&1 || fail "straight campaign: $(tail -3 "$work/a.log")"
 for id in tiny_s1 tiny_s2 tiny_rest_s3; do
   [ -f "$work/a/$id/done" ] || fail "$id: not done"
-  for f in "$id.h5" "$id.spectrum.json" "$id.md"; do [ -s "$work/ra/$f" ] || fail "results: no $f"; done
+  for f in "$id.h5" "$id.spectrum.json" "$id.analyse.json" "$id.md"; do [ -s "$work/ra/$f" ] || fail "results: no $f"; done
   h5diff -q "$work/a/$id/run.h5" "$work/ra/$id.h5" /fields /fields || fail "$id: the compact copy's fields differ"
 done
 # +keep=z: snapshots of z alone; without it, none.
