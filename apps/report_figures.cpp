@@ -265,7 +265,9 @@ void plot_core_fraction(const fields::RunAnalysis& a, const std::string& png) {
   pls->lsty(2);
   pls->line(2, xs, ys);
   pls->lsty(1);
-  const std::string loss = std::isnan(core.loss_rotations) ? "no overall loss" : "all cores lost at " + fixed(core.loss_rotations, 1) + " rot";
+  const std::string loss = !core.any_whole ? "no L-band's central minimum ever above the threshold"
+                            : std::isnan(core.loss_rotations) ? "no overall loss"
+                                                              : "all cores lost at " + fixed(core.loss_rotations, 1) + " rot";
   top_legend(*pls, {{"a colour per L-band: solid its central minimum, dotted its mean", ink},
                     {"dashed: threshold " + fixed(core.threshold, 2), ink}, {loss + " (from the minima)", series(3)}});
 }

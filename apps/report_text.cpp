@@ -88,7 +88,10 @@ void numbers_for(std::ostringstream& md, const std::string& file, const fields::
        << " mm, width amplitude " << num(o.large.width_amplitude * 1e3) << " mm; oscillates: " << o.large.oscillates
        << "\n";
   } else if (file == "core_fraction.png" && a.core) {
-    md << "  - threshold " << num(a.core->threshold) << "; overall core loss at rotation " << num(a.core->loss_rotations)
+    md << "  - threshold " << num(a.core->threshold) << "; "
+       << (a.core->any_whole ? "overall core loss (every L-band's central minimum at or below it to the end) at rotation " +
+                                   num(a.core->loss_rotations)
+                             : std::string("no L-band's central minimum was ever above it: no core line through an L-band"))
        << "\n";
     // Bands that flicker for a few frames are noise at the detection threshold; list the lasting ones.
     const std::size_t lasting = std::max<std::size_t>(2, a.fields.small.n_t() / 10);
