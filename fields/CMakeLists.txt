@@ -17,6 +17,7 @@ add_library(drumseg_fields
   synthetic_run.cpp
   run_analysis.cpp
   xdmf.cpp
+  slice_noise.cpp
 )
 target_include_directories(drumseg_fields PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(drumseg_fields PUBLIC HDF5::HDF5 PkgConfig::FFTW3)
