@@ -31,11 +31,15 @@ void run_select(const coupling::FitCommandOptions& opt) {
     std::printf("%s\n", json.c_str());
     return;
   }
-  std::printf("%-18s %12s %14s %10s %5s\n", "model", "AIC(c_small)", "held-out err", "misfit", "k");
+  std::printf("%-18s %12s %14s %10s %5s  %s\n", "model", "AIC(c_small)", "held-out err", "misfit", "k", "fit");
   for (const coupling::Candidate& c : s.ranking) {
     if (c.ok)
-      std::printf("%-18s %12.6g %14.4g %10.4g %5d\n", c.model.c_str(), c.aic_small, c.fit.holdout_error, c.fit.misfit,
-                  c.parameters);
+      std::printf("%-18s %12.6g %14.4g %10.4g %5d  %s\n", c.model.c_str(), c.aic_small, c.fit.holdout_error, c.fit.misfit,
+                  c.parameters,
+                  !c.fit.converged ? "NOT converged: not ranked"
+                  : c.model == coupling::kFrozen ? "baseline, no dynamics"
+                  : c.fit.dynamics_determined() ? "dynamics determined"
+                                                : "dynamics not determined");
     else
       std::printf("%-18s failed: %s\n", c.model.c_str(), c.error.c_str());
   }

@@ -1,6 +1,13 @@
 #include "coupling/fit.hpp"
 
 #include "continuum/registry.hpp"
+#include "fields/slice_noise.hpp"
+
+// GCC 12 reports Eigen's AVX-512 reductions as (maybe) uninitialized (a false positive inside the
+// compiler's own intrinsics header) wherever they are inlined.
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#pragma GCC diagnostic ignored "-Wuninitialized"
+#include <Eigen/Dense>
 
 #include <algorithm>
 #include <cmath>
@@ -22,7 +29,7 @@ std::string rotations_text(const Observations& obs) {
 }
 
 // The parameters each model fits (docs/coupling.md, Fit); the rest are held at their start values.
-std::vector<FittedParameter> fitted_parameters(const Model& m, const Observations& obs) {
+std::vector<FittedParameter> fitted_parameters(const Model& m, const Observations& obs, const FitOptions& options) {
   std::vector<std::string> names{"D0", "xi", "eta"};
   if (m.name() == "aranson_tsimring") {
     names.insert(names.end(), {"theta_c", "alpha", "gamma"});
@@ -32,8 +39,12 @@ std::vector<FittedParameter> fitted_parameters(const Model& m, const Observation
     names.insert(names.end(), {"chi", "core_range", "exchange_rate"});
     if (obs.core) names.push_back("core_lifetime");
   }
+  const bool plateau = options.plateau == Plateau::fitted || (options.plateau == Plateau::automatic && !obs.small.sigma.empty());
+  if (plateau) names.push_back("phi_amp");
+  if (options.fitted) names = *options.fitted;
   std::vector<FittedParameter> out;
   for (const std::string& n : names) {
+    if (m.parameter_index(n) < 0) throw std::invalid_argument("fitted parameter " + n + ": not a parameter of " + std::string(m.name()));
     const Parameter& q = m.parameter_list().at(m.parameter_index(n));
     using S = FittedParameter::Scale;
     // core_mediated reads chi only through chi^2 (w scales with chi): the cost is flat in chi and in
@@ -121,6 +132,25 @@ double FittedParameter::lower_x() const {
   return -std::numeric_limits<double>::infinity();
 }
 
+double FittedParameter::reach(double x_hat) const {
+  return scale == Scale::log ? std::log(1000.0) : 10 * std::max(1.0, std::abs(x_hat));
+}
+
+const char* determination_name(Determination d) {
+  switch (d) {
+    case Determination::determined: return "determined";
+    case Determination::bounded: return "bounded";
+    case Determination::undetermined: break;
+  }
+  return "undetermined";
+}
+
+Determination determination_from_name(const std::string& name) {
+  for (Determination d : {Determination::determined, Determination::bounded, Determination::undetermined})
+    if (name == determination_name(d)) return d;
+  throw std::invalid_argument("not a determination: " + name);
+}
+
 namespace {
 
 int output_index(const Model& m, const std::string& name) {
@@ -174,7 +204,7 @@ FitProblem::FitProblem(const Observations& obs, const FitOptions& options)
       throw std::invalid_argument("--start " + name + ": not a parameter of " + options.model);
     model_->set_parameter(name, value);
   }
-  fitted_ = fitted_parameters(*model_, obs);
+  fitted_ = fitted_parameters(*model_, obs, options);
   for (const FittedParameter& p : fitted_) {
     const double v = model_->parameter_values()[model_->parameter_index(p.name)];
     if (p.scale != FittedParameter::Scale::linear && !(v > 0))
@@ -188,6 +218,24 @@ FitProblem::FitProblem(const Observations& obs, const FitOptions& options)
   if (model_->name() == "core_mediated" && obs.core) field_names_.push_back("core_small"), observed_.push_back(&*obs.core);
   for (const ObservedField* f : observed_)
     if (!(f->noise > 0)) throw std::invalid_argument("the " + f->name + " field has no measurable noise (constant in time)");
+  frames_.push_back(window_.first);
+  frames_.insert(frames_.end(), window_.frames.begin(), window_.frames.end());
+  for (std::size_t k = 0; k < observed_.size(); ++k) {
+    std::vector<long> last(obs.cells, -1);
+    for (int f : frames_)
+      for (int i = 0; i < obs.cells; ++i) {
+        const std::size_t at = static_cast<std::size_t>(f) * obs.cells + i;
+        if (std::isnan(observed_[k]->values[at])) {
+          last[i] = -1;
+          continue;
+        }
+        const double sigma = observed_[k]->sigma_at(at);
+        if (!(sigma > 0)) throw std::invalid_argument("the " + observed_[k]->name + " field has an entry of zero noise");
+        entries_.push_back({sigma, last[i], observed_[k]->correlation});
+        last[i] = static_cast<long>(entries_.size()) - 1;
+      }
+    if (k == 0) small_residuals_ = entries_.size();
+  }
   const auto c = start_profile(obs, obs.small.values, t0(), options.start_half_width);
   profile_.resize(c.size());
   for (std::size_t i = 0; i < c.size(); ++i) profile_[i] = std::isnan(c[i]) ? 0.0 : (c[i] - obs.phi_mid) / obs.phi_amp;
@@ -236,16 +284,27 @@ continuum::Trajectory FitProblem::trajectory(const std::vector<double>& x, bool 
 
 std::vector<double> FitProblem::residuals(const continuum::Trajectory& tr) const {
   std::vector<double> r, out(obs_.cells);
+  r.reserve(entries_.size());
   for (std::size_t k = 0; k < observed_.size(); ++k) {
     const int which = output_index(*model_, field_names_[k]);
-    for (std::size_t j = 0; j < window_.frames.size(); ++j) {
-      model_->output_field(which, tr.times[j + 1], tr.y[j + 1].data(), out.data());
-      const double* o = observed_[k]->values.data() + static_cast<std::size_t>(window_.frames[j]) * obs_.cells;
+    for (std::size_t j = 0; j < frames_.size(); ++j) {
+      model_->output_field(which, tr.times[j], tr.y[j].data(), out.data());
+      const double* o = observed_[k]->values.data() + static_cast<std::size_t>(frames_[j]) * obs_.cells;
       for (int i = 0; i < obs_.cells; ++i)
-        if (!std::isnan(o[i])) r.push_back((out[i] - o[i]) / observed_[k]->noise);
+        if (!std::isnan(o[i])) r.push_back(out[i] - o[i]);
     }
   }
+  whiten(r);
   return r;
+}
+
+void FitProblem::whiten(std::vector<double>& r) const {
+  for (std::size_t m = 0; m < r.size(); ++m) r[m] /= entries_[m].sigma;
+  // Backwards, so that each entry's predecessor is still the unwhitened one.
+  for (std::size_t m = r.size(); m-- > 0;) {
+    const Entry& e = entries_[m];
+    if (e.previous >= 0 && e.rho > 0) r[m] = (r[m] - e.rho * r[static_cast<std::size_t>(e.previous)]) / std::sqrt(1 - e.rho * e.rho);
+  }
 }
 
 LeastSquaresEvaluation FitProblem::evaluate(const std::vector<double>& x, bool with_jacobian, JacobianMethod method) {
@@ -264,7 +323,7 @@ LeastSquaresEvaluation FitProblem::evaluate(const std::vector<double>& x, bool w
       std::vector<double> up = x, down = x;
       up[k] += h;
       down[k] -= h;
-      const auto ru = residuals(trajectory(up, false)), rd = residuals(trajectory(down, false));
+      const auto ru = residuals(trajectory(up, false)), rd = residuals(trajectory(down, false));  // whitened
       e.jacobian[k].resize(ru.size());
       for (std::size_t i = 0; i < ru.size(); ++i) e.jacobian[k][i] = (ru[i] - rd[i]) / (2 * h);
     }
@@ -324,10 +383,10 @@ LeastSquaresEvaluation FitProblem::evaluate(const std::vector<double>& x, bool w
     const double chain = k < np ? fitted_[k].dp_dx(p[k]) : 1.0;
     for (std::size_t f = 0; f < observed_.size(); ++f) {
       const int which = output_index(*model_, field_names_[f]);
-      for (std::size_t j = 0; j < window_.frames.size(); ++j) {
-        const double t = tr.times[j + 1];
-        const auto& y = tr.y[j + 1];
-        const auto& s = tr.dy_dp[k][j + 1];
+      for (std::size_t j = 0; j < frames_.size(); ++j) {
+        const double t = tr.times[j];
+        const auto& y = tr.y[j];
+        const auto& s = tr.dy_dp[k][j];
         double ymax = 1, smax = 0;
         for (std::size_t i = 0; i < y.size(); ++i) ymax = std::max(ymax, std::abs(y[i])), smax = std::max(smax, std::abs(s[i]));
         std::fill(dout.begin(), dout.end(), 0.0);
@@ -348,11 +407,12 @@ LeastSquaresEvaluation FitProblem::evaluate(const std::vector<double>& x, bool w
           model_->set_parameter(names[k], p[k]);
           for (int i = 0; i < obs_.cells; ++i) dout[i] += (plus[i] - minus[i]) / (2 * d);
         }
-        const double* o = observed_[f]->values.data() + static_cast<std::size_t>(window_.frames[j]) * obs_.cells;
+        const double* o = observed_[f]->values.data() + static_cast<std::size_t>(frames_[j]) * obs_.cells;
         for (int i = 0; i < obs_.cells; ++i)
-          if (!std::isnan(o[i])) col.push_back(dout[i] * chain / observed_[f]->noise);
+          if (!std::isnan(o[i])) col.push_back(dout[i] * chain);
       }
     }
+    whiten(col);
   }
   return e;
 }
@@ -364,6 +424,167 @@ std::string json_number(double v) {
   o << v;
   return o.str();
 }
+
+std::vector<double> profiled_covariance(const std::vector<std::vector<double>>& jacobian, std::size_t k, double scale) {
+  const std::size_t nx = jacobian.size(), n = nx ? jacobian[0].size() : 0, m = nx - k;
+  Eigen::MatrixXd j(n, nx);
+  for (std::size_t c = 0; c < nx; ++c)
+    for (std::size_t r = 0; r < n; ++r) j(static_cast<Eigen::Index>(r), static_cast<Eigen::Index>(c)) = jacobian[c][r];
+  const Eigen::MatrixXd a = j.transpose() * j;
+  const auto K = static_cast<Eigen::Index>(k), M = static_cast<Eigen::Index>(m);
+  Eigen::MatrixXd schur = a.topLeftCorner(K, K);
+  if (m > 0) {
+    // A_uu^+ from its eigen-decomposition; eigenvalues below 1e-12 of the largest are the
+    // directions of the start state the data do not see, dropped rather than inverted.
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eu(a.bottomRightCorner(M, M));
+    const Eigen::VectorXd lu = eu.eigenvalues();
+    const double cut = 1e-12 * std::max(lu.maxCoeff(), 0.0);
+    Eigen::VectorXd inv = Eigen::VectorXd::Zero(M);
+    for (Eigen::Index i = 0; i < M; ++i)
+      if (lu(i) > cut) inv(i) = 1 / lu(i);
+    const Eigen::MatrixXd w = eu.eigenvectors().transpose() * a.bottomLeftCorner(M, K);
+    schur -= w.transpose() * inv.asDiagonal() * w;
+  }
+  std::vector<double> cov(k * k, 0.0);
+  if (k == 0) return cov;
+  // In units of its diagonal, so that a flat direction is recognised whatever the parameters' scales.
+  Eigen::VectorXd d(K);
+  for (Eigen::Index i = 0; i < K; ++i) d(i) = schur(i, i) > 0 ? 1 / std::sqrt(schur(i, i)) : 0;
+  const Eigen::MatrixXd unit = d.asDiagonal() * schur * d.asDiagonal();
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(unit);
+  const Eigen::VectorXd l = es.eigenvalues();
+  const Eigen::MatrixXd v = es.eigenvectors();
+  std::vector<bool> flat(k, false);
+  Eigen::MatrixXd pinv = Eigen::MatrixXd::Zero(K, K);
+  for (Eigen::Index e = 0; e < K; ++e) {
+    // Relative to the unit diagonal: a direction constrained 1e6 times less than the parameters
+    // alone are (a correlation of 1 - 5e-13) is not determined in double precision.
+    if (l(e) > 1e-12) {
+      pinv += v.col(e) * v.col(e).transpose() / l(e);
+      continue;
+    }
+    for (Eigen::Index i = 0; i < K; ++i)
+      if (std::abs(v(i, e)) > 1e-3) flat[static_cast<std::size_t>(i)] = true;
+  }
+  for (std::size_t i = 0; i < k; ++i) {
+    if (d(static_cast<Eigen::Index>(i)) == 0) flat[i] = true;
+    for (std::size_t q = 0; q < k; ++q) {
+      const auto I = static_cast<Eigen::Index>(i), Q = static_cast<Eigen::Index>(q);
+      cov[i * k + q] = flat[i] || flat[q] ? (i == q ? std::numeric_limits<double>::infinity() : std::nan(""))
+                                          : scale * d(I) * pinv(I, Q) * d(Q);
+    }
+  }
+  return cov;
+}
+
+namespace {
+
+double squared_norm(const std::vector<double>& r) {
+  double s = 0;
+  for (double v : r) s += v * v;
+  return s;
+}
+
+// One side of the profile-likelihood interval of fitted variable a: the x_a at which the cost,
+// minimised over every other variable, rises by `rise` above `cost`; NaN when it does not within
+// the reach (or before x_a's bound). Bracketed by steps from the curvature's sigma, then secants.
+double profile_bound(FitProblem& problem, const LevenbergResult& best, std::size_t a, int side, double sigma,
+                     double rise, const FitOptions& options) {
+  const FittedParameter& q = problem.fitted()[a];
+  const double x_hat = best.x[a], reach = q.reach(x_hat), floor = q.lower_x();
+  const std::size_t nx = best.x.size();
+  std::vector<double> lower = problem.lower_bounds();
+  lower.erase(lower.begin() + static_cast<std::ptrdiff_t>(a));
+  // Warm starts: the other variables' linear response to a shift of x_a (the conditional mean).
+  const std::vector<std::vector<double>>& jac = best.at_x.jacobian;
+  std::vector<double> response(nx, 0.0);
+  {
+    const std::size_t n = jac[a].size();
+    Eigen::MatrixXd jo(n, nx - 1);
+    Eigen::VectorXd ja(n);
+    for (std::size_t r = 0; r < n; ++r) {
+      ja(static_cast<Eigen::Index>(r)) = jac[a][r];
+      for (std::size_t c = 0, o = 0; c < nx; ++c)
+        if (c != a) jo(static_cast<Eigen::Index>(r), static_cast<Eigen::Index>(o++)) = jac[c][r];
+    }
+    const Eigen::VectorXd shift = jo.completeOrthogonalDecomposition().solve(-ja);
+    for (std::size_t c = 0, o = 0; c < nx; ++c)
+      if (c != a) response[c] = shift(static_cast<Eigen::Index>(o++));
+  }
+  LevenbergOptions lm = options.levenberg;
+  lm.lower = lower;
+  lm.on_iteration = {};
+  // From a warm start a profile point converges in a few iterations where the parameter matters;
+  // where it does not, the minimisation wanders along the flat valley: stop and claim nothing.
+  lm.max_iterations = std::min(lm.max_iterations, 15);
+  // Continuation: each point starts from the previous point's optimum, or from it moved by the
+  // linear response, whichever costs less (the linear response of nearly collinear parameters
+  // can overshoot far into the nonlinear range).
+  std::vector<double> previous = best.x;
+  double previous_delta = 0;
+  const auto rise_at = [&](double delta) {
+    const double xa = x_hat + delta;
+    const LeastSquaresProblem sub = [&](const std::vector<double>& y, bool with_jacobian) {
+      std::vector<double> x(y);
+      x.insert(x.begin() + static_cast<std::ptrdiff_t>(a), xa);
+      LeastSquaresEvaluation e = problem.evaluate(x, with_jacobian, options.jacobian);
+      if (with_jacobian) e.jacobian.erase(e.jacobian.begin() + static_cast<std::ptrdiff_t>(a));
+      return e;
+    };
+    std::vector<double> plain, moved;
+    for (std::size_t c = 0; c < nx; ++c)
+      if (c != a) {
+        plain.push_back(previous[c]);
+        moved.push_back(std::max(previous[c] + response[c] * (delta - previous_delta), problem.lower_bounds()[c]));
+      }
+    const auto cost_of = [&](const std::vector<double>& y) {
+      try {
+        return squared_norm(sub(y, false).residual);
+      } catch (const std::exception&) {
+        return std::numeric_limits<double>::infinity();
+      }
+    };
+    try {
+      const LevenbergResult r = levenberg_marquardt(sub, cost_of(moved) < cost_of(plain) ? moved : plain, lm);
+      // A minimisation that did not converge overstates the profile: no bound is claimed from it.
+      if (!r.converged) return std::nan("");
+      for (std::size_t c = 0, o = 0; c < nx; ++c) previous[c] = c == a ? xa : r.x[o++];
+      previous_delta = delta;
+      return std::max(r.cost - best.cost, 0.0);
+    } catch (const std::exception&) {
+      return std::nan("");  // the model cannot be integrated there: no bound is claimed
+    }
+  };
+  const double limit = side > 0 ? reach : std::min(reach, x_hat - floor);
+  double inside = 0, inside_rise = 0;
+  double delta = std::isfinite(sigma) && sigma > 0 ? std::min(2 * sigma, limit) : limit / 8;
+  for (int step = 0; step < 6; ++step) {
+    const double r = rise_at(side * delta);
+    if (std::isnan(r)) return r;
+    if (r >= rise) {
+      // Secant refinements between the last point inside and this one, in sqrt(rise) (linear for
+      // a quadratic profile).
+      double outside = delta, outside_rise = r;
+      for (int refine = 0; refine < 2; ++refine) {
+        const double a0 = std::sqrt(inside_rise), a1 = std::sqrt(outside_rise), target = std::sqrt(rise);
+        const double guess = inside + (outside - inside) * (target - a0) / (a1 - a0);
+        const double rg = rise_at(side * guess);
+        if (std::isnan(rg)) break;
+        if (rg >= rise) outside = guess, outside_rise = rg;
+        else inside = guess, inside_rise = rg;
+      }
+      const double a0 = std::sqrt(inside_rise), a1 = std::sqrt(outside_rise);
+      return x_hat + side * (inside + (outside - inside) * (std::sqrt(rise) - a0) / (a1 - a0));
+    }
+    inside = delta, inside_rise = r;
+    if (delta >= limit) break;
+    // Grow towards the bound: by the quadratic extrapolation, at least doubling.
+    delta = std::min(limit, delta * std::max(2.0, 1.2 * std::sqrt(rise / std::max(r, 1e-12))));
+  }
+  return std::nan("");
+}
+
+}  // namespace
 
 FitRecord fit(const Observations& obs, const FitOptions& options) {
   FitProblem problem(obs, options);
@@ -383,20 +604,48 @@ FitRecord fit(const Observations& obs, const FitOptions& options) {
   rec.length = obs.length;
   for (const FittedParameter& q : problem.fitted()) rec.fitted.push_back(q.name);
   rec.values = problem.to_parameters(lm.x);
-  // Covariance s^2 (J^T J)^-1 in x; se(p) = |dp/dx| se(x) (first order: p se(log p) for log
-  // parameters), and the correlations are those of x.
+  // The whitened residuals are independent with one common scale s^2 = RSS / (n - nx): the noise
+  // in units of the noise model (1 when the random-mixture floor is the whole noise).
   const double s2 = n > nx ? lm.cost / static_cast<double>(n - nx) : std::nan("");
+  rec.noise_model = obs.small.sigma.empty() ? "frame differences" : "counts";
+  rec.noise_scale = std::sqrt(s2);
+  rec.frame_correlation = obs.small.correlation;
+  // Covariance in x with the start state profiled out; se(p) = |dp/dx| se(x) (first order), and
+  // the correlations are those of x.
+  const std::vector<double> cov = profiled_covariance(lm.at_x.jacobian, k, s2);
   rec.stderrs.assign(k, std::nan(""));
   rec.correlation.assign(k * k, std::nan(""));
-  try {
-    const auto inv = normal_inverse(lm.at_x.jacobian);
-    for (std::size_t a = 0; a < k; ++a) {
-      rec.stderrs[a] = std::sqrt(s2 * inv[a * nx + a]) * std::abs(problem.fitted()[a].dp_dx(rec.values[a]));
-      for (std::size_t b = 0; b < k; ++b)
-        rec.correlation[a * k + b] = inv[a * nx + b] / std::sqrt(inv[a * nx + a] * inv[b * nx + b]);
+  std::vector<double> sigma_x(k);
+  for (std::size_t a = 0; a < k; ++a) {
+    sigma_x[a] = std::sqrt(cov[a * k + a]);
+    rec.stderrs[a] = sigma_x[a] * std::abs(problem.fitted()[a].dp_dx(rec.values[a]));
+    for (std::size_t b = 0; b < k; ++b) rec.correlation[a * k + b] = cov[a * k + b] / std::sqrt(cov[a * k + a] * cov[b * k + b]);
+  }
+  // 2-sigma intervals: Delta chi^2 = 4 in units of s^2, by the profile or the curvature.
+  rec.interval_method = options.profile ? "profile" : "curvature";
+  for (std::size_t a = 0; a < k; ++a) {
+    const FittedParameter& q = problem.fitted()[a];
+    const double x_hat = lm.x[a], reach = q.reach(x_hat);
+    double lo, hi;
+    if (options.profile && std::isfinite(sigma_x[a])) {
+      // (A direction the curvature finds exactly flat is not profiled: undetermined.)
+      lo = profile_bound(problem, lm, a, -1, sigma_x[a], 4 * s2, options);
+      hi = profile_bound(problem, lm, a, +1, sigma_x[a], 4 * s2, options);
+    } else {
+      lo = x_hat - 2 * sigma_x[a];
+      hi = x_hat + 2 * sigma_x[a];
+      if (!(lo > x_hat - reach) || !(lo > q.lower_x())) lo = std::nan("");
+      if (!(hi < x_hat + reach)) hi = std::nan("");
     }
-  } catch (const std::runtime_error&) {
-    // A parameter the data do not determine: its standard error stays NaN (null in JSON).
+    // In p (reciprocal: the order of the bounds flips).
+    const auto to_p = [&](double x) { return std::isnan(x) || (q.lower_x() > -1e300 && !(x > 0)) ? std::nan("") : q.from_x(x); };
+    double pl = to_p(lo), pu = to_p(hi);
+    if (q.scale == FittedParameter::Scale::reciprocal) std::swap(pl, pu);
+    rec.lower.push_back(pl);
+    rec.upper.push_back(pu);
+    const int sides = !std::isnan(lo) + !std::isnan(hi);
+    rec.status.push_back(determination_name(sides == 2 ? Determination::determined
+                                                        : sides == 1 ? Determination::bounded : Determination::undetermined));
   }
   const continuum::Trajectory tr = problem.trajectory(lm.x, true);
   Model& m = problem.model();
@@ -407,11 +656,16 @@ FitRecord fit(const Observations& obs, const FitOptions& options) {
   rec.holdout_from_rotations = w.holdout.empty() ? rec.to_rotations : obs.rotations[w.holdout.front()];
   rec.holdout_to_rotations = w.holdout.empty() ? rec.to_rotations : obs.rotations[w.holdout.back()];
   rec.observations = static_cast<long>(n);
-  // Information criteria of Gaussian residuals with the fields' noise levels as relative weights
-  // and one common scale estimated: AIC = n ln(RSS_w / n) + 2k, BIC = n ln(RSS_w / n) + k ln n,
-  // k counting the start profile too (the same for every model on the same data).
-  rec.aic = n * std::log(lm.cost / n) + 2.0 * nx;
-  rec.bic = n * std::log(lm.cost / n) + nx * std::log(static_cast<double>(n));
+  // Information criteria of the whitened c_small residuals alone (the data every model predicts,
+  // the same for every model on the same window), one common scale estimated:
+  // AIC = n_c ln(RSS_c / n_c) + 2k, BIC = n_c ln(RSS_c / n_c) + k ln n_c, k counting the start
+  // state too (the same for every model).
+  const std::size_t nc = problem.small_residuals();
+  const double rss_c = squared_norm(std::vector<double>(lm.at_x.residual.begin(), lm.at_x.residual.begin() + static_cast<std::ptrdiff_t>(nc)));
+  rec.criterion_observations = static_cast<long>(nc);
+  rec.effective_observations = static_cast<double>(nc) * fields::effective_sample_fraction(obs.small.correlation);
+  rec.aic = nc * std::log(rss_c / nc) + 2.0 * nx;
+  rec.bic = nc * std::log(rss_c / nc) + nx * std::log(static_cast<double>(nc));
   rec.converged = lm.converged;
   rec.iterations = lm.iterations;
   std::vector<double> c(obs.cells);
@@ -432,11 +686,12 @@ FitRecord fit(const Observations& obs, const FitOptions& options) {
       ++(fitted_frame ? count : hold_count);
     }
   };
-  for (std::size_t j = 0; j < w.frames.size(); ++j) {
-    rec.rotations.push_back(obs.rotations[w.frames[j]]);
-    compare(w.frames[j], j + 1, true);
+  const std::vector<int>& frames = problem.frames();
+  for (std::size_t j = 0; j < frames.size(); ++j) {
+    rec.rotations.push_back(obs.rotations[frames[j]]);
+    compare(frames[j], j, true);
   }
-  for (std::size_t j = 0; j < w.holdout.size(); ++j) compare(w.holdout[j], w.frames.size() + j + 1, false);
+  for (std::size_t j = 0; j < w.holdout.size(); ++j) compare(w.holdout[j], frames.size() + j, false);
   rec.misfit = std::sqrt(sum2 / std::max(count, 1L));
   rec.holdout_error = hold_count > 0 ? std::sqrt(hold2 / hold_count) : std::nan("");
   rec.end_state = tr.y.back();
@@ -449,7 +704,8 @@ std::string fit_json(const FitRecord& fit, const Observations& obs) {
   o << "{\"model\": \"" << fit.model << "\", \"parameters\": {";
   for (std::size_t i = 0; i < fit.fitted.size(); ++i)
     o << (i ? ", " : "") << "\"" << fit.fitted[i] << "\": {\"value\": " << json_number(fit.values[i])
-      << ", \"stderr\": " << json_number(fit.stderrs[i]) << "}";
+      << ", \"stderr\": " << json_number(fit.stderrs[i]) << ", \"lower\": " << json_number(fit.lower[i])
+      << ", \"upper\": " << json_number(fit.upper[i]) << ", \"status\": \"" << fit.status[i] << "\"}";
   o << "}, \"held\": {";
   bool first = true;
   for (const auto& [name, value] : fit.parameters) {
@@ -464,7 +720,12 @@ std::string fit_json(const FitRecord& fit, const Observations& obs) {
     for (std::size_t b = 0; b < k; ++b) o << (b ? ", " : "") << json_number(fit.correlation[a * k + b]);
     o << "]";
   }
-  o << "], \"misfit\": " << json_number(fit.misfit) << ", \"noise\": " << json_number(obs.small.noise)
+  o << "], \"interval\": \"" << fit.interval_method << "\", \"dynamics_determined\": "
+    << (fit.dynamics_determined() ? "true" : "false") << ", \"noise_model\": \"" << fit.noise_model
+    << "\", \"noise_scale\": " << json_number(fit.noise_scale) << ", \"frame_correlation\": "
+    << json_number(fit.frame_correlation) << ", \"criterion_observations\": " << fit.criterion_observations
+    << ", \"effective_observations\": " << json_number(fit.effective_observations);
+  o << ", \"misfit\": " << json_number(fit.misfit) << ", \"noise\": " << json_number(obs.small.noise)
     << ", \"aic\": " << json_number(fit.aic) << ", \"bic\": " << json_number(fit.bic)
     << ", \"holdout_error\": " << json_number(fit.holdout_error) << ", \"converged\": " << (fit.converged ? "true" : "false")
     << ", \"iterations\": " << fit.iterations << ", \"observations\": " << fit.observations

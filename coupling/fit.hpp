@@ -18,8 +18,18 @@ namespace drumseg::coupling {
 
 enum class JacobianMethod { sensitivities, differences };
 
+// Band plateaus c = phi_mid +- phi_amp: fitted (phi_amp as a parameter), held at the run's own,
+// or fitted where the run has grain counts (a DEM run, whose bands need not be pure).
+enum class Plateau { automatic, fitted, held };
+
 struct FitOptions {
   std::string model;
+  // The parameters to fit instead of the model's list (docs/coupling.md, Fit); an empty list fits
+  // the start state alone (the frozen baseline of `select`).
+  std::optional<std::vector<std::string>> fitted;
+  Plateau plateau = Plateau::automatic;
+  // Profile-likelihood intervals of every fitted parameter (else from the curvature alone).
+  bool profile = true;
   std::optional<double> from, to, holdout_to;              // rotations; defaults in resolve_window
   JacobianMethod jacobian = JacobianMethod::sensitivities;
   std::vector<std::pair<std::string, double>> start;       // start (or held) values of parameters
@@ -55,7 +65,17 @@ struct FittedParameter {
   double from_x(double x) const;  // throws std::domain_error for x <= 0 of square or reciprocal
   double dp_dx(double p) const;
   double lower_x() const;         // lower bound of x, -inf where none
+  // How far from the estimate x-hat an interval bound is sought: ln 1000 for a log parameter (a
+  // factor 1000 either way), else 10 max(1, |x-hat|). A side whose bound lies beyond is open.
+  double reach(double x_hat) const;
 };
+
+// What the data say of one fitted parameter: its interval at the 2-sigma level of the profile
+// likelihood (Delta chi^2 = 4) or of the curvature; `determined` when bounded on both sides
+// within the reach, `bounded` on one side, `undetermined` on neither.
+enum class Determination { determined, bounded, undetermined };
+const char* determination_name(Determination d);
+Determination determination_from_name(const std::string& name);  // throws std::invalid_argument
 
 // The least-squares problem of one model on one window: weighted residuals
 // (model - observed) / noise of each fitted field, in x (FittedParameter) and the start profile.
@@ -72,6 +92,10 @@ public:
   std::vector<double> to_parameters(const std::vector<double>& x) const;
   std::vector<double> lower_bounds() const;  // of x, -inf where none
   LeastSquaresEvaluation evaluate(const std::vector<double>& x, bool with_jacobian, JacobianMethod method);
+  // The residuals' layout: the fitted frames (t0 first, the start state's own observation), and
+  // how many of the residuals, from the first, are of c_small.
+  const std::vector<int>& frames() const { return frames_; }
+  std::size_t small_residuals() const { return small_residuals_; }
   // The trajectory at x through the held-out window (and frames of both windows).
   continuum::Trajectory trajectory(const std::vector<double>& x, bool through_holdout);
   continuum::Model& model() { return *model_; }
@@ -83,6 +107,15 @@ public:
 private:
   void set(const std::vector<double>& x);
   std::vector<double> residuals(const continuum::Trajectory& tr) const;
+  // Noise correlated from frame to frame as AR(1): r'_t = (r_t - rho r_t-1) / sqrt(1 - rho^2) along
+  // each cell's frames (Prais-Winsten), so that the whitened residuals are independent.
+  void whiten(std::vector<double>& r) const;
+
+  struct Entry {
+    double sigma = 0;       // the observation's standard deviation
+    long previous = -1;     // the same cell's entry in the frame before, -1 if none
+    double rho = 0;         // the field's frame-to-frame correlation
+  };
 
   const Observations& obs_;
   FitOptions options_;
@@ -93,11 +126,21 @@ private:
   std::vector<std::string> field_names_;
   std::vector<const ObservedField*> observed_;
   std::vector<double> profile_, y0_;
+  std::vector<int> frames_;
+  std::vector<Entry> entries_;
+  std::size_t small_residuals_ = 0;
   int sensitivity_fallbacks_ = 0;
   std::string fallback_reason_;
 };
 
 FitRecord fit(const Observations& obs, const FitOptions& options);
+
+// A fit's parameter covariance in x with the start state profiled out: the inverse of the Schur
+// complement A_pp - A_pu A_uu^+ A_up of the normal matrix A = J^T J (the start state's block by
+// pseudo-inverse, so that a singular one removes only the directions it cannot see), times `scale`.
+// A parameter in a direction the data leave flat gets an infinite variance; the others keep theirs.
+std::vector<double> profiled_covariance(const std::vector<std::vector<double>>& jacobian, std::size_t parameters,
+                                        double scale);
 
 // JSON of a fit: parameters (name -> value, stderr), misfit, aic, bic, holdout_error, converged, ...
 std::string fit_json(const FitRecord& fit, const Observations& obs);

@@ -21,7 +21,7 @@
 namespace drumseg::coupling {
 
 struct FitCommandOptions {
-  std::string run, model, jacobian = "cvodes";
+  std::string run, model, jacobian = "cvodes", intervals = "profile";
   std::optional<double> from, to, holdout_to, phi_mid, phi_amp;
   std::vector<std::string> start;
   bool json = false;
@@ -34,6 +34,9 @@ inline void add_fit_options(CLI::App& cmd, FitCommandOptions& o) {
   cmd.add_option("--holdout-to", o.holdout_to, "Last rotation of the held-out window (default: the last frame)");
   cmd.add_option("--jacobian", o.jacobian, "cvodes (forward sensitivities) or fd (central differences)")
       ->check(CLI::IsMember({"cvodes", "fd"}));
+  cmd.add_option("--intervals", o.intervals,
+                 "profile (profile likelihood, the default) or curvature (the profiled covariance alone: faster)")
+      ->check(CLI::IsMember({"profile", "curvature"}));
   cmd.add_option("--start", o.start, "Start (or held) value of a model parameter: name=value (repeatable)");
   cmd.add_option("--phi-mid", o.phi_mid, "c_small of u = 0 (default: from the run, docs/coupling.md)");
   cmd.add_option("--phi-amp", o.phi_amp, "c_small per unit of u (default: from the run)");
@@ -65,6 +68,7 @@ inline FitOptions fit_options(const FitCommandOptions& o, const std::string& mod
   f.to = o.to;
   f.holdout_to = o.holdout_to;
   f.jacobian = o.jacobian == "fd" ? JacobianMethod::differences : JacobianMethod::sensitivities;
+  f.profile = o.intervals == "profile";
   for (const std::string& s : o.start) {
     const auto eq = s.find('=');
     if (eq == std::string::npos || eq == 0) throw std::invalid_argument("--start " + s + ": expected name=value");

@@ -41,7 +41,17 @@ void write_fit(fields::h5::File& run, const FitRecord& fit) {
     run.set_attr(p, "index", static_cast<std::int64_t>(i));
     run.set_attr(p, "value", fit.values.at(i));
     run.set_attr(p, "stderr", fit.stderrs.at(i));
+    run.set_attr(p, "lower", fit.lower.at(i));
+    run.set_attr(p, "upper", fit.upper.at(i));
+    run.set_attr(p, "status", fit.status.at(i));
   }
+  run.set_attr(g, "interval_method", fit.interval_method);
+  run.set_attr(g, "noise_model", fit.noise_model);
+  run.set_attr(g, "noise_scale", fit.noise_scale);
+  run.set_attr(g, "frame_correlation", fit.frame_correlation);
+  run.set_attr(g, "effective_observations", fit.effective_observations);
+  run.set_attr(g, "criterion_observations", static_cast<std::int64_t>(fit.criterion_observations));
+  run.set_attr(g, "dynamics_determined", static_cast<std::int64_t>(fit.dynamics_determined()));
   if (n > 0) run.write(g + "/correlation", fit.correlation, {n, n});
   run.set_attr(g, "from_rotations", fit.from_rotations);
   run.set_attr(g, "to_rotations", fit.to_rotations);
@@ -80,13 +90,25 @@ FitRecord read_fit(const fields::h5::File& run, const std::string& model) {
   fit.fitted.resize(names.size());
   fit.values.resize(names.size());
   fit.stderrs.resize(names.size());
+  fit.lower.resize(names.size());
+  fit.upper.resize(names.size());
+  fit.status.resize(names.size());
   for (const std::string& name : names) {
     const std::string p = g + "/fitted/" + name;
     const auto i = static_cast<std::size_t>(run.attr_int(p, "index"));
     fit.fitted.at(i) = name;
     fit.values.at(i) = run.attr_double(p, "value");
     fit.stderrs.at(i) = run.attr_double(p, "stderr");
+    fit.lower.at(i) = run.attr_double(p, "lower");
+    fit.upper.at(i) = run.attr_double(p, "upper");
+    fit.status.at(i) = run.attr_string(p, "status");
   }
+  fit.interval_method = run.attr_string(g, "interval_method");
+  fit.noise_model = run.attr_string(g, "noise_model");
+  fit.noise_scale = run.attr_double(g, "noise_scale");
+  fit.frame_correlation = run.attr_double(g, "frame_correlation");
+  fit.effective_observations = run.attr_double(g, "effective_observations");
+  fit.criterion_observations = static_cast<long>(run.attr_int(g, "criterion_observations"));
   fit.correlation = doubles_or_empty(run, g + "/correlation");
   fit.from_rotations = run.attr_double(g, "from_rotations");
   fit.to_rotations = run.attr_double(g, "to_rotations");
@@ -106,6 +128,17 @@ FitRecord read_fit(const fields::h5::File& run, const std::string& model) {
   fit.end_state = run.read<double>(g + "/end_state");
   fit.end_state_rotations = run.attr_double(g + "/end_state", "rotations");
   return fit;
+}
+
+bool FitRecord::dynamics_determined() const { return undetermined_reason().empty(); }
+
+std::string FitRecord::undetermined_reason() const {
+  if (!converged) return "the fit of " + model + " did not converge (" + std::to_string(iterations) + " iterations)";
+  if (fitted.empty()) return "the fit of " + model + " fitted no dynamics";
+  std::string open;
+  for (std::size_t i = 0; i < fitted.size(); ++i)
+    if (status.at(i) != "determined") open += (open.empty() ? "" : ", ") + fitted[i] + " " + status[i];
+  return open.empty() ? "" : "the data do not determine the dynamics of " + model + ": " + open;
 }
 
 std::vector<std::string> fitted_models(const fields::h5::File& run) {

@@ -60,21 +60,6 @@ std::vector<double> cholesky_solve(const Matrix& l, std::size_t n, std::vector<d
 
 }  // namespace
 
-std::vector<double> normal_inverse(const std::vector<std::vector<double>>& jacobian) {
-  const std::size_t n = jacobian.size();
-  Matrix l;
-  if (!cholesky(normal_matrix(jacobian), n, l))
-    throw std::runtime_error("J^T J is singular: a parameter is not determined by the data");
-  Matrix inv(n * n);
-  for (std::size_t c = 0; c < n; ++c) {
-    std::vector<double> e(n, 0.0);
-    e[c] = 1;
-    const auto col = cholesky_solve(l, n, e);
-    for (std::size_t r = 0; r < n; ++r) inv[r * n + c] = col[r];
-  }
-  return inv;
-}
-
 LevenbergResult levenberg_marquardt(const LeastSquaresProblem& problem, std::vector<double> x0,
                                     const LevenbergOptions& opt) {
   LevenbergResult res;

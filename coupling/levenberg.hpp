@@ -49,7 +49,4 @@ struct LevenbergResult {
 LevenbergResult levenberg_marquardt(const LeastSquaresProblem& problem, std::vector<double> x0,
                                     const LevenbergOptions& options = {});
 
-// (J^T J)^-1 by Cholesky; throws std::runtime_error if J^T J is not positive definite.
-std::vector<double> normal_inverse(const std::vector<std::vector<double>>& jacobian);
-
 }  // namespace drumseg::coupling

@@ -1,5 +1,7 @@
 #include "coupling/mapping.hpp"
 
+#include "fields/slice_noise.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -16,19 +18,25 @@ std::vector<double> counts(const h5::File& run, const std::string& path) {
   return {n.begin(), n.end()};
 }
 
-// Small-grain volume fraction from counts: NaN where the slice (or its core) holds no grain.
-std::vector<double> volume_fraction(const h5::File& run, const std::string& small, const std::string& large) {
+// Small-grain volume fraction from counts (NaN where the slice or its core holds no grain) and
+// the random-mixture standard deviation at those counts.
+ObservedField volume_fraction(const h5::File& run, const std::string& name, const std::string& small,
+                              const std::string& large) {
   const auto ns = counts(run, small), nl = counts(run, large);
   if (ns.size() != nl.size()) throw std::invalid_argument(run.path() + ": " + small + " and " + large + " differ in size");
   const double rs = run.attr_double("/scene", "grains.small_radius");
   const double rl = run.attr_double("/scene", "grains.large_radius");
   const double vs = rs * rs * rs, vl = rl * rl * rl;  // 4/3 pi cancels
-  std::vector<double> c(ns.size());
-  for (std::size_t i = 0; i < c.size(); ++i) {
+  ObservedField f;
+  f.name = name;
+  f.values.resize(ns.size());
+  f.sigma.resize(ns.size());
+  for (std::size_t i = 0; i < ns.size(); ++i) {
     const double s = ns[i] * vs, total = s + nl[i] * vl;
-    c[i] = total > 0 ? s / total : std::nan("");
+    f.values[i] = total > 0 ? s / total : std::nan("");
+    f.sigma[i] = std::sqrt(fields::slice_variance(ns[i], nl[i], vs, vl));
   }
-  return c;
+  return f;
 }
 
 double median(std::vector<double> v) {
@@ -57,6 +65,11 @@ double settled_from_rsi(const std::vector<double>& rsi, const std::vector<double
 
 }  // namespace
 
+void set_noise(ObservedField& f, int cells) {
+  f.correlation = correlation_from_differences(f.values, cells);
+  f.noise = frame_noise(f.values, cells) / std::sqrt(1 - f.correlation);
+}
+
 double frame_noise(const std::vector<double>& values, int cells) {
   double sum = 0, sum2 = 0;
   long n = 0;
@@ -72,6 +85,13 @@ double frame_noise(const std::vector<double>& values, int cells) {
   return std::sqrt(std::max(sum2 / n - mean * mean, 0.0) / 2);
 }
 
+double correlation_from_differences(const std::vector<double>& values, int cells) {
+  std::vector<double> d(values.size() >= static_cast<std::size_t>(cells) ? values.size() - cells : 0);
+  for (std::size_t i = 0; i < d.size(); ++i) d[i] = values[i + cells] - values[i];
+  const double r = fields::frame_autocorrelation(d, cells);
+  return std::clamp(1 + 2 * r, 0.0, kMaxCorrelation);
+}
+
 Observations read_observations(const h5::File& run, std::optional<double> phi_mid, std::optional<double> phi_amp) {
   Observations obs;
   if (!run.exists("/fields/z") || !run.exists("/fields/rotations"))
@@ -83,25 +103,32 @@ Observations read_observations(const h5::File& run, std::optional<double> phi_mi
   const bool continuum = run.exists("/fields/c_small");
   if (continuum) obs.small.values = run.read<double>("/fields/c_small");
   else if (run.exists("/fields/n_small") && run.exists("/fields/n_large"))
-    obs.small.values = volume_fraction(run, "/fields/n_small", "/fields/n_large");
+    obs.small = volume_fraction(run, "c_small", "/fields/n_small", "/fields/n_large");
   else
     throw std::invalid_argument(run.path() + ": neither /fields/c_small nor /fields/n_small and n_large");
   // A run killed between appends may hold one more row in some datasets; use whole frames.
   const std::size_t frames = std::min(obs.rotations.size(), obs.small.values.size() / obs.cells);
   if (frames < 3) throw std::invalid_argument(run.path() + ": fewer than 3 frames");
   obs.rotations.resize(frames);
-  const auto take = [&](const std::string& name, std::vector<double> values) -> std::optional<ObservedField> {
-    if (values.size() < frames * obs.cells) return std::nullopt;
-    values.resize(frames * obs.cells);
-    return ObservedField{name, std::move(values), 0};
+  const auto take = [&](ObservedField f) -> std::optional<ObservedField> {
+    if (f.values.size() < frames * obs.cells) return std::nullopt;
+    f.values.resize(frames * obs.cells);
+    if (!f.sigma.empty()) f.sigma.resize(frames * obs.cells);
+    return f;
   };
-  obs.small = *take("c_small", obs.small.values);
-  if (run.exists("/fields/angle")) obs.angle = take("angle", run.read<double>("/fields/angle"));
-  if (run.exists("/fields/core_small")) obs.core = take("core_small", run.read<double>("/fields/core_small"));
+  obs.small = *take(obs.small);
+  const auto plain = [&](const std::string& name, const std::string& path) {
+    ObservedField f;
+    f.name = name;
+    f.values = run.read<double>(path);
+    return take(std::move(f));
+  };
+  if (run.exists("/fields/angle")) obs.angle = plain("angle", "/fields/angle");
+  if (run.exists("/fields/core_small")) obs.core = plain("core_small", "/fields/core_small");
   else if (run.exists("/fields/n_small_core") && run.exists("/fields/n_large_core"))
-    obs.core = take("core_small", volume_fraction(run, "/fields/n_small_core", "/fields/n_large_core"));
+    obs.core = take(volume_fraction(run, "core_small", "/fields/n_small_core", "/fields/n_large_core"));
   for (ObservedField* f : {&obs.small, obs.angle ? &*obs.angle : nullptr, obs.core ? &*obs.core : nullptr})
-    if (f) f->noise = frame_noise(f->values, obs.cells);
+    if (f) set_noise(*f, obs.cells);
 
   // A continuum run carries its model's map; a DEM run maps the mixture's small-grain fraction to
   // u = 0 and pure bands of either kind to u = +-1 (as far as the mixture allows).

@@ -17,7 +17,14 @@ namespace drumseg::coupling {
 struct ObservedField {
   std::string name;       // the model output it is compared with: c_small, angle or core_small
   std::vector<double> values;
-  double noise = 0;       // its noise level (frame_noise), the weight 1/noise of its residuals
+  // Its noise level: frame_noise corrected for the frames' correlation, noise_from_differences.
+  double noise = 0;
+  // Per entry [frames x cells], the standard deviation of a random mixture at the slice's counts
+  // (fields::slice_variance); empty where the run has no counts (the level `noise` everywhere).
+  std::vector<double> sigma;
+  // Lag-1 correlation of the noise of successive frames (correlation_from_differences).
+  double correlation = 0;
+  double sigma_at(std::size_t entry) const { return sigma.empty() ? noise : sigma[entry]; }
 };
 
 struct Observations {
@@ -43,6 +50,17 @@ Observations read_observations(const fields::h5::File& run, std::optional<double
 // the noise of one frame if the noise of successive frames is independent and the signal changes
 // little from frame to frame; NaNs are skipped.
 double frame_noise(const std::vector<double>& values, int cells);
+
+// The lag-1 correlation rho of a field's noise from its frame-to-frame differences, free of any
+// model: for noise correlated like AR(1) under a signal that changes little between frames, the
+// differences' own lag-1 correlation is -(1 - rho) / 2, so rho = 1 + 2 corr(d_t, d_t-1); clamped
+// to [0, kMaxCorrelation]. Their variance is 2 sigma^2 (1 - rho): the noise level is then
+// frame_noise / sqrt(1 - rho).
+double correlation_from_differences(const std::vector<double>& values, int cells);
+inline constexpr double kMaxCorrelation = 0.98;
+
+// Sets f.correlation and f.noise from its values.
+void set_noise(ObservedField& f, int cells);
 
 // The profile of `values` at rotation t0: per cell, the straight line fitted by least squares to
 // the frames within `half_width` rotations of t0 (at least 3 frames), evaluated at t0.

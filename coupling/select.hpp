@@ -9,14 +9,20 @@
 
 namespace drumseg::coupling {
 
+// The baseline without dynamics among the candidates: the start state held for ever (the
+// Cahn-Hilliard model with D0 = 0 and nothing fitted but the start state).
+inline constexpr const char* kFrozen = "frozen";
+
 struct Candidate {
   std::string model;
   bool ok = false;
   std::string error;  // why the fit failed, if it did
   FitRecord fit;
   long small_residuals = 0;  // c_small residuals: the data every model is compared on
-  int parameters = 0;        // fitted model parameters (the start profile not counted)
-  double aic_small = 0;      // AIC on the c_small residuals alone
+  int parameters = 0;        // fitted model parameters (the start state not counted)
+  double aic_small = 0;      // the fit's AIC, of those residuals
+  // Fitted and converged: only these are ranked.
+  bool eligible() const { return ok && fit.converged; }
 };
 
 struct Selection {
@@ -28,12 +34,14 @@ struct Selection {
 // A more complex model must lower the AIC on c_small by more than this.
 inline constexpr double kAicMargin = 10;
 
-// `options.model` is ignored; `options.start` entries apply to the models that have them.
+// `options.model` is ignored; `options.start` entries apply to the models that have them. The
+// candidates are fitted with curvature intervals; the chosen model is refitted from its estimate
+// with profile intervals when `options.profile`.
 Selection select_model(const Observations& obs, const FitOptions& options, double margin = kAicMargin);
 std::string selection_json(const Selection& s);
 
-// Every successful fit into /fits/<model>, and the choice and its reason as attributes of /fits
-// (`chosen`, `chosen_reason`), which the demo and the report read.
+// Every successful fit but the frozen baseline's into /fits/<model>, and the choice and its reason
+// as attributes of /fits (`chosen`, `chosen_reason`), which the demo and the report read.
 void write_selection(fields::h5::File& run, const Selection& s);
 // The model `select` chose; empty when the run file holds no selection.
 std::string chosen_model(const fields::h5::File& run);

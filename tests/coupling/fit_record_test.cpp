@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <string>
 
@@ -23,6 +24,15 @@ TEST(FitRecord, RoundTripsThroughARunFile) {
   fit.values = {0.011, 4.5e-5};
   fit.stderrs = {0.001, 2e-6};
   fit.correlation = {1, -0.3, -0.3, 1};
+  fit.lower = {0.009, std::nan("")};  // D0 bounded above only
+  fit.upper = {0.013, 5e-5};
+  fit.status = {"determined", "bounded"};
+  fit.interval_method = "profile";
+  fit.noise_model = "counts";
+  fit.noise_scale = 1.3;
+  fit.frame_correlation = 0.6;
+  fit.criterion_observations = 6;
+  fit.effective_observations = 1.5;
   fit.from_rotations = 2;
   fit.to_rotations = 8;
   fit.holdout_from_rotations = 8;
@@ -53,6 +63,19 @@ TEST(FitRecord, RoundTripsThroughARunFile) {
   EXPECT_EQ(back.values, fit.values);
   EXPECT_EQ(back.stderrs, fit.stderrs);
   EXPECT_EQ(back.correlation, fit.correlation);
+  EXPECT_DOUBLE_EQ(back.lower[0], 0.009);
+  EXPECT_TRUE(std::isnan(back.lower[1]));
+  EXPECT_EQ(back.upper, fit.upper);
+  EXPECT_EQ(back.status, fit.status);
+  EXPECT_EQ(back.interval_method, "profile");
+  EXPECT_EQ(back.noise_model, "counts");
+  EXPECT_DOUBLE_EQ(back.noise_scale, 1.3);
+  EXPECT_DOUBLE_EQ(back.frame_correlation, 0.6);
+  EXPECT_EQ(back.criterion_observations, 6);
+  EXPECT_DOUBLE_EQ(back.effective_observations, 1.5);
+  // D0 only bounded: no forecast stands on it.
+  EXPECT_FALSE(back.dynamics_determined());
+  EXPECT_NE(back.undetermined_reason().find("D0 bounded"), std::string::npos) << back.undetermined_reason();
   EXPECT_EQ(back.parameters, fit.parameters);
   EXPECT_DOUBLE_EQ(back.misfit, 0.01);
   EXPECT_EQ(back.observations, 6);

@@ -23,6 +23,7 @@ FitOptions options_for(const Truth& t, std::vector<std::pair<std::string, double
   o.from = 0;
   o.to = to;
   o.start = std::move(start);
+  o.profile = false;  // the curvature's standard errors are what is tested here
   return o;
 }
 

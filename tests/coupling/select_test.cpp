@@ -15,6 +15,7 @@ TEST(Select, CahnHilliardDataSelectCahnHilliard) {
   o.from = 0;
   o.to = 14;
   o.start = {{"D0", 1.6}, {"xi", 0.7}, {"eta", 0.0}};
+  o.profile = false;
   const Selection s = select_model(testing::synthetic(t, 11), o);
   std::printf("%s\n", selection_json(s).c_str());
   EXPECT_EQ(s.chosen, "cahn_hilliard") << s.reason;
@@ -39,6 +40,7 @@ TEST(Select, OscillatingAransonTsimringDataSelectAransonTsimring) {
   o.to = 160;
   o.start = {{"nu", 0.05}, {"angle_unit", 0.05}, {"D0", 1.5}, {"xi", 0.8}, {"alpha", 2.0}, {"gamma", 0.08},
              {"theta0", 1.7}, {"theta_c", 0.2}};
+  o.profile = false;
   const Selection s = select_model(testing::synthetic(t, 5), o);
   std::printf("%s\n", selection_json(s).c_str());
   EXPECT_EQ(s.chosen, "aranson_tsimring") << s.reason;

@@ -77,13 +77,14 @@ inline Observations synthetic(const Truth& truth, unsigned seed) {
   const auto outputs = m->output_fields();
   std::vector<double> row(truth.cells);
   for (std::size_t k = 0; k < (truth.with_second_field ? outputs.size() : 1); ++k) {
-    ObservedField f{outputs[k].name, {}, 0};
+    ObservedField f;
+    f.name = outputs[k].name;
     const double sigma = k == 0 ? truth.noise : truth.noise_other;
     for (std::size_t j = 0; j < tr.times.size(); ++j) {
       m->output_field(static_cast<int>(k), tr.times[j], tr.y[j].data(), row.data());
       for (double r : row) f.values.push_back(r + sigma * gauss(rng));
     }
-    f.noise = frame_noise(f.values, truth.cells);
+    set_noise(f, truth.cells);
     if (k == 0) obs.small = f;
     else if (f.name == "angle") obs.angle = f;
     else obs.core = f;

@@ -26,6 +26,10 @@ int main(int argc, char** argv) {
     fit.fitted = {"D0"};
     fit.values = {model->parameter_values()[continuum::kD0]};
     fit.stderrs = {0};
+    fit.lower = fit.upper = fit.values;  // the file's own value: determined exactly
+    fit.status = {"determined"};
+    fit.interval_method = "profile";
+    fit.noise_model = "frame differences";
     fit.correlation = {1};
     fit.from_rotations = 0;
     fit.to_rotations = times.back();
