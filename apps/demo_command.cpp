@@ -161,13 +161,21 @@ void demo(const DemoOptions& opt) {
   const fields::Oscillation osc = run_spectrum(run, opt.surrogates);
   step(3, "model selection");
   const std::optional<std::string> chosen = select_models(run);
-  std::vector<std::string> fitted;
+  // A forecast only from fits that determine their dynamics; the others say why not.
+  std::vector<std::string> forecastable;
+  std::string no_forecast;
   {
     const fields::h5::File f = fields::h5::File::open(run, fields::h5::File::Mode::read_only);
-    fitted = coupling::fitted_models(f);
+    for (const std::string& model : coupling::fitted_models(f)) {
+      const coupling::FitRecord fit = coupling::read_fit(f, model);
+      if (fit.dynamics_determined()) forecastable.push_back(model);
+      else if (chosen && model == *chosen) no_forecast = fit.undetermined_reason();
+    }
   }
-  step(4, fitted.empty() ? "prediction: skipped, no fitted model" : "prediction to rotation " + std::to_string(opt.until));
-  for (const std::string& model : fitted) run_predict(run, model, opt.until);
+  if (chosen && *chosen == coupling::kFrozen) no_forecast = "no model with dynamics beats the frozen baseline";
+  step(4, forecastable.empty() ? "prediction: none, no fit determines its dynamics"
+                               : "prediction to rotation " + std::to_string(opt.until));
+  for (const std::string& model : forecastable) run_predict(run, model, opt.until);
   step(5, "particle vs continuum");
   const coupling::CompareTable table = run_compare(run, opt.surrogates);
   std::printf("\n%s", table.text().c_str());
@@ -185,14 +193,22 @@ void demo(const DemoOptions& opt) {
               cell(table, "merging", 0).text.c_str(),
               osc.oscillating ? ("period " + std::to_string(osc.period_rotations) + " rotations").c_str()
                               : "no significant line");
-  if (chosen) {
+  if (chosen && no_forecast.empty()) {
     const auto col = static_cast<std::size_t>(std::find(table.columns.begin(), table.columns.end(), *chosen) - table.columns.begin());
-    std::printf("  chosen model: %s (drumseg select: the simplest model the data support)\n", chosen->c_str());
+    std::printf("  chosen model: %s (drumseg select: the simplest model the data support); its fit determines:", chosen->c_str());
+    const fields::h5::File f = fields::h5::File::open(run, fields::h5::File::Mode::read_only);
+    const coupling::FitRecord fit = coupling::read_fit(f, *chosen);
+    for (std::size_t i = 0; i < fit.fitted.size(); ++i)
+      std::printf(" %s in [%.3g, %.3g]", fit.fitted[i].c_str(), fit.lower[i], fit.upper[i]);
+    std::printf("\n");
     if (col < table.columns.size())
       std::printf("  predicted arrest: %s; final band count %s\n", cell(table, "coarsening arrest", col).text.c_str(),
                   cell(table, "final band count", col).text.c_str());
+  } else if (chosen) {
+    std::printf("  chosen model: %s; it forecasts nothing: %s. This drum and run do not constrain the models' "
+                "dynamics.\n", chosen->c_str(), no_forecast.c_str());
   } else {
-    std::printf("  chosen model: none (no model was fitted); predicted arrest: n/a\n");
+    std::printf("  chosen model: none (no model was fitted to convergence); no forecast\n");
   }
   std::printf("  report: %s (figures beside it); run file: %s\n", report.c_str(), run.c_str());
 }

@@ -24,14 +24,15 @@ void print_prediction(const coupling::Prediction& p, bool json) {
         "{\"model\": \"%s\", \"start_rotations\": %.10g, \"until_rotations\": %.10g, \"frames\": %zu, "
         "\"final_band_count\": %d, \"law\": \"%s\", \"law_formula\": \"%s\", \"law_a\": %.10g, \"law_b\": %.10g, "
         "\"law_rms\": %.10g, \"law_r_squared\": %.10g, \"arrested\": %s, \"arrest_rotations\": %.10g, "
-        "\"last_change_rotations\": %s, \"steps\": %ld, \"wall_seconds\": %.4g}\n",
+        "\"last_change_rotations\": %s, \"steps\": %ld, \"wall_seconds\": %.4g, \"forecast\": %s, \"caveat\": \"%s\"}\n",
         p.model.c_str(), p.start_rotations, p.until_rotations, p.fields.small.n_t(), final_count,
         coupling::law_name(p.law.kind), p.law.formula().c_str(), p.law.a, p.law.b, p.law.rms, p.law.r_squared,
         c.arrested ? "true" : "false", c.arrest_rotations,
         std::isnan(c.last_change_rotations) ? "null" : std::to_string(c.last_change_rotations).c_str(),
-        p.statistics.steps, p.wall_seconds);
+        p.statistics.steps, p.wall_seconds, p.forecast ? "true" : "false", p.caveat.c_str());
     return;
   }
+  if (!p.forecast) std::printf("NOT A FORECAST (--force): %s; what follows integrates the model at those values\n", p.caveat.c_str());
   std::printf("prediction of %s: rotations %.6g to %.6g, %zu frames, written to /predictions/%s\n", p.model.c_str(),
               p.start_rotations, p.until_rotations, p.fields.small.n_t(), p.model.c_str());
   std::printf("band count: %d at the start, %d at rotation %.6g\n", p.band_count.front(), final_count, p.until_rotations);
@@ -59,6 +60,8 @@ void add_predict(CLI::App& app) {
   cmd->add_option("--geometric-frames", opt->geometric_frames, "Frames spaced geometrically from there to --until")
       ->check(CLI::Range(0, 100000))
       ->capture_default_str();
+  cmd->add_flag("--force", opt->force,
+                "Integrate a fit whose dynamics are not determined (or that did not converge), labelled not a forecast");
   cmd->add_flag("--json", *json, "Machine-readable output");
   cmd->callback([opt, json]() {
     guarded("predict", [&] {

@@ -133,17 +133,22 @@ std::string coupling_markdown(const std::vector<FitSection>& fits, const Choice&
        << num(f.holdout_from_rotations) << " to " << num(f.holdout_to_rotations) << "; " << f.observations
        << " residuals, rms misfit " << num(f.misfit) << ", held-out rms " << num(f.holdout_error) << "; "
        << (f.converged ? "converged" : "NOT converged") << " in " << f.iterations << " iterations\n";
-    md << "  - fitted: ";
+    md << "  - fitted (2-sigma " << f.interval_method << " interval, - where open): ";
     for (std::size_t i = 0; i < f.fitted.size(); ++i)
-      md << (i ? ", " : "") << f.fitted[i] << " = " << num(f.values[i], "%.4g") << " +- " << num(f.stderrs[i], "%.2g");
+      md << (i ? ", " : "") << f.fitted[i] << " = " << num(f.values[i], "%.4g") << " +- " << num(f.stderrs[i], "%.2g") << " ["
+         << (std::isnan(f.lower[i]) ? "-" : num(f.lower[i], "%.3g")) << ", "
+         << (std::isnan(f.upper[i]) ? "-" : num(f.upper[i], "%.3g")) << "] " << f.status[i];
     if (f.fitted.empty()) md << "none";
-    md << "\n\n";
+    md << "\n  - " << (f.dynamics_determined() ? "the data determine its dynamics" : f.undetermined_reason() + ": no forecast")
+       << "; noise: " << f.noise_model << ", residuals " << num(f.noise_scale) << " of it, frames' correlation "
+       << num(f.frame_correlation) << "\n\n";
   }
   if (!fits.empty()) {
     std::vector<const coupling::FitRecord*> order;
     for (const FitSection& s : fits) order.push_back(&s.fit);
     std::stable_sort(order.begin(), order.end(), [](const auto* x, const auto* y) { return x->aic < y->aic; });
-    md << "## Ranking of the fitted models\n\nBy AIC on the fit window (lowest first); the held-out error is the rms "
+    md << "## Ranking of the fitted models\n\nBy AIC of the small-grain field on the fit window (lowest first; the same "
+       << "observations for every model); the held-out error is the rms "
        << "residual on the later window the fit did not see.\n\n| rank | model | AIC | BIC | rms misfit | held-out rms | "
        << "parameters fitted |\n|---|---|---|---|---|---|---|\n";
     for (std::size_t k = 0; k < order.size(); ++k)

@@ -1,5 +1,6 @@
 #include "coupling/fit_record.hpp"
 
+#include <cmath>
 #include <sstream>
 #include <stdexcept>
 
@@ -99,16 +100,20 @@ FitRecord read_fit(const fields::h5::File& run, const std::string& model) {
     fit.fitted.at(i) = name;
     fit.values.at(i) = run.attr_double(p, "value");
     fit.stderrs.at(i) = run.attr_double(p, "stderr");
-    fit.lower.at(i) = run.attr_double(p, "lower");
-    fit.upper.at(i) = run.attr_double(p, "upper");
-    fit.status.at(i) = run.attr_string(p, "status");
+    // A record written before fits said what they determined claims nothing.
+    const bool judged = run.has_attr(p, "status");
+    fit.lower.at(i) = judged ? run.attr_double(p, "lower") : std::nan("");
+    fit.upper.at(i) = judged ? run.attr_double(p, "upper") : std::nan("");
+    fit.status.at(i) = judged ? run.attr_string(p, "status") : "undetermined";
   }
-  fit.interval_method = run.attr_string(g, "interval_method");
-  fit.noise_model = run.attr_string(g, "noise_model");
-  fit.noise_scale = run.attr_double(g, "noise_scale");
-  fit.frame_correlation = run.attr_double(g, "frame_correlation");
-  fit.effective_observations = run.attr_double(g, "effective_observations");
-  fit.criterion_observations = static_cast<long>(run.attr_int(g, "criterion_observations"));
+  const auto text = [&](const char* name) { return run.has_attr(g, name) ? run.attr_string(g, name) : std::string("unknown"); };
+  const auto number = [&](const char* name) { return run.has_attr(g, name) ? run.attr_double(g, name) : std::nan(""); };
+  fit.interval_method = text("interval_method");
+  fit.noise_model = text("noise_model");
+  fit.noise_scale = number("noise_scale");
+  fit.frame_correlation = number("frame_correlation");
+  fit.effective_observations = number("effective_observations");
+  fit.criterion_observations = run.has_attr(g, "criterion_observations") ? static_cast<long>(run.attr_int(g, "criterion_observations")) : 0;
   fit.correlation = doubles_or_empty(run, g + "/correlation");
   fit.from_rotations = run.attr_double(g, "from_rotations");
   fit.to_rotations = run.attr_double(g, "to_rotations");

@@ -151,6 +151,8 @@ void write_prediction(h5::File& run, const Prediction& p, double seconds_per_rot
   run.set_attr(g, "until_rotations", p.until_rotations);
   run.set_attr(g, "uniform_frames", static_cast<std::int64_t>(p.uniform_frames));
   run.set_attr(g, "uniform_step", p.uniform_step);
+  run.set_attr(g, "forecast", static_cast<std::int64_t>(p.forecast));
+  if (!p.forecast) run.set_attr(g, "caveat", "not a forecast: " + p.caveat);
   run.set_attr(g, "law", std::string(law_name(p.law.kind)));
   run.set_attr(g, "law_formula", p.law.formula());
   run.set_attr(g, "law_a", p.law.a);
@@ -199,6 +201,9 @@ Prediction predict_run(const PredictRunOptions& o, const PredictProgress& progre
     throw std::invalid_argument("--until " + std::to_string(o.until) + " is not after the data's end at rotation " +
                                 std::to_string(data_end));
   const FitRecord fit = read_fit(run, o.model);
+  const std::string why = fit.undetermined_reason();
+  if (!why.empty() && !o.force)
+    throw PredictionRefused("no forecast from /fits/" + o.model + ": " + why + " (--force integrates it anyway, labelled not a forecast)");
   PredictionSchedule s;
   s.start = fit.end_state_rotations;
   s.step = rotations[rotations.size() - 1] - rotations[rotations.size() - 2];
@@ -207,6 +212,8 @@ Prediction predict_run(const PredictRunOptions& o, const PredictProgress& progre
   s.geometric_frames = o.geometric_frames;
   const fields::RunFields data = fields::read_run_fields(run);
   Prediction p = predict(fit, prediction_times(s), data.mixed_small_fraction, {}, progress);
+  p.forecast = why.empty();
+  p.caveat = why;
   // Seconds per rotation from the scene, or from the run's own clock.
   double spr = 0;
   if (run.has_attr("/scene", "drum.rotation_rate")) spr = 1 / run.attr_double("/scene", "drum.rotation_rate");

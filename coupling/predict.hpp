@@ -49,6 +49,10 @@ struct Prediction {
   LawFit law;                      // fitted to N(t) over every predicted frame after the start
   continuum::Statistics statistics;
   double wall_seconds = 0;
+  // False when forced from a fit whose dynamics the data did not determine: then `caveat` says why
+  // and the output is an integration of the model at those values, not a forecast.
+  bool forecast = true;
+  std::string caveat;
 };
 
 using PredictProgress = std::function<void(std::size_t frame, std::size_t frames, double rotations)>;
@@ -71,10 +75,18 @@ struct PredictRunOptions {
   std::string model;
   double until = 10000;  // rotations
   int uniform_frames = 256, geometric_frames = 256;
+  bool force = false;  // integrate a fit whose dynamics are not determined (labelled: not a forecast)
+};
+
+// A prediction refused: the fit did not converge or did not determine every fitted parameter.
+class PredictionRefused : public std::invalid_argument {
+public:
+  using std::invalid_argument::invalid_argument;
 };
 
 // `drumseg predict`: reads /fits/<model> and the run's frame spacing, predicts, writes
-// /predictions/<model>. --until must lie beyond the data's end (std::invalid_argument naming it).
+// /predictions/<model>. --until must lie beyond the data's end (std::invalid_argument naming it);
+// PredictionRefused (with the reason) for a fit whose dynamics are not determined, unless forced.
 Prediction predict_run(const PredictRunOptions& options, const PredictProgress& progress = {});
 
 }  // namespace drumseg::coupling

@@ -11,11 +11,19 @@ for text in "what it found" "radial core: core" "bands: final count" "chosen mod
 done
 [ -s "$work/demo/report.md" ] || fail "no report.md"
 h5ls "$work/demo/demo.h5/spectra/power" >/dev/null || fail "no /spectra in the demo's run file"
-# Every fitted model was predicted and has a column in the comparison.
+# A model is predicted, and has a column in the comparison, only where its fit determines its
+# dynamics; the summary says what the chosen fit determines or that it forecasts nothing.
 fits=""
 if h5ls "$work/demo/demo.h5" | grep -q '^fits '; then fits=$(h5ls "$work/demo/demo.h5/fits" | awk '{print $1}'); fi
 for m in $fits; do
-  h5ls "$work/demo/demo.h5/predictions/$m/c_small" >/dev/null || fail "fit of $m not predicted"
-  grep -qF "| $m |" "$work/demo/report.md" || grep -qF " $m |" "$work/demo/report.md" || fail "no column for $m"
+  determined=$(h5dump -a "/fits/$m/dynamics_determined" "$work/demo/demo.h5" | awk '/\(0\)/ {print $2}')
+  if [ "$determined" = 1 ]; then
+    h5ls "$work/demo/demo.h5/predictions/$m/c_small" >/dev/null || fail "fit of $m determines its dynamics but was not predicted"
+    grep -qF " $m |" "$work/demo/report.md" || fail "no column for $m"
+  elif h5ls "$work/demo/demo.h5/predictions/$m" >/dev/null 2>&1; then
+    fail "fit of $m does not determine its dynamics, yet it was predicted"
+  fi
 done
+grep -qE "its fit determines:|it forecasts nothing: |no forecast" "$work/out.txt" ||
+  fail "the summary does not say what the fit determines: $(cat "$work/out.txt")"
 echo "demo: 1 passed, 0 failed"

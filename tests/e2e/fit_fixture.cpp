@@ -1,14 +1,18 @@
 // A fit record for the end-to-end tests, standing in for `drumseg fit`: the model file's own
 // parameters as the "fitted" ones, its trajectory as the fitted field (equal to the observed
 // one: the run file was solved from the same file), and the state at the file's end.
-// Usage: drumseg_fit_fixture RUN.h5 MODEL.toml [key=value ...]
+// Usage: drumseg_fit_fixture [--undetermined] RUN.h5 MODEL.toml [key=value ...]
+// --undetermined records D0 as not determined by the data (what predict must refuse).
 #include "continuum/model_file.hpp"
 #include "coupling/fit_record.hpp"
 
 #include <iostream>
+#include <string>
 
 int main(int argc, char** argv) {
   using namespace drumseg;
+  const bool undetermined = argc > 1 && std::string(argv[1]) == "--undetermined";
+  if (undetermined) --argc, ++argv;
   if (argc < 3) {
     std::cerr << "usage: drumseg_fit_fixture RUN.h5 MODEL.toml [key=value ...]\n";
     return 2;
@@ -27,7 +31,7 @@ int main(int argc, char** argv) {
     fit.values = {model->parameter_values()[continuum::kD0]};
     fit.stderrs = {0};
     fit.lower = fit.upper = fit.values;  // the file's own value: determined exactly
-    fit.status = {"determined"};
+    fit.status = {undetermined ? "undetermined" : "determined"};
     fit.interval_method = "profile";
     fit.noise_model = "frame differences";
     fit.correlation = {1};

@@ -16,6 +16,17 @@ expect_error 2 "nope.h5" "$drumseg" compare "$work/nope.h5"
 "$fixture" "$work/ch.h5" "$src/examples/continuum/cahn_hilliard.toml" grid.cells=64 drum.length=0.4 xi=0.02 D0=4e-4 \
   solver.rotations=40 solver.output_interval=0.5
 expect_error 2 "--until" "$drumseg" predict "$work/ch.h5" --model cahn_hilliard --until 40
+# A fit that does not determine its dynamics: refused with the reason, or integrated under --force
+# and labelled not a forecast.
+cp "$work/ch.h5" "$work/open.h5"
+"$fixture" --undetermined "$work/open.h5" "$src/examples/continuum/cahn_hilliard.toml" grid.cells=64 drum.length=0.4 \
+  xi=0.02 D0=4e-4 solver.rotations=40 solver.output_interval=0.5
+expect_error 2 "no forecast from /fits/cahn_hilliard: the data do not determine the dynamics of cahn_hilliard: D0 undetermined" \
+  "$drumseg" predict "$work/open.h5" --model cahn_hilliard --until 1000
+h5ls "$work/open.h5/predictions" >/dev/null 2>&1 && fail "a refused prediction wrote /predictions"
+"$drumseg" predict "$work/open.h5" --model cahn_hilliard --until 1000 --force > "$work/forced.txt"
+grep -qF "NOT A FORECAST (--force): the data do not determine" "$work/forced.txt" || fail "forced output not labelled: $(cat "$work/forced.txt")"
+h5dump -a /predictions/cahn_hilliard/forecast "$work/open.h5" | grep -q "(0): 0" || fail "forced prediction not marked forecast = 0"
 "$drumseg" predict "$work/ch.h5" --model cahn_hilliard --until 5000 --json > "$work/predict.json"
 for key in '"model": "cahn_hilliard"' '"until_rotations": 5000' '"law": "' '"final_band_count": ' '"arrested": '; do
   grep -qF "$key" "$work/predict.json" || fail "predict JSON lacks $key: $(cat "$work/predict.json")"
