@@ -788,12 +788,12 @@ struct WallForce {
 
 // The walls of one drum, what the per-grain loop needs by value.
 struct Walls {
-  double radius, omega, cap_omega, cap_lo, cap_hi, r_split;
+  double radius, omega, cap_omega, cap_lo, cap_hi;
   PairCoefficients cylinder[species_count], cap[species_count];
   // A grain's weight, from 1 / (1 / m), the grains' inverse masses, as the force sums always had it.
   Vec3 weight[species_count];
-  // A grain's inverse mass and inertia, the values of Particles (Engine::add): told by its radius in
-  // the steps, they are not a stream from memory (2e5 grains: 16 bytes a grain and step).
+  // A grain's inverse mass and inertia, the values of Particles (Engine::add): told by its species
+  // in the steps, they are not a stream from memory (2e5 grains: 16 bytes a grain and step).
   double inv_mass[species_count], inv_inertia[species_count];
 };
 
@@ -809,7 +809,6 @@ Walls walls_of(const EngineConfig& cfg, double omega) {
           cfg.caps_rotate ? omega : 0.0,
           cfg.periodic ? -1e30 : 0.0,
           cfg.periodic ? 1e30 : cfg.drum_length,
-          0.5 * (cfg.species.radius[small] + cfg.species.radius[large]),
           {cfg.table.cylinder[small], cfg.table.cylinder[large]},
           {cfg.table.cap[small], cfg.table.cap[large]},
           {weight(small), weight(large)},
@@ -822,15 +821,15 @@ struct WallTally {
   double max_overlap = 0;
 };
 
-// Gravity alone, the start of every force sum, for grains [0, count) of radii `radius` into the sums;
-// a grain's species told by its radius, as in the walls' coefficients.
-void gravity_sums(const double* __restrict radius, const Walls& w, const kernel::SumColumns s, std::int64_t count) {
+// Gravity alone, the start of every force sum, for grains [0, count) of species `species` (as the
+// records hold it) into the sums.
+void gravity_sums(const double* __restrict species, const Walls& w, const kernel::SumColumns s, std::int64_t count) {
   double *__restrict fx = s.fx, *__restrict fy = s.fy, *__restrict fz = s.fz;
   double *__restrict tx = s.tx, *__restrict ty = s.ty, *__restrict tz = s.tz;
   const Vec3 ws = w.weight[small], wl = w.weight[large];
 #pragma omp simd
   for (std::int64_t k = 0; k < count; ++k) {
-    const bool is_large = radius[k] > w.r_split;
+    const bool is_large = species[k] > 0;
     fx[k] = is_large ? wl.x : ws.x;
     fy[k] = is_large ? wl.y : ws.y;
     fz[k] = is_large ? wl.z : ws.z;
@@ -846,14 +845,14 @@ void gravity_sums(const double* __restrict radius, const Walls& w, const kernel:
 struct Piece {
   alignas(64) double x[close_piece], y[close_piece], z[close_piece], r[close_piece];
   alignas(64) double vx[close_piece], vy[close_piece], vz[close_piece];
-  alignas(64) double wx[close_piece], wy[close_piece], wz[close_piece];
-  kernel::FieldColumns columns() { return {x, y, z, r, vx, vy, vz, wx, wy, wz}; }
+  alignas(64) double wx[close_piece], wy[close_piece], wz[close_piece], s[close_piece];
+  kernel::FieldColumns columns() { return {x, y, z, r, vx, vy, vz, wx, wy, wz, s}; }
 };
 
 // A piece's grains at the rim (Engine::plan_rim), gathered: positions, radii and motions in, the
 // cylinder's force and torque out.
 struct Rim {
-  alignas(64) double x[close_piece], y[close_piece], r[close_piece];
+  alignas(64) double x[close_piece], y[close_piece], r[close_piece], s[close_piece];
   alignas(64) double vx[close_piece], vy[close_piece], vz[close_piece];
   alignas(64) double wx[close_piece], wy[close_piece], wz[close_piece];
   alignas(64) double fx[close_piece], fy[close_piece], fz[close_piece];
@@ -875,7 +874,7 @@ WallTally add_cylinder(Rim& q, const Walls w, std::int64_t count) {
     // Its distance from the axis; a grain on the axis has no normal, and is far from the cylinder.
     const double rho = std::max(std::sqrt(xi * xi + yi * yi), 1e-300);
     const double overlap = rho - (rd - r), nx = xi / rho, ny = yi / rho;
-    const WallForce c = wall_force(pick(w.cylinder, r > w.r_split), overlap, r, nx, ny, 0.0, q.vx[m], q.vy[m], q.vz[m],
+    const WallForce c = wall_force(pick(w.cylinder, q.s[m] > 0), overlap, r, nx, ny, 0.0, q.vx[m], q.vy[m], q.vz[m],
                                    q.wx[m], q.wy[m], q.wz[m], -om * rd * ny, om * rd * nx);
     q.fx[m] = c.fx;
     q.fy[m] = c.fy;
@@ -898,6 +897,7 @@ WallTally add_cylinder(const Piece& c, const kernel::SumColumns s, const Walls w
     q.x[m] = c.x[k];
     q.y[m] = c.y[k];
     q.r[m] = c.r[k];
+    q.s[m] = c.s[k];
     q.vx[m] = c.vx[k];
     q.vy[m] = c.vy[k];
     q.vz[m] = c.vz[k];
@@ -950,6 +950,7 @@ Closed close_range(const kernel::FieldColumns c, const kernel::SumColumns s, con
                    double h, double step, std::int64_t k0, std::int64_t k1) {
   double *__restrict x = c.x, *__restrict y = c.y, *__restrict z = c.z;
   const double* __restrict rad = c.r;
+  const double* __restrict species = c.s;
   double *__restrict cvx = c.vx, *__restrict cvy = c.vy, *__restrict cvz = c.vz;
   double *__restrict cwx = c.wx, *__restrict cwy = c.wy, *__restrict cwz = c.wz;
   const double *__restrict sfx = s.fx, *__restrict sfy = s.fy, *__restrict sfz = s.fz;
@@ -966,7 +967,7 @@ Closed close_range(const kernel::FieldColumns c, const kernel::SumColumns s, con
     WallForce cf{0, 0, 0, 0, 0, 0};
     // Where no cap can reach the grain there is no overlap, and no division for it.
     if constexpr (Caps) {
-      const PairCoefficients cc = pick(w.cap, r > w.r_split);
+      const PairCoefficients cc = pick(w.cap, species[k] > 0);
       const double gap_lo = w.cap_lo + r - zi, gap_hi = zi + r - w.cap_hi;
       const WallForce lo = wall_force(cc, gap_lo, r, 0.0, 0.0, -1.0, vx, vy, vz, wx, wy, wz, -cap_om * yi, cap_om * xi);
       const WallForce hi = wall_force(cc, gap_hi, r, 0.0, 0.0, 1.0, vx, vy, vz, wx, wy, wz, -cap_om * yi, cap_om * xi);
@@ -979,7 +980,7 @@ Closed close_range(const kernel::FieldColumns c, const kernel::SumColumns s, con
     const double tx = stx[k] + cf.tx, ty = sty[k] + cf.ty, tz = stz[k] + cf.tz;
     double ux = vx, uy = vy, uz = vz, sx = wx, sy = wy, sz = wz;
     if constexpr (Kick) {
-      const bool is_large = r > w.r_split;
+      const bool is_large = species[k] > 0;
       const double im = is_large ? w.inv_mass[large] : w.inv_mass[small];
       const double ii = is_large ? w.inv_inertia[large] : w.inv_inertia[small];
       ux += h * im * fx;
@@ -1131,7 +1132,6 @@ kernel::PairLaw Engine::pair_law() const {
     law.mu[kind] = by_kind[kind].mu;
     law.gamma_t[kind] = by_kind[kind].gamma_t;
   }
-  law.r_split = 0.5 * (cfg_.species.radius[small] + cfg_.species.radius[large]);
   law.length = cfg_.drum_length;
   return law;
 }
@@ -1382,7 +1382,7 @@ void Engine::forces_and_close(Close close, Run& run) {
         for (std::int64_t g = i1; g < std::min(n, i1 + close_piece); g += 8)
           for (const double* column : {ref_x_.data(), ref_y_.data(), ref_z_.data()}) __builtin_prefetch(column + g);
       kernel::unpack<kernel::native>(pos_.data() + i0, mot_.data() + i0, columns.columns(), count);
-      gravity_sums(columns.r, w, sums, count);
+      gravity_sums(columns.s, w, sums, count);
       const auto drain = [&](const Window& win, bool clear) {
         const std::int64_t lo = std::max<std::int64_t>(i0, win.lo), hi = std::min<std::int64_t>(i1, win.hi);
         if (lo >= hi) return;
@@ -1616,8 +1616,10 @@ void Engine::forces_and_close(Close close, Run& run) {
 }
 
 void Engine::pack_range(std::int64_t i0, std::int64_t i1) {
+  for (std::int64_t i = i0; i < i1; ++i) species_value_[i] = p_.species[i] == large ? 1.0 : 0.0;
   const kernel::GrainColumns c{p_.x.data(),  p_.y.data(),  p_.z.data(),  p_.radius.data(), p_.vx.data(),
-                               p_.vy.data(), p_.vz.data(), p_.wx.data(), p_.wy.data(),     p_.wz.data()};
+                               p_.vy.data(), p_.vz.data(), p_.wx.data(), p_.wy.data(),     p_.wz.data(),
+                               species_value_.data()};
   kernel::pack<kernel::native>(c, pos_.data(), mot_.data(), i0, i1);
 }
 
@@ -1632,6 +1634,7 @@ void Engine::pack_all(const Team& team) {
   if (team.lead()) {
     pos_.resize(p_.size());
     mot_.resize(p_.size());
+    species_value_.resize(p_.size());
   }
   team.sync();
   const GrainRange r = thread_grains(static_cast<std::int64_t>(p_.size()));

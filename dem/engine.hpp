@@ -26,8 +26,8 @@ struct Particles {
   std::vector<double> x, y, z, vx, vy, vz, wx, wy, wz;  // m, m/s, rad/s
   std::vector<double> fx, fy, fz, tx, ty, tz;           // N, N m (at the current positions)
   // A grain's species' values (Engine::add). Inside advance() the per-grain pass takes the inverse
-  // mass and inertia from the species, told by the radius as the pair law tells the kinds; the
-  // arrays are for observers.
+  // mass and inertia from the species, which the records carry (kernel::Motion), as the pair law
+  // and the walls take their coefficients; the arrays are for observers.
   std::vector<double> radius, inv_mass, inv_inertia;
   std::vector<unsigned char> species;
   std::vector<std::int64_t> id;     // stable identity across re-sorting
@@ -335,6 +335,7 @@ private:
   // the sort, compute_forces), read only by the pair loop.
   std::vector<kernel::Position> pos_;
   std::vector<kernel::Motion> mot_;
+  std::vector<double> species_value_;  // the grains' species as the records hold them (pack_range)
   std::vector<kernel::Position> pos_scratch_;  // the records' sort (rebuild_from_records)
   std::vector<kernel::Motion> mot_scratch_;
   std::vector<std::int64_t> block_contacts_;

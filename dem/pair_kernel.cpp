@@ -24,7 +24,7 @@ namespace {
 void pack_portable(const GrainColumns& c, Position* pos, Motion* mot, std::int64_t i0, std::int64_t i1) {
   for (std::int64_t i = i0; i < i1; ++i) {
     pos[i] = {c.x[i], c.y[i], c.z[i], c.r[i]};
-    mot[i] = {c.vx[i], c.vy[i], c.vz[i], c.wx[i], c.wy[i], c.wz[i], 0, 0};
+    mot[i] = {c.vx[i], c.vy[i], c.vz[i], c.wx[i], c.wy[i], c.wz[i], c.s[i], 0};
   }
 }
 
@@ -40,6 +40,7 @@ void unpack_portable(const Position* pos, const Motion* mot, const FieldColumns&
     c.wx[k] = mot[k].wx;
     c.wy[k] = mot[k].wy;
     c.wz[k] = mot[k].wz;
+    c.s[k] = mot[k].species;
   }
 }
 
@@ -111,7 +112,7 @@ double pair_forces_portable(const PairLaw& law, const Position* pos, const Motio
   constexpr std::size_t chunk = 256;
   alignas(64) double tfx[chunk], tfy[chunk], tfz[chunk], ttx[chunk], tty[chunk], ttz[chunk];
   double max_overlap = 0;
-  const double l = law.length, r_split = law.r_split;
+  const double l = law.length;
   for (std::size_t c0 = 0; c0 < n; c0 += chunk) {
     const std::size_t cn = std::min(chunk, n - c0);
     const std::int32_t* ci = ti + c0;
@@ -133,7 +134,7 @@ double pair_forces_portable(const PairLaw& law, const Position* pos, const Motio
       const double rvx = u.vx - v.vx + (ay * nz - az * ny);
       const double rvy = u.vy - v.vy + (az * nx - ax * nz);
       const double rvz = u.vz - v.vz + (ax * ny - ay * nx);
-      const int kind = (ri > r_split) + (rj > r_split);
+      const int kind = (u.species > 0) + (v.species > 0);
       const PairCoefficients c{law.k[kind], law.gamma[kind], law.mu[kind], law.gamma_t[kind]};
       const ContactForce f = contact_force(c, delta, nx, ny, nz, rvx, rvy, rvz);
       tfx[m] = f.fx;
@@ -194,19 +195,6 @@ struct Quad {
 [[gnu::always_inline]] inline Quad load_fields4(const double* base, std::ptrdiff_t stride, const std::int32_t* idx) {
   return transpose4(_mm256_load_pd(base + stride * idx[0]), _mm256_load_pd(base + stride * idx[1]),
                     _mm256_load_pd(base + stride * idx[2]), _mm256_load_pd(base + stride * idx[3]));
-}
-
-// Two doubles at base + stride * idx[k] + 4, k = 0..3 (a motion's spin y and z), as two vectors of
-// four lanes: four shuffles where a 4 x 4 transpose with the pads is eight (run B, 1 thread, with
-// tails4 in the scatter: the force kernel's share 26.5 % -> 25.5 %, 1.03x the step rate).
-struct Pair {
-  Y a, b;
-};
-[[gnu::always_inline]] inline Pair load_tail4(const double* base, std::ptrdiff_t stride, const std::int32_t* idx) {
-  const auto at = [&](int k) { return _mm_load_pd(base + stride * idx[k] + 4); };
-  const Y g02 = _mm256_insertf128_pd(_mm256_castpd128_pd256(at(0)), at(2), 1);
-  const Y g13 = _mm256_insertf128_pd(_mm256_castpd128_pd256(at(1)), at(3), 1);
-  return {_mm256_unpacklo_pd(g02, g13), _mm256_unpackhi_pd(g02, g13)};
 }
 
 // Two vectors of four lanes as four grains' pairs of doubles, each in the low half of a vector.
@@ -346,7 +334,7 @@ double pair_forces_avx2(const PairLaw& law, const Position* pos, const Motion* m
   const double* p = &pos[0].x;
   const double* u = &mot[0].vx;
   double* s = &slots[0].fx;
-  const Y zero = _mm256_setzero_pd(), one = splat4(1.0), r_split = splat4(law.r_split);
+  const Y zero = _mm256_setzero_pd(), one = splat4(1.0);
   const auto pick = [](Y one_large, Y both_large, const double (&c)[3]) {
     return _mm256_blendv_pd(_mm256_blendv_pd(splat4(c[0]), splat4(c[1]), one_large), splat4(c[2]), both_large);
   };
@@ -375,7 +363,8 @@ double pair_forces_avx2(const PairLaw& law, const Position* pos, const Motion* m
     for (std::size_t q = 0; q < ng; ++q) {
       const Group4 g(ti + c0 + 4 * q, tj + c0 + 4 * q, cn - 4 * q);
       const Quad ua = load_fields4(u, 8, g.i), ub = load_fields4(u, 8, g.j);
-      const Pair wa = load_tail4(u, 8, g.i), wb = load_tail4(u, 8, g.j);
+      // The second half of a motion: spin y and z, the species.
+      const Quad wa = load_fields4(u + 4, 8, g.i), wb = load_fields4(u + 4, 8, g.j);
       const Geometry& e = geo[q];
       const Y ax = _mm256_add_pd(_mm256_mul_pd(e.ri, ua.d), _mm256_mul_pd(e.rj, ub.d));
       const Y ay = _mm256_add_pd(_mm256_mul_pd(e.ri, wa.a), _mm256_mul_pd(e.rj, wb.a));
@@ -386,7 +375,7 @@ double pair_forces_avx2(const PairLaw& law, const Position* pos, const Motion* m
           _mm256_add_pd(_mm256_sub_pd(ua.b, ub.b), _mm256_sub_pd(_mm256_mul_pd(az, e.nx), _mm256_mul_pd(ax, e.nz)));
       const Y rvz =
           _mm256_add_pd(_mm256_sub_pd(ua.c, ub.c), _mm256_sub_pd(_mm256_mul_pd(ax, e.ny), _mm256_mul_pd(ay, e.nx)));
-      const Y large_i = _mm256_cmp_pd(e.ri, r_split, _CMP_GT_OQ), large_j = _mm256_cmp_pd(e.rj, r_split, _CMP_GT_OQ);
+      const Y large_i = _mm256_cmp_pd(wa.c, zero, _CMP_GT_OQ), large_j = _mm256_cmp_pd(wb.c, zero, _CMP_GT_OQ);
       const Y one_large = _mm256_xor_pd(large_i, large_j), both_large = _mm256_and_pd(large_i, large_j);
       const Y k = pick(one_large, both_large, law.k), gamma = pick(one_large, both_large, law.gamma);
       const Y mu = pick(one_large, both_large, law.mu), gamma_t = pick(one_large, both_large, law.gamma_t);
@@ -460,7 +449,7 @@ void pack_avx2(const GrainColumns& c, Position* pos, Motion* mot, std::int64_t i
                                _mm256_loadu_pd(c.r + i));
     const Quad lo = transpose4(_mm256_loadu_pd(c.vx + i), _mm256_loadu_pd(c.vy + i), _mm256_loadu_pd(c.vz + i),
                                _mm256_loadu_pd(c.wx + i));
-    const Quad hi = transpose4(_mm256_loadu_pd(c.wy + i), _mm256_loadu_pd(c.wz + i), zero, zero);
+    const Quad hi = transpose4(_mm256_loadu_pd(c.wy + i), _mm256_loadu_pd(c.wz + i), _mm256_loadu_pd(c.s + i), zero);
     const Y rec[4] = {at.a, at.b, at.c, at.d}, mlo[4] = {lo.a, lo.b, lo.c, lo.d}, mhi[4] = {hi.a, hi.b, hi.c, hi.d};
     for (int q = 0; q < 4; ++q) {
       _mm256_store_pd(p + 4 * (i + q), rec[q]);
@@ -481,7 +470,7 @@ void unpack_avx2(const Position* pos, const Motion* mot, const FieldColumns& c, 
   for (; k + 4 <= count; k += 4) {
     const Quad at = load_fields4(p + 4 * k, 4, identity4);
     const Quad lo = load_fields4(u + 8 * k, 8, identity4);
-    const Pair hi = load_tail4(u + 8 * k, 8, identity4);
+    const Quad hi = load_fields4(u + 8 * k + 4, 8, identity4);
     _mm256_storeu_pd(c.x + k, at.a);
     _mm256_storeu_pd(c.y + k, at.b);
     _mm256_storeu_pd(c.z + k, at.c);
@@ -492,6 +481,7 @@ void unpack_avx2(const Position* pos, const Motion* mot, const FieldColumns& c, 
     _mm256_storeu_pd(c.wx + k, lo.d);
     _mm256_storeu_pd(c.wy + k, hi.a);
     _mm256_storeu_pd(c.wz + k, hi.b);
+    _mm256_storeu_pd(c.s + k, hi.c);
   }
   unpack_portable(pos + k, mot + k, c.from(k), count - k);
 }
@@ -687,7 +677,7 @@ double pair_forces_avx512(const PairLaw& law, const Position* pos, const Motion*
   const double* p = &pos[0].x;
   const double* u = &mot[0].vx;
   double* s = &slots[0].fx;
-  const V zero = _mm512_setzero_pd(), one = splat(1.0), r_split = splat(law.r_split);
+  const V zero = _mm512_setzero_pd(), one = splat(1.0);
   // By the kind: none, one or both grains large.
   const auto pick = [](__mmask8 one_large, __mmask8 both_large, const double (&c)[3]) {
     return _mm512_mask_blend_pd(both_large, _mm512_mask_blend_pd(one_large, splat(c[0]), splat(c[1])), splat(c[2]));
@@ -719,7 +709,8 @@ double pair_forces_avx512(const PairLaw& law, const Position* pos, const Motion*
       const Four ua = load_fields(u, 8, g.i), ub = load_fields(u, 8, g.j);
       const Four wa = load_fields(u + 4, 8, g.i), wb = load_fields(u + 4, 8, g.j);
       const Geometry& e = geo[q];
-      // Spins: wx is the fourth field of the first half of Motion, wy and wz the first two of the second.
+      // Spins: wx is the fourth field of the first half of Motion, wy and wz the first two of the
+      // second, and the species its third.
       const V ax = _mm512_add_pd(_mm512_mul_pd(e.ri, ua.d), _mm512_mul_pd(e.rj, ub.d));
       const V ay = _mm512_add_pd(_mm512_mul_pd(e.ri, wa.a), _mm512_mul_pd(e.rj, wb.a));
       const V az = _mm512_add_pd(_mm512_mul_pd(e.ri, wa.b), _mm512_mul_pd(e.rj, wb.b));
@@ -729,8 +720,8 @@ double pair_forces_avx512(const PairLaw& law, const Position* pos, const Motion*
           _mm512_add_pd(_mm512_sub_pd(ua.b, ub.b), _mm512_sub_pd(_mm512_mul_pd(az, e.nx), _mm512_mul_pd(ax, e.nz)));
       const V rvz =
           _mm512_add_pd(_mm512_sub_pd(ua.c, ub.c), _mm512_sub_pd(_mm512_mul_pd(ax, e.ny), _mm512_mul_pd(ay, e.nx)));
-      const __mmask8 large_i = _mm512_cmp_pd_mask(e.ri, r_split, _CMP_GT_OQ);
-      const __mmask8 large_j = _mm512_cmp_pd_mask(e.rj, r_split, _CMP_GT_OQ);
+      const __mmask8 large_i = _mm512_cmp_pd_mask(wa.c, zero, _CMP_GT_OQ);
+      const __mmask8 large_j = _mm512_cmp_pd_mask(wb.c, zero, _CMP_GT_OQ);
       const __mmask8 one_large = large_i ^ large_j, both_large = large_i & large_j;
       const V k = pick(one_large, both_large, law.k), gamma = pick(one_large, both_large, law.gamma);
       const V mu = pick(one_large, both_large, law.mu), gamma_t = pick(one_large, both_large, law.gamma_t);
@@ -807,7 +798,8 @@ void pack_avx512(const GrainColumns& c, Position* pos, Motion* mot, std::int64_t
     _mm512_storeu_pd(p + 4 * i + 16, at.c);
     _mm512_storeu_pd(p + 4 * i + 24, at.d);
     const Eight m = transpose(_mm512_loadu_pd(vx + i), _mm512_loadu_pd(vy + i), _mm512_loadu_pd(vz + i),
-                              _mm512_loadu_pd(wx + i), _mm512_loadu_pd(wy + i), _mm512_loadu_pd(wz + i), zero, zero);
+                              _mm512_loadu_pd(wx + i), _mm512_loadu_pd(wy + i), _mm512_loadu_pd(wz + i),
+                              _mm512_loadu_pd(c.s + i), zero);
     _mm512_store_pd(u + 8 * i, m.v0);
     _mm512_store_pd(u + 8 * i + 8, m.v1);
     _mm512_store_pd(u + 8 * i + 16, m.v2);
@@ -842,6 +834,7 @@ void unpack_avx512(const Position* pos, const Motion* mot, const FieldColumns& c
     _mm512_storeu_pd(c.wx + k, f.v3);
     _mm512_storeu_pd(c.wy + k, f.v4);
     _mm512_storeu_pd(c.wz + k, f.v5);
+    _mm512_storeu_pd(c.s + k, f.v6);
   }
   unpack_portable(pos + k, mot + k, c.from(k), count - k);
 }

@@ -20,8 +20,10 @@ namespace drumseg::dem::kernel {
 struct alignas(32) Position {
   double x, y, z, r;
 };
+// A grain's motion and its species (0 small, 1 large, as a double so that it loads with the spin):
+// the pair law and the walls take a grain's coefficients from it, never from its radius.
 struct alignas(64) Motion {
-  double vx, vy, vz, wx, wy, wz, pad0, pad1;
+  double vx, vy, vz, wx, wy, wz, species, pad;
 };
 // A grain's share of a block's force sums (the pads stay zero).
 struct alignas(64) Slot {
@@ -29,10 +31,9 @@ struct alignas(64) Slot {
 };
 
 // The pair law's coefficients by the number of large grains in the pair (0, 1, 2), told by the
-// radius: a grain is large above r_split.
+// grains' species (Motion::species).
 struct PairLaw {
   double k[3], gamma[3], mu[3], gamma_t[3];
-  double r_split = 0;
   double length = 0;  // of the periodic axis
 };
 
@@ -55,16 +56,17 @@ inline double axial_image(double dz, double l) {
 }
 
 // The grains' structure of arrays, as the kernels read and write it.
+// s: the species as Motion holds it.
 struct GrainColumns {
-  const double *x, *y, *z, *r, *vx, *vy, *vz, *wx, *wy, *wz;
+  const double *x, *y, *z, *r, *vx, *vy, *vz, *wx, *wy, *wz, *s;
 };
 // The same fields as writable columns: a piece of grains unpacked from the records.
 struct FieldColumns {
-  double *x, *y, *z, *r, *vx, *vy, *vz, *wx, *wy, *wz;
+  double *x, *y, *z, *r, *vx, *vy, *vz, *wx, *wy, *wz, *s;
   FieldColumns from(std::ptrdiff_t k) const {
-    return {x + k, y + k, z + k, r + k, vx + k, vy + k, vz + k, wx + k, wy + k, wz + k};
+    return {x + k, y + k, z + k, r + k, vx + k, vy + k, vz + k, wx + k, wy + k, wz + k, s + k};
   }
-  operator GrainColumns() const { return {x, y, z, r, vx, vy, vz, wx, wy, wz}; }
+  operator GrainColumns() const { return {x, y, z, r, vx, vy, vz, wx, wy, wz, s}; }
 };
 struct SumColumns {
   double *fx, *fy, *fz, *tx, *ty, *tz;

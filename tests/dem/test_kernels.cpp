@@ -22,19 +22,21 @@ namespace {
 constexpr double r_small = 1e-3, r_large = 2e-3;
 
 struct Bed {
-  std::vector<double> x, y, z, r, vx, vy, vz, wx, wy, wz;
+  std::vector<double> x, y, z, r, vx, vy, vz, wx, wy, wz, s;
   std::vector<Position> pos;
   std::vector<Motion> mot;
   std::vector<std::int32_t> pi, pj;  // every pair within 1 mm of touching, i < j
   double length = 0;
 
   GrainColumns columns() const {
-    return {x.data(), y.data(), z.data(), r.data(), vx.data(), vy.data(), vz.data(), wx.data(), wy.data(), wz.data()};
+    return {x.data(),  y.data(),  z.data(),  r.data(),  vx.data(), vy.data(),
+            vz.data(), wx.data(), wy.data(), wz.data(), s.data()};
   }
 };
 
 // 300 grains in a 12 mm box (a periodic axis of 12 mm): about as dense as a settled bed, so that
-// many pairs overlap; some pairs across the axis' ends are nearest through the image.
+// many pairs overlap; some pairs across the axis' ends are nearest through the image. A grain's
+// species is drawn apart from its radius, so that a kernel that told it by the radius would fail.
 Bed random_bed(bool periodic) {
   Bed b;
   b.length = 12e-3;
@@ -46,6 +48,7 @@ Bed random_bed(bool periodic) {
     b.y.push_back(12e-3 * u(rng));
     b.z.push_back(12e-3 * u(rng));
     b.r.push_back(u(rng) < 0.3 ? r_large : r_small);
+    b.s.push_back(u(rng) < 0.4 ? 1.0 : 0.0);
     b.vx.push_back(v(rng));
     b.vy.push_back(v(rng));
     b.vz.push_back(v(rng));
@@ -78,7 +81,6 @@ PairLaw law_of() {
     // Large enough that both branches of the regularised Coulomb law occur.
     law.gamma_t[kind] = 5.0 * (1 + kind);
   }
-  law.r_split = 0.5 * (r_small + r_large);
   law.length = 12e-3;
   return law;
 }
@@ -128,7 +130,7 @@ TEST_P(Kernels, PortableForcesAreTheContactLawPairByPair) {
                                    b.vz[g] + b.wx[g] * a[1] - b.wy[g] * a[0]};
     };
     const auto si = surface(i, b.r[i]), sj = surface(j, -b.r[j]);
-    const int kind = (b.r[i] > law.r_split) + (b.r[j] > law.r_split);
+    const int kind = static_cast<int>(b.s[i] + b.s[j]);
     const PairCoefficients c{law.k[kind], law.gamma[kind], law.mu[kind], law.gamma_t[kind]};
     const double delta = b.r[i] + b.r[j] - dist;
     const ContactForce f = contact_force(c, delta, n[0], n[1], n[2], si[0] - sj[0], si[1] - sj[1], si[2] - sj[2]);
@@ -172,6 +174,16 @@ void expect_kernels_equal_portable(bool periodic) {
   pack<isa>(b.columns(), pos.data(), mot.data(), 0, 3);
   EXPECT_TRUE(same_bits(pos.data(), b.pos.data(), n * sizeof(Position)));
   EXPECT_TRUE(same_bits(mot.data(), b.mot.data(), n * sizeof(Motion)));
+  // And back, from an odd start, every field the records hold (the species with them).
+  {
+    const std::size_t k0 = 3, count = n - k0;
+    std::vector<std::vector<double>> out(11, std::vector<double>(count));
+    const FieldColumns c{out[0].data(), out[1].data(), out[2].data(), out[3].data(), out[4].data(), out[5].data(),
+                         out[6].data(), out[7].data(), out[8].data(), out[9].data(), out[10].data()};
+    unpack<isa>(pos.data() + k0, mot.data() + k0, c, static_cast<std::int64_t>(count));
+    const std::vector<double>* in[11] = {&b.x, &b.y, &b.z, &b.r, &b.vx, &b.vy, &b.vz, &b.wx, &b.wy, &b.wz, &b.s};
+    for (int f = 0; f < 11; ++f) EXPECT_TRUE(same_bits(out[f].data(), in[f]->data() + k0, count * 8)) << "field " << f;
+  }
 
   // Every length of the last group (of four or eight), and gaps that keep few or most pairs.
   for (const double gap : {0.0, 2e-4, 1e-3})
