@@ -1,15 +1,11 @@
-// The paper's contact law: a linear spring-dashpot normal force and a regularised Coulomb
-// tangential force without history, over a per-pair parameter table filled once at start.
-//
-//   F_n = k delta + gamma d(delta)/dt,  delta = R_i + R_j - r_ij > 0,
-//   F_t = -min(mu max(F_n, 0), gamma_t' |v_s|) v_s / |v_s|.
-//
-// The paper prints "- gamma d(delta)/dt"; with delta growing on approach that sign feeds energy
-// in (e = 1/0.9635), so the dashpot here opposes the approach, as every spring-dashpot does.
-// gamma_t' is gamma_t or its backward-Euler form (see Tangential). The Coulomb cap uses the
-// compressive part of F_n only: a contact pulling apart carries no friction.
+// The contact law's parameters: a per-pair coefficient table filled once at start for the scene's
+// scaling and tangential modes, and the law for one contact (contact_force: the evaluator of
+// dem/contact_law.hpp on doubles, whose header gives the equations). The paper prints
+// "- gamma d(delta)/dt"; with that sign the dashpot feeds energy in (e = 1/0.9635), so here it
+// opposes the approach. gamma_t as applied is gamma_t or its backward-Euler form (see Tangential).
 #pragma once
 
+#include "dem/contact_law.hpp"
 #include "dem/scene.hpp"
 
 #include <array>
@@ -86,18 +82,10 @@ struct ContactForce {
 
 inline ContactForce contact_force(const PairCoefficients& c, double delta, double nx, double ny,
                                   double nz, double vx, double vy, double vz) {
-  const double vn = vx * nx + vy * ny + vz * nz;  // d(delta)/dt
-  const double fn = c.k * delta + c.gamma * vn;
-  const double vtx = vx - vn * nx, vty = vy - vn * ny, vtz = vz - vn * nz;
-  const double vt2 = vtx * vtx + vty * vty + vtz * vtz;
-  const double vt = std::sqrt(vt2);
-  const double coulomb = c.mu * (fn > 0 ? fn : 0.0);
-  const double viscous = c.gamma_t * vt;
-  // Scale s multiplies v_t: -min(coulomb, viscous)/|v_t|, and -gamma_t when v_t -> 0.
-  const double s = viscous <= coulomb ? -c.gamma_t : -coulomb / vt;
-  const double ftx = s * vtx, fty = s * vty, ftz = s * vtz;
-  return {-fn * nx + ftx, -fn * ny + fty, -fn * nz + ftz,
-          ny * ftz - nz * fty, nz * ftx - nx * ftz, nx * fty - ny * ftx, fn};
+  const Sliding<double> s = normal_and_sliding(LawCoefficients<double>{c.k, c.gamma, c.mu, c.gamma_t}, delta, nx, ny,
+                                               nz, vx, vy, vz);
+  const LawForce<double> f = tangential_and_total(s, nx, ny, nz);
+  return {f.fx, f.fy, f.fz, f.tx, f.ty, f.tz, s.fn};
 }
 
 }  // namespace drumseg::dem

@@ -179,6 +179,23 @@ using Y = __m256d;
 inline Y splat4(double v) { return _mm256_set1_pd(v); }
 inline Y neg4(Y a) { return _mm256_xor_pd(a, splat4(-0.0)); }
 
+// Four lanes as the contact law's lane type (dem/contact_law.hpp).
+struct Lanes4 {
+  Y v;
+};
+[[gnu::always_inline]] inline Lanes4 operator+(Lanes4 a, Lanes4 b) { return {_mm256_add_pd(a.v, b.v)}; }
+[[gnu::always_inline]] inline Lanes4 operator-(Lanes4 a, Lanes4 b) { return {_mm256_sub_pd(a.v, b.v)}; }
+[[gnu::always_inline]] inline Lanes4 operator*(Lanes4 a, Lanes4 b) { return {_mm256_mul_pd(a.v, b.v)}; }
+[[gnu::always_inline]] inline Lanes4 operator/(Lanes4 a, Lanes4 b) { return {_mm256_div_pd(a.v, b.v)}; }
+[[gnu::always_inline]] inline Lanes4 operator-(Lanes4 a) { return {neg4(a.v)}; }
+[[gnu::always_inline]] inline Lanes4 sqrt(Lanes4 a) { return {_mm256_sqrt_pd(a.v)}; }
+[[gnu::always_inline]] inline Lanes4 positive_part(Lanes4 a) {
+  return {_mm256_and_pd(_mm256_cmp_pd(a.v, _mm256_setzero_pd(), _CMP_GT_OQ), a.v)};
+}
+[[gnu::always_inline]] inline Lanes4 select_le(Lanes4 a, Lanes4 b, Lanes4 x, Lanes4 y) {
+  return {_mm256_blendv_pd(y.v, x.v, _mm256_cmp_pd(a.v, b.v, _CMP_LE_OQ))};
+}
+
 struct Quad {
   Y a, b, c, d;
 };
@@ -326,11 +343,8 @@ double pair_forces_avx2(const PairLaw& law, const Position* pos, const Motion* m
   struct Geometry {
     Y nx, ny, nz, ri, rj, delta;
   };
-  struct Sliding {
-    Y vtx, vty, vtz, vt, fn, coulomb, gamma_t;
-  };
   Geometry geo[groups];
-  Sliding sl[groups];
+  Sliding<Lanes4> sl[groups];
   const double* p = &pos[0].x;
   const double* u = &mot[0].vx;
   double* s = &slots[0].fx;
@@ -377,35 +391,15 @@ double pair_forces_avx2(const PairLaw& law, const Position* pos, const Motion* m
           _mm256_add_pd(_mm256_sub_pd(ua.c, ub.c), _mm256_sub_pd(_mm256_mul_pd(ax, e.ny), _mm256_mul_pd(ay, e.nx)));
       const Y large_i = _mm256_cmp_pd(wa.c, zero, _CMP_GT_OQ), large_j = _mm256_cmp_pd(wb.c, zero, _CMP_GT_OQ);
       const Y one_large = _mm256_xor_pd(large_i, large_j), both_large = _mm256_and_pd(large_i, large_j);
-      const Y k = pick(one_large, both_large, law.k), gamma = pick(one_large, both_large, law.gamma);
-      const Y mu = pick(one_large, both_large, law.mu), gamma_t = pick(one_large, both_large, law.gamma_t);
-      // contact_force (dem/contact.hpp), operation for operation, over this pass and the next.
-      const Y vn =
-          _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(rvx, e.nx), _mm256_mul_pd(rvy, e.ny)), _mm256_mul_pd(rvz, e.nz));
-      const Y fn = _mm256_add_pd(_mm256_mul_pd(k, e.delta), _mm256_mul_pd(gamma, vn));
-      const Y vtx = _mm256_sub_pd(rvx, _mm256_mul_pd(vn, e.nx));
-      const Y vty = _mm256_sub_pd(rvy, _mm256_mul_pd(vn, e.ny));
-      const Y vtz = _mm256_sub_pd(rvz, _mm256_mul_pd(vn, e.nz));
-      const Y vt = _mm256_sqrt_pd(
-          _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(vtx, vtx), _mm256_mul_pd(vty, vty)), _mm256_mul_pd(vtz, vtz)));
-      const Y coulomb = _mm256_mul_pd(mu, _mm256_and_pd(_mm256_cmp_pd(fn, zero, _CMP_GT_OQ), fn));
-      sl[q] = {vtx, vty, vtz, vt, fn, coulomb, gamma_t};
+      const LawCoefficients<Lanes4> c{{pick(one_large, both_large, law.k)}, {pick(one_large, both_large, law.gamma)},
+                                      {pick(one_large, both_large, law.mu)}, {pick(one_large, both_large, law.gamma_t)}};
+      sl[q] = normal_and_sliding(c, {e.delta}, {e.nx}, {e.ny}, {e.nz}, {rvx}, {rvy}, {rvz});
     }
     for (std::size_t q = 0; q < ng; ++q) {
       const Group4 g(ti + c0 + 4 * q, tj + c0 + 4 * q, cn - 4 * q);
       const Geometry& e = geo[q];
-      const Sliding& v = sl[q];
-      const Y viscous = _mm256_mul_pd(v.gamma_t, v.vt);
-      const Y scale = _mm256_blendv_pd(_mm256_div_pd(neg4(v.coulomb), v.vt), neg4(v.gamma_t),
-                                       _mm256_cmp_pd(viscous, v.coulomb, _CMP_LE_OQ));
-      const Y ftx = _mm256_mul_pd(scale, v.vtx), fty = _mm256_mul_pd(scale, v.vty), ftz = _mm256_mul_pd(scale, v.vtz);
-      const Y nfn = neg4(v.fn);
-      const Y fx = _mm256_add_pd(_mm256_mul_pd(nfn, e.nx), ftx);
-      const Y fy = _mm256_add_pd(_mm256_mul_pd(nfn, e.ny), fty);
-      const Y fz = _mm256_add_pd(_mm256_mul_pd(nfn, e.nz), ftz);
-      const Y tx = _mm256_sub_pd(_mm256_mul_pd(e.ny, ftz), _mm256_mul_pd(e.nz, fty));
-      const Y ty = _mm256_sub_pd(_mm256_mul_pd(e.nz, ftx), _mm256_mul_pd(e.nx, ftz));
-      const Y tz = _mm256_sub_pd(_mm256_mul_pd(e.nx, fty), _mm256_mul_pd(e.ny, ftx));
+      const LawForce<Lanes4> f = tangential_and_total(sl[q], {e.nx}, {e.ny}, {e.nz});
+      const Y fx = f.fx.v, fy = f.fy.v, fz = f.fz.v, tx = f.tx.v, ty = f.ty.v, tz = f.tz.v;
       // A slot is (fx, fy, fz, tx), then (ty, tz) and its pads, which stay zero.
       const Quad lo_i = transpose4(fx, fy, fz, _mm256_mul_pd(e.ri, tx));
       const Quad lo_j = transpose4(neg4(fx), neg4(fy), neg4(fz), _mm256_mul_pd(e.rj, tx));
@@ -518,6 +512,23 @@ using V = __m512d;
 
 inline V splat(double v) { return _mm512_set1_pd(v); }
 inline V neg(V a) { return _mm512_xor_pd(a, splat(-0.0)); }
+
+// Eight lanes as the contact law's lane type (dem/contact_law.hpp).
+struct Lanes8 {
+  V v;
+};
+[[gnu::always_inline]] inline Lanes8 operator+(Lanes8 a, Lanes8 b) { return {_mm512_add_pd(a.v, b.v)}; }
+[[gnu::always_inline]] inline Lanes8 operator-(Lanes8 a, Lanes8 b) { return {_mm512_sub_pd(a.v, b.v)}; }
+[[gnu::always_inline]] inline Lanes8 operator*(Lanes8 a, Lanes8 b) { return {_mm512_mul_pd(a.v, b.v)}; }
+[[gnu::always_inline]] inline Lanes8 operator/(Lanes8 a, Lanes8 b) { return {_mm512_div_pd(a.v, b.v)}; }
+[[gnu::always_inline]] inline Lanes8 operator-(Lanes8 a) { return {neg(a.v)}; }
+[[gnu::always_inline]] inline Lanes8 sqrt(Lanes8 a) { return {_mm512_sqrt_pd(a.v)}; }
+[[gnu::always_inline]] inline Lanes8 positive_part(Lanes8 a) {
+  return {_mm512_maskz_mov_pd(_mm512_cmp_pd_mask(a.v, _mm512_setzero_pd(), _CMP_GT_OQ), a.v)};
+}
+[[gnu::always_inline]] inline Lanes8 select_le(Lanes8 a, Lanes8 b, Lanes8 x, Lanes8 y) {
+  return {_mm512_mask_blend_pd(_mm512_cmp_pd_mask(a.v, b.v, _CMP_LE_OQ), y.v, x.v)};
+}
 
 struct Four {
   V a, b, c, d;
@@ -669,11 +680,8 @@ double pair_forces_avx512(const PairLaw& law, const Position* pos, const Motion*
   struct Geometry {
     V nx, ny, nz, ri, rj, delta;
   };
-  struct Sliding {
-    V vtx, vty, vtz, vt, fn, coulomb, gamma_t;
-  };
   Geometry geo[groups];
-  Sliding sl[groups];
+  Sliding<Lanes8> sl[groups];
   const double* p = &pos[0].x;
   const double* u = &mot[0].vx;
   double* s = &slots[0].fx;
@@ -723,35 +731,15 @@ double pair_forces_avx512(const PairLaw& law, const Position* pos, const Motion*
       const __mmask8 large_i = _mm512_cmp_pd_mask(wa.c, zero, _CMP_GT_OQ);
       const __mmask8 large_j = _mm512_cmp_pd_mask(wb.c, zero, _CMP_GT_OQ);
       const __mmask8 one_large = large_i ^ large_j, both_large = large_i & large_j;
-      const V k = pick(one_large, both_large, law.k), gamma = pick(one_large, both_large, law.gamma);
-      const V mu = pick(one_large, both_large, law.mu), gamma_t = pick(one_large, both_large, law.gamma_t);
-      // contact_force (dem/contact.hpp), operation for operation, over this pass and the next.
-      const V vn =
-          _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(rvx, e.nx), _mm512_mul_pd(rvy, e.ny)), _mm512_mul_pd(rvz, e.nz));
-      const V fn = _mm512_add_pd(_mm512_mul_pd(k, e.delta), _mm512_mul_pd(gamma, vn));
-      const V vtx = _mm512_sub_pd(rvx, _mm512_mul_pd(vn, e.nx));
-      const V vty = _mm512_sub_pd(rvy, _mm512_mul_pd(vn, e.ny));
-      const V vtz = _mm512_sub_pd(rvz, _mm512_mul_pd(vn, e.nz));
-      const V vt = _mm512_sqrt_pd(
-          _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(vtx, vtx), _mm512_mul_pd(vty, vty)), _mm512_mul_pd(vtz, vtz)));
-      const V coulomb = _mm512_mul_pd(mu, _mm512_maskz_mov_pd(_mm512_cmp_pd_mask(fn, zero, _CMP_GT_OQ), fn));
-      sl[q] = {vtx, vty, vtz, vt, fn, coulomb, gamma_t};
+      const LawCoefficients<Lanes8> c{{pick(one_large, both_large, law.k)}, {pick(one_large, both_large, law.gamma)},
+                                      {pick(one_large, both_large, law.mu)}, {pick(one_large, both_large, law.gamma_t)}};
+      sl[q] = normal_and_sliding(c, {e.delta}, {e.nx}, {e.ny}, {e.nz}, {rvx}, {rvy}, {rvz});
     }
     for (std::size_t q = 0; q < ng; ++q) {
       const Group g(ti + c0 + 8 * q, tj + c0 + 8 * q, cn - 8 * q);
       const Geometry& e = geo[q];
-      const Sliding& v = sl[q];
-      const V viscous = _mm512_mul_pd(v.gamma_t, v.vt);
-      const V scale = _mm512_mask_blend_pd(_mm512_cmp_pd_mask(viscous, v.coulomb, _CMP_LE_OQ),
-                                           _mm512_div_pd(neg(v.coulomb), v.vt), neg(v.gamma_t));
-      const V ftx = _mm512_mul_pd(scale, v.vtx), fty = _mm512_mul_pd(scale, v.vty), ftz = _mm512_mul_pd(scale, v.vtz);
-      const V nfn = neg(v.fn);
-      const V fx = _mm512_add_pd(_mm512_mul_pd(nfn, e.nx), ftx);
-      const V fy = _mm512_add_pd(_mm512_mul_pd(nfn, e.ny), fty);
-      const V fz = _mm512_add_pd(_mm512_mul_pd(nfn, e.nz), ftz);
-      const V tx = _mm512_sub_pd(_mm512_mul_pd(e.ny, ftz), _mm512_mul_pd(e.nz, fty));
-      const V ty = _mm512_sub_pd(_mm512_mul_pd(e.nz, ftx), _mm512_mul_pd(e.nx, ftz));
-      const V tz = _mm512_sub_pd(_mm512_mul_pd(e.nx, fty), _mm512_mul_pd(e.ny, ftx));
+      const LawForce<Lanes8> f = tangential_and_total(sl[q], {e.nx}, {e.ny}, {e.nz});
+      const V fx = f.fx.v, fy = f.fy.v, fz = f.fz.v, tx = f.tx.v, ty = f.ty.v, tz = f.tz.v;
       const Eight to_i = transpose(fx, fy, fz, _mm512_mul_pd(e.ri, tx), _mm512_mul_pd(e.ri, ty),
                                    _mm512_mul_pd(e.ri, tz), zero, zero);
       const Eight to_j = transpose(neg(fx), neg(fy), neg(fz), _mm512_mul_pd(e.rj, tx), _mm512_mul_pd(e.rj, ty),

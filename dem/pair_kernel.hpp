@@ -8,8 +8,11 @@
 // 32 bytes, velocity and spin in 64) the same values are 24 vector loads and a few dozen shuffles,
 // and a pair's six sums go into one 64-byte slot of the block buffer in one load and one store.
 //
-// Every kernel does the engine's arithmetic in the engine's order (compiled without contraction into
-// fused multiply-adds), so the two implementations agree to the bit (tests/dem/test_kernels.cpp).
+// The force kernels only load the pairs' records, transpose them into lanes, pick the coefficients
+// by the pair's kind and scatter the sums: the contact law itself is the one evaluator of
+// dem/contact_law.hpp, instantiated on doubles and on four and eight lanes, so (compiled without
+// contraction into fused multiply-adds) the implementations agree to the bit
+// (tests/dem/test_kernels.cpp).
 #pragma once
 
 #include <cstddef>
