@@ -1,5 +1,8 @@
 #include "dem/engine.hpp"
 
+#include "dem/integrator.hpp"
+#include "dem/walls.hpp"
+
 #include <omp.h>
 
 #include <time.h>
@@ -378,8 +381,8 @@ void Engine::sort_by_cell(const Team& team, bool columns) {
       z[i] = pos_[i].z;
     }
   if (cfg_.periodic) {
-    const double l = cfg_.drum_length;
-    for (std::int64_t i = r.first; i < r.second; ++i) z[i] -= l * std::floor(z[i] / l);
+    const PeriodicAxis axis{cfg_.drum_length};
+    for (std::int64_t i = r.first; i < r.second; ++i) z[i] = axis.wrap(z[i]);
   }
   team.sync();
   order_by_cell(team, x, y, z);
@@ -753,43 +756,17 @@ GrainArrays arrays_of(Particles& p) {
 
 #pragma omp declare simd uniform(a, h) linear(i : 1)
 inline void half_kick(const GrainArrays& a, std::int64_t i, double h) {
-  const double im = a.inv_mass[i], ii = a.inv_inertia[i];
-  a.vx[i] += h * im * a.fx[i];
-  a.vy[i] += h * im * a.fy[i];
-  a.vz[i] += h * im * a.fz[i];
-  a.wx[i] += h * ii * a.tx[i];
-  a.wy[i] += h * ii * a.ty[i];
-  a.wz[i] += h * ii * a.tz[i];
+  verlet::half_kick(a.vx[i], a.vy[i], a.vz[i], h, a.inv_mass[i], a.fx[i], a.fy[i], a.fz[i]);
+  verlet::half_kick(a.wx[i], a.wy[i], a.wz[i], h, a.inv_inertia[i], a.tx[i], a.ty[i], a.tz[i]);
 }
 
 
-// The force of one wall on a grain, zero where it does not touch (delta <= 0): branch-free,
-// so that the loop over grains vectorises. The wall is a body of infinite mass and radius
-// whose surface moves at (ux, uy, 0) at the contact; n points from the grain into the wall.
-struct WallForce {
-  double fx, fy, fz, tx, ty, tz;
-};
-
-// Always inlined: a call inside the per-grain loops stops them vectorising.
-[[gnu::always_inline]] inline WallForce wall_force(const PairCoefficients& c, double delta, double r, double nx, double ny, double nz,
-                            double vx, double vy, double vz, double wx, double wy, double wz, double ux, double uy) {
-  const double rvx = vx + r * (wy * nz - wz * ny) - ux;
-  const double rvy = vy + r * (wz * nx - wx * nz) - uy;
-  const double rvz = vz + r * (wx * ny - wy * nx);
-  const ContactForce f = contact_force(c, delta, nx, ny, nz, rvx, rvy, rvz);
-  const double on = delta > 0 ? 1.0 : 0.0;
-  return {on * f.fx, on * f.fy, on * f.fz, on * r * f.tx, on * r * f.ty, on * r * f.tz};
-}
-
-[[gnu::always_inline]] inline PairCoefficients pick(const PairCoefficients (&c)[species_count], bool is_large) {
-  return {is_large ? c[large].k : c[small].k, is_large ? c[large].gamma : c[small].gamma,
-          is_large ? c[large].mu : c[small].mu, is_large ? c[large].gamma_t : c[small].gamma_t};
-}
-
-// The walls of one drum, what the per-grain loop needs by value.
+// The walls of one drum (dem/walls.hpp) and the grains' species' values, what the per-grain loop
+// needs by value.
 struct Walls {
-  double radius, omega, cap_omega, cap_lo, cap_hi;
-  PairCoefficients cylinder[species_count], cap[species_count];
+  Cylinder cylinder;
+  Cap<-1> low;
+  Cap<1> high;
   // A grain's weight, from 1 / (1 / m), the grains' inverse masses, as the force sums always had it.
   Vec3 weight[species_count];
   // A grain's inverse mass and inertia, the values of Particles (Engine::add): told by its species
@@ -804,13 +781,11 @@ Walls walls_of(const EngineConfig& cfg, double omega) {
   };
   // Without caps the cap terms are evaluated against walls no grain can reach (finite, so that
   // the masked force is an exact zero, not 0 x inf).
-  return {cfg.drum_radius,
-          omega,
-          cfg.caps_rotate ? omega : 0.0,
-          cfg.periodic ? -1e30 : 0.0,
-          cfg.periodic ? 1e30 : cfg.drum_length,
-          {cfg.table.cylinder[small], cfg.table.cylinder[large]},
-          {cfg.table.cap[small], cfg.table.cap[large]},
+  const WallCoefficients cap{{cfg.table.cap[small], cfg.table.cap[large]}};
+  const double cap_omega = cfg.caps_rotate ? omega : 0.0;
+  return {{{{cfg.table.cylinder[small], cfg.table.cylinder[large]}}, cfg.drum_radius, omega},
+          {cap, cfg.periodic ? -1e30 : 0.0, cap_omega},
+          {cap, cfg.periodic ? 1e30 : cfg.drum_length, cap_omega},
           {weight(small), weight(large)},
           {cfg.species.inv_mass(small), cfg.species.inv_mass(large)},
           {cfg.species.inv_inertia(small), cfg.species.inv_inertia(large)}};
@@ -867,15 +842,13 @@ struct Rim {
 WallTally add_cylinder(Rim& q, const Walls w, std::int64_t count) {
   std::int64_t contacts = 0;
   double max_overlap = 0;
-  const double rd = w.radius, om = w.omega;
+  const Cylinder cyl = w.cylinder;
 #pragma omp simd reduction(+ : contacts) reduction(max : max_overlap)
   for (std::int64_t m = 0; m < count; ++m) {
-    const double xi = q.x[m], yi = q.y[m], r = q.r[m];
-    // Its distance from the axis; a grain on the axis has no normal, and is far from the cylinder.
-    const double rho = std::max(std::sqrt(xi * xi + yi * yi), 1e-300);
-    const double overlap = rho - (rd - r), nx = xi / rho, ny = yi / rho;
-    const WallForce c = wall_force(pick(w.cylinder, q.s[m] > 0), overlap, r, nx, ny, 0.0, q.vx[m], q.vy[m], q.vz[m],
-                                   q.wx[m], q.wy[m], q.wz[m], -om * rd * ny, om * rd * nx);
+    const double r = q.r[m];
+    const WallContact k = cyl.contact(q.x[m], q.y[m], 0.0, r);
+    const double overlap = k.delta;
+    const WallForce c = wall_force(cyl.coefficients(q.s[m] > 0), k, r, q.vx[m], q.vy[m], q.vz[m], q.wx[m], q.wy[m], q.wz[m]);
     q.fx[m] = c.fx;
     q.fy[m] = c.fy;
     q.fz[m] = c.fz;
@@ -959,7 +932,6 @@ Closed close_range(const kernel::FieldColumns c, const kernel::SumColumns s, con
   double *__restrict otx = g.f.tx, *__restrict oty = g.f.ty, *__restrict otz = g.f.tz;
   std::int64_t contacts = 0;
   double max_overlap = 0, max_d2 = 0, max_v2 = 0;
-  const double cap_om = w.cap_omega;
 #pragma omp simd reduction(+ : contacts) reduction(max : max_overlap, max_d2, max_v2)
   for (std::int64_t k = k0; k < k1; ++k) {
     const double xi = x[k], yi = y[k], zi = z[k], r = rad[k];
@@ -967,10 +939,11 @@ Closed close_range(const kernel::FieldColumns c, const kernel::SumColumns s, con
     WallForce cf{0, 0, 0, 0, 0, 0};
     // Where no cap can reach the grain there is no overlap, and no division for it.
     if constexpr (Caps) {
-      const PairCoefficients cc = pick(w.cap, species[k] > 0);
-      const double gap_lo = w.cap_lo + r - zi, gap_hi = zi + r - w.cap_hi;
-      const WallForce lo = wall_force(cc, gap_lo, r, 0.0, 0.0, -1.0, vx, vy, vz, wx, wy, wz, -cap_om * yi, cap_om * xi);
-      const WallForce hi = wall_force(cc, gap_hi, r, 0.0, 0.0, 1.0, vx, vy, vz, wx, wy, wz, -cap_om * yi, cap_om * xi);
+      const bool large = species[k] > 0;
+      const WallContact at_lo = w.low.contact(xi, yi, zi, r), at_hi = w.high.contact(xi, yi, zi, r);
+      const double gap_lo = at_lo.delta, gap_hi = at_hi.delta;
+      const WallForce lo = wall_force(w.low.coefficients(large), at_lo, r, vx, vy, vz, wx, wy, wz);
+      const WallForce hi = wall_force(w.high.coefficients(large), at_hi, r, vx, vy, vz, wx, wy, wz);
       cf = {lo.fx + hi.fx, lo.fy + hi.fy, lo.fz + hi.fz, lo.tx + hi.tx, lo.ty + hi.ty, lo.tz + hi.tz};
       contacts += (gap_lo > 0) + (gap_hi > 0);
       const double overlap = std::max(gap_lo, gap_hi);
@@ -983,19 +956,12 @@ Closed close_range(const kernel::FieldColumns c, const kernel::SumColumns s, con
       const bool is_large = species[k] > 0;
       const double im = is_large ? w.inv_mass[large] : w.inv_mass[small];
       const double ii = is_large ? w.inv_inertia[large] : w.inv_inertia[small];
-      ux += h * im * fx;
-      uy += h * im * fy;
-      uz += h * im * fz;
-      sx += h * ii * tx;
-      sy += h * ii * ty;
-      sz += h * ii * tz;
+      // The closing half kick, and with Drift the next step's opening one: the forces are the same.
+      verlet::half_kick(ux, uy, uz, h, im, fx, fy, fz);
+      verlet::half_kick(sx, sy, sz, h, ii, tx, ty, tz);
       if constexpr (Drift) {
-        ux += h * im * fx;
-        uy += h * im * fy;
-        uz += h * im * fz;
-        sx += h * ii * tx;
-        sy += h * ii * ty;
-        sz += h * ii * tz;
+        verlet::half_kick(ux, uy, uz, h, im, fx, fy, fz);
+        verlet::half_kick(sx, sy, sz, h, ii, tx, ty, tz);
       }
       cvx[k] = ux;
       cvy[k] = uy;
@@ -1005,7 +971,7 @@ Closed close_range(const kernel::FieldColumns c, const kernel::SumColumns s, con
       cwz[k] = sz;
     }
     if constexpr (Drift) {
-      const double nx = xi + step * ux, ny = yi + step * uy, nz = zi + step * uz;
+      const double nx = verlet::drift(xi, step, ux), ny = verlet::drift(yi, step, uy), nz = verlet::drift(zi, step, uz);
       x[k] = nx;
       y[k] = ny;
       z[k] = nz;
@@ -1034,9 +1000,9 @@ Travel kick_drift_range(const GrainArrays a, double* __restrict x, double* __res
 #pragma omp simd reduction(max : max_d2, max_v2)
   for (std::int64_t i = i0; i < i1; ++i) {
     half_kick(a, i, h);
-    x[i] += step * a.vx[i];
-    y[i] += step * a.vy[i];
-    z[i] += step * a.vz[i];
+    x[i] = verlet::drift(x[i], step, a.vx[i]);
+    y[i] = verlet::drift(y[i], step, a.vy[i]);
+    z[i] = verlet::drift(z[i], step, a.vz[i]);
     const double dx = x[i] - rx[i], dy = y[i] - ry[i], dz = z[i] - rz[i];
     max_d2 = std::max(max_d2, dx * dx + dy * dy + dz * dz);
     max_v2 = std::max(max_v2, a.vx[i] * a.vx[i] + a.vy[i] * a.vy[i] + a.vz[i] * a.vz[i]);
