@@ -36,15 +36,12 @@ double process_cpu_seconds() {
 constexpr std::int64_t parallel_threshold = 1024;
 // Nor in a drum of fewer cell layers: there the layers the threads' blocks share (and a periodic
 // drum's two end layers) are most of the grains, and their records and slots cross between the cores
-// at every step. 1,998 grains in 5 layers, periodic, on 2 threads (when such grains waited for a
-// barrier and were shared out): 1.03x of 1 thread (3 rounds), each thread closing its ~430 of them
-// at ~26 ns a grain, against ~7 ns in its sweep; an earlier engine, which balanced the threads' blocks
-// worse, had run 0.85x. (That drum is now sorted transversely, 16 layers across: 1.27x.)
+// at every step (bench/results/README.md, "Moved from the engine's comments").
 constexpr int parallel_layers = 5;
 
 // A barrier for the threads of a parallel region, which spins (and yields the core after a while,
 // should there be more threads than cores). libgomp's barrier makes a futex system call each time,
-// 1.3-2.2 us on this VM, against 0.18 us for a cache line to cross between its two cores.
+// which costs several cache-line crossings between cores.
 class SpinBarrier {
 public:
   void wait(int threads) {
@@ -95,27 +92,21 @@ constexpr double near_skin_fraction = 0.2;
 int block_count_for(int layers, bool periodic) {
   // A block's buffer spans its pairs' grains and about one cell layer beyond (their forward
   // neighbours): below two layers a block, the buffers overlap so much that adding them up costs
-  // more than the blocks save (2,000 grains in 5 layers: 16 blocks' buffers held 4.1 slots per
-  // grain, 4 blocks' 1.8). An even number of at least 4 blocks of pairs between neighbours, so that
-  // two threads get even shares, and for a periodic axis one more of the pairs that wrap: with 3
-  // and that one, 2,000 grains in 5 layers had 1.6 of the list's pairs on one thread for 1 on the
-  // other, and the first thread's sweep took 2.5x the second's.
+  // more than the blocks save. An even number of at least 4 blocks of pairs between neighbours, so
+  // that two threads get even shares, and for a periodic axis one more of the pairs that wrap.
   return std::max(4, std::min(force_blocks - 1, layers / 2) / 2 * 2) + (periodic ? 1 : 0);
 }
 
 // The share of the meeting layer's grains (the second thread's first, which it closes once the
-// first thread's last block has run) that the first thread takes beyond half of all grains. 2,000
-// grains on 2 threads: the second thread's closing of that layer took 60 cycles a grain with the
-// vCPUs' cache-line round trip at ~370 ns and 20 at ~105 ns, and the two threads' steps took as long
-// at shares of about 1.3 and 0.3; 0.5 ran within 2 % of the best share of 0, 0.5, 1 and 1.5 in both
-// states (bench/results/README.md).
+// first thread's last block has run) that the first thread takes beyond half of all grains: the
+// closing of those grains costs the second thread more when the lines between the cores are slow,
+// and this share sits between the best shares of the host's two line states (bench/results/README.md).
 constexpr double meet_share = 0.5;
 
 // From this many grains on, the pair loop prefetches. Its records then outgrow the last-level cache
 // (~0.7 kB a grain) and the hardware prefetchers lose track of the streams it reads (i and j in the
-// positions, motions and slots). 200,000 grains: 1.08x on 1 thread (the median of eight sets of
-// runs on this noisy host, 0.92x-1.17x), 1.11x-1.12x on 2; 63,000: even; 13,050 (in cache): 0.94x
-// (bench/results/README.md; measured on the structure of arrays the records replaced).
+// positions, motions and slots). Below, the prefetches cost more than they save
+// (bench/results/README.md).
 constexpr std::size_t prefetch_grains = 100000;
 // Bins in x to a row's depth: a grain's candidates in a row are the bins within its reach, instead of
 // the three cells about its own.
@@ -124,9 +115,7 @@ constexpr int x_bins = 8;
 constexpr std::int64_t close_piece = 256;
 // Slots between two block buffers, or two rings: a page (4 KiB). A core's hardware prefetchers
 // stop at a page's end, so they then do not run on from one buffer into the next, which another core
-// may be adding into or reading. 2,000 grains on 2 threads, with the vCPUs' cache-line round trip
-// at ~400 ns: the pairs of the second thread's first block, whose buffer followed the end of the
-// first thread's last, had cost 1.63x their time on 1 thread, and 1.33x with the gap (1.02x overall).
+// may be adding into or reading.
 constexpr std::size_t buffer_gap = 4096 / sizeof(kernel::Slot);
 
 // The cache lines of grains [from, to) in the pair loop's positions, motions and slots (grain g at
@@ -149,9 +138,7 @@ constexpr std::size_t buffer_gap = 4096 / sizeof(kernel::Slot);
 // step, which another thread's first block reads in the next while this thread's first block reads
 // them too. On this host a line that one core has modified moves whole to the other core that reads
 // it, and back at this core's next read; a clean line is copied to both (bench/cores.cpp's `reread`
-// rows: this core's read 2.69 ns a line after the other's, 0.61 without it, 0.85 written back). 2,000
-// grains on 2 threads, the cores' lines slow: the second thread's first block 1.16x its time on 1
-// thread, against 1.35x.
+// rows).
 template <class T>
 void write_back([[maybe_unused]] const T* begin, [[maybe_unused]] const T* end) {
 #if defined(__CLWB__)
@@ -163,9 +150,8 @@ void write_back([[maybe_unused]] const T* begin, [[maybe_unused]] const T* end) 
 
 // The threads of the parallel region a rebuild runs in, all of which call its phases: each phase
 // splits its work by thread, and waits at sync() where the next part reads what other threads wrote.
-// One region with spinning barriers for a rebuild: its seven regions and libgomp's barriers had cost
-// ~35 us a rebuild on 2 threads with the lines between this VM's cores slow (a region's start and end
-// 3.4 us, a barrier 1.3, a spinning one 0.4).
+// One region with spinning barriers for a rebuild: starting and ending a region, and libgomp's
+// barriers, cost more than a spinning barrier.
 struct Engine::Team {
   int t, nt;
   SpinBarrier& barrier;
@@ -493,9 +479,7 @@ void Engine::layer_pairs(int l0, int l1, const double* px, const double* py, con
 void Engine::build_pairs(const Team& team, const double* px, const double* py, const double* pz) {
   // Each thread finds the pairs of a contiguous range of layers that holds about an even share of the
   // grains, and the parts are joined in range order, so the list is the serial one for any number of
-  // threads. (Shared out as ranges of an even number of layers, the threads' parts had been uneven:
-  // 2,000 grains across 16 layers, most of them on one side of the axis, took 118 us a build on 2
-  // threads, against 132 us on 1.)
+  // threads. (Ranges of an even number of layers are uneven where the bed lies to one side.)
   const int nz = layer_.count, t = team.t, nt = team.nt;
   const std::int64_t n = static_cast<std::int64_t>(p_.size());
   if (team.lead()) {
@@ -600,8 +584,8 @@ void Engine::cut_blocks() {
   std::size_t regular = np;
   if (layer_.wrap) {
     // Only the last layer's grains reach a layer wrapped to z = 0 (their j then sit before them):
-    // the list's tail from its first such i is split, the rest of it left where it is (a pass
-    // over the whole list, serial, had been 2 % of a step at 2e5 grains).
+    // the list's tail from its first such i is split, the rest of it left where it is (a serial
+    // pass over the whole list would be a serial share of every rebuild).
     const std::int32_t last_layer = layer_first(layer_.count - 1);
     const std::size_t tail =
         static_cast<std::size_t>(std::lower_bound(pair_i_.begin(), pair_i_.end(), last_layer) - pair_i_.begin());
@@ -621,8 +605,8 @@ void Engine::cut_blocks() {
     std::copy(wrap_j.begin(), wrap_j.end(), pair_j_.begin() + static_cast<std::ptrdiff_t>(kept));
     regular = kept;
   }
-  // Transverse layers hold ~8 times a run B layer's grains: blocks of two had windows of 2.6 slots a
-  // grain (2,000 grains, 8 blocks), and four of them 1.4 (1.07x on 1 and 2 threads).
+  // Transverse layers hold ~8 times a run B layer's grains: blocks of two layers have windows of too
+  // many slots a grain, so they count half their layers.
   const int block_count = block_count_for(transverse_ ? layer_.count / 2 : layer_.count, layer_.wrap);
   const int nblocks = block_count - (layer_.wrap ? 1 : 0);
   blocks_.assign(block_count, Block{});
@@ -836,9 +820,8 @@ struct Rim {
 
 // The cylinder's force on the rim's grains [0, count), in a loop of its own over them alone: inside
 // the per-grain pass, the chain of its two square roots and three divisions left the core unable to
-// hold the next grains' work while it waited (perf put ~30 % of the pass's samples on the
-// instructions after them). Gathered, so that the loop vectorises: over the grains' indices it ran
-// scalar. The caps' terms follow in the pass.
+// hold the next grains' work while it waited. Gathered, so that the loop vectorises (over the
+// grains' indices it does not). The caps' terms follow in the pass.
 WallTally add_cylinder(Rim& q, const Walls w, std::int64_t count) {
   std::int64_t contacts = 0;
   double max_overlap = 0;
@@ -1060,8 +1043,7 @@ void Engine::block_forces(int b, const SlotMap& map, const kernel::PairLaw& law,
   }
   // The near pairs in chunks, each filtered to its touching pairs, whose forces follow at once: the
   // chunk's grains are still in cache, and its touching pairs (16 kB) in L1 (filtered for the whole
-  // block first, they had been read back from L2 and the block's positions fetched twice). Chunks of
-  // 512 near pairs cost 2 % in run B (13,050 grains) and gave 2 % less at 2e5 grains.
+  // block first, they are read back from L2 and the block's positions fetched twice).
   const std::size_t m = near_count_[b];
   constexpr std::size_t chunk = 2048;
   alignas(64) std::int32_t ti[chunk], tj[chunk];
@@ -1194,8 +1176,8 @@ void Engine::forces_and_close(Close close, Run& run) {
     bool measure = true;
     // Contiguous blocks per thread: a block goes to the thread whose even share of the list holds
     // its middle pair, so that few blocks (a small drum's, the small block of wrapping pairs among
-    // them) still share out evenly (blocks dealt round-robin cost 1.7x the CPU time on 2 threads,
-    // in cache-line transfers). -1: an empty list's blocks, which nobody runs.
+    // them) still share out evenly (blocks dealt round-robin spend their time in cache-line
+    // transfers). -1: an empty list's blocks, which nobody runs.
     int owner[force_blocks];
     for (int b = 0; b < nb; ++b) {
       const std::int64_t middle = static_cast<std::int64_t>(blocks_[b].pair_begin + blocks_[b].pair_end) / 2;
@@ -1259,19 +1241,15 @@ void Engine::forces_and_close(Close close, Run& run) {
     // Who zeroes a block's slots of another thread's grains once they are added. A thread whose own
     // grains take no other thread's sums (the first of two in the transverse order) ends its sweep
     // early and waits at the barrier for the one that closes the grains where they meet: it zeroes
-    // them itself after the barrier, so that that one only reads them (2,000 grains on 2 threads:
-    // 1.04x). Where every thread takes others' sums (a periodic drum's axial order), each zeroes the
-    // slots it adds, as it reads them: zeroed by their owners after the barrier, they had cost 0.94x
-    // at 6,300 grains.
+    // them itself after the barrier, so that that one only reads them. Where every thread takes
+    // others' sums (a periodic drum's axial order), each zeroes the slots it adds, as it reads them:
+    // no thread waits at the barrier with time to spare there.
     bool owner_clears[force_blocks];
     for (int b = 0; b < nb; ++b) owner_clears[b] = owner[b] >= 0 && map[b].quarter == 0 && !takes_in(owner[b]);
     // The slots this thread zeroes after the barrier: its blocks' windows beyond its grains, where the
     // blocks' near pairs reach them (no other pair adds to a slot), as runs of grains found again
-    // whenever the near list is. Zeroed in the whole windows, three times as many lines had come back
-    // from the core that read them: 2,000 grains on 2 threads, 80 of 219 grains, ~1.9 us a step with
-    // the lines slow. (The zeroing then took a fifth of the time, but the thread reached the other's
-    // grains in its first block sooner, while that one's first block still read them: 1.01x, and 1.03x
-    // to 1.05x with those grains' records written back, write_back; run B, 13,050 grains: 1.01x.)
+    // whenever the near list is: zeroing the whole windows brings back from the core that read them
+    // several times as many lines.
     std::vector<Part> beyond, clears;
     for (int b = 0; b < nb; ++b)
       if (owner[b] == t && owner_clears[b]) {
@@ -1281,8 +1259,8 @@ void Engine::forces_and_close(Close close, Run& run) {
     std::vector<unsigned char> reached(beyond.empty() ? 0 : static_cast<std::size_t>(n), 0);
     // Whether the records of this thread's grains closed at the end of a step are written back
     // (write_back): where the blocks that read them are zeroed by their owner. Where every thread
-    // takes others' sums, no block's slots are, and writing back both ends' grains had cost 0.99x
-    // (20,000 grains on 2 threads).
+    // takes others' sums, no block's slots are, and writing back both ends' grains costs more than
+    // it saves.
     bool late_clean = false;
     for (int b = 0; b < nb; ++b)
       if (owner[b] != t && owner_clears[b] && reaches_thread(b, t)) late_clean = true;
@@ -1313,8 +1291,7 @@ void Engine::forces_and_close(Close close, Run& run) {
     // The thread's grains that other threads' blocks add to: their slots in those blocks and their
     // records are fetched for the closing as soon as the block has run (`fetch_ready`), while the
     // thread's own blocks still run. Fetched by the closing itself, those lines crossing between the
-    // cores had kept it waiting: their latency (~400 ns in this host's slow state) over the few misses
-    // a core keeps in flight (2,000 grains on 2 threads: 1.03x, 6,300: 1.01x).
+    // cores keep it waiting: their latency over the few misses a core keeps in flight.
     std::vector<Part> fetches;
     for (int b = 0; b < nb; ++b)
       if (owner[b] != t && owner[b] >= 0 && map[b].quarter == 0) parts_of(b, r0, r1, fetches);
@@ -1342,8 +1319,7 @@ void Engine::forces_and_close(Close close, Run& run) {
     const auto close_piece_of = [&](std::int64_t i0, std::int64_t i1) {
       const std::int64_t count = i1 - i0;
       // The next piece's reference positions, the pass's only stream from memory that the pair
-      // loop has not fetched (2e5 grains: its cost per grain had been 1.7x that of 63,000 grains,
-      // which fit the last-level cache).
+      // loop has not fetched (on drums whose records outgrow the last-level cache).
       if (prefetch_close && measure)
         for (std::int64_t g = i1; g < std::min(n, i1 + close_piece); g += 8)
           for (const double* column : {ref_x_.data(), ref_y_.data(), ref_z_.data()}) __builtin_prefetch(column + g);
@@ -1461,9 +1437,8 @@ void Engine::forces_and_close(Close close, Run& run) {
     std::int64_t lag = settle_grains;  // for a block in a ring, a quarter of it at most
     // The records of other threads' grains that the running block's near pairs reach (its runs of
     // `clears`), fetched a chunk before the one that reads them: written back clean by their thread
-    // (write_back), they are copied here while that thread's first block reads them too (2,000
-    // grains on 2 threads, the lines slow: 1.03x; fetched while they were still modified there, they
-    // had moved away from it: 0.99x).
+    // (write_back), they are copied here while that thread's first block reads them too (fetched
+    // while they are still modified there, they would move away from it).
     std::size_t ahead_clear = 0;  // the next run of `clears` to fetch
     const auto reach = [&](std::int32_t up) {
       for (; ahead_clear < clears.size() && clears[ahead_clear].block == running && clears[ahead_clear].lo < up; ++ahead_clear)

@@ -331,10 +331,8 @@ std::size_t append_within_avx2(std::int32_t i, double x, double y, double z, dou
 // in an L1-resident scratch: the geometry (to the first square root and division), the sliding
 // velocity (to the second square root), then the forces and their scatter. A pair's chain of two
 // square roots and three divisions is ~100 cycles on a Zen 3 core, and one loop over a whole pair
-// is too long for the core to hold a second pair's instructions while it waits: perf put a quarter
-// of the single loop's samples on the instructions after them. The passes' shorter bodies overlap,
-// and the first fetches the j's motions and slots into L1 for the others (run B, 1 thread: the
-// kernel's share of a step 32 % -> 28 %; the prefetches in the single loop alone gave 30 %).
+// is too long for the core to hold a second pair's instructions while it waits. The passes' shorter
+// bodies overlap, and the first fetches the j's motions and slots into L1 for the others.
 template <bool Periodic>
 double pair_forces_avx2(const PairLaw& law, const Position* pos, const Motion* mot, const std::int32_t* ti,
                         const std::int32_t* tj, std::size_t n, Slot* slots, std::ptrdiff_t oi, std::ptrdiff_t oj,

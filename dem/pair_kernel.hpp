@@ -4,8 +4,8 @@
 // Why packed records: a pair's force needs ten values of each of its two grains. Kept in ten arrays
 // (the engine's structure of arrays), a vector of eight pairs takes 160 scalar loads and as many
 // inserts to assemble, since AMD's cores run AVX-512 gathers slower than that (CMakeLists.txt).
-// perf put two thirds of the force loop's instructions there. In records (position and radius in
-// 32 bytes, velocity and spin in 64) the same values are 24 vector loads and a few dozen shuffles,
+// In records (position and radius in 32 bytes, velocity and spin and species in 64) the same
+// values are 24 vector loads and a few dozen shuffles,
 // and a pair's six sums go into one 64-byte slot of the block buffer in one load and one store.
 //
 // The force kernels only load the pairs' records, transpose them into lanes, pick the coefficients
