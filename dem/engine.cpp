@@ -1119,6 +1119,546 @@ int Engine::map_slots(const int* owner, int nt, SlotMap* map) {
   return rings;
 }
 
+// What the threads of one forces_and_close pass share: the pass's constants, the threads' sums of a
+// step, the blocks' stamps and the barrier.
+struct Engine::Pass {
+  // Each thread's sums of a step, in two sets, a step's and the next's, so that a thread may go on to
+  // the next step while another still reads the last one's; a third for displacements measured late.
+  struct alignas(64) Tally {
+    std::int64_t contacts;
+    double max_overlap, max_d2, max_v2;
+  };
+  // The step of this pass in which a block last ran, for the blocks whose windows reach another
+  // thread's grains: that thread closes those grains once it reads the step here.
+  struct alignas(64) Stamp {
+    std::atomic<std::int64_t> step{-1};
+  };
+  Close close;
+  kernel::PairLaw law;
+  std::int64_t n;
+  GrainArrays a;
+  Walls w;
+  double h;
+  // Only grains in the end layers at the last build can reach a cap before the next one (a layer is
+  // deeper than a large grain's radius and half a skin); in the transverse order, any grain.
+  std::int64_t cap_lo, cap_hi;
+  int nb;
+  std::int64_t pairs;
+  bool prefetch_close;
+  std::size_t most;
+  std::vector<Tally> tallies;
+  std::vector<Stamp> stamps;
+  SpinBarrier barrier;
+};
+
+// One thread's part of a pass: the blocks it owns and the order it runs them in, the grains it
+// closes (its range, those it leaves for the end of a step, the slots it zeroes and fetches for
+// others), the step's sums, and the run's state, which every thread keeps alike. Each thread runs
+// its blocks of the pair list in order, putting the pairs' forces into the block buffers, and closes
+// each grain of its range as soon as no block left to run can read it or add to it (Engine's
+// forces_and_close says why).
+template <bool Periodic>
+class Engine::Sweep {
+public:
+  Sweep(Engine& e, Pass& pass, const Run& run);
+  // The steps, until the run ends or the list is due; then the run's state to the engine (one thread).
+  void steps();
+  void publish(Run& run);
+
+private:
+  // Each block's windows' share of grains [lo, hi), as slot ranges.
+  struct Part {
+    int block;
+    std::int64_t lo, hi;
+    std::ptrdiff_t offset;  // of grain g's slot: g + offset
+    bool fetched;
+  };
+  void own_blocks();
+  void plan_grains();
+  // Thread u's grains: from the first grain of its first block to that of the next thread's, so that
+  // it closes about the grains its own blocks reach.
+  std::int64_t first_grain(int u) const;
+  std::int64_t last_grain(int u) const { return u + 1 < nt_ ? first_grain(u + 1) : pass_.n; }
+  // Whether block b's windows reach thread u's grains.
+  bool reaches_thread(int b, int u) const { return e_.blocks_[b].reaches(first_grain(u), last_grain(u)); }
+  // Whether block b's windows reach grains of another thread than its owner.
+  bool reaches_out(int b) const;
+  // Whether thread u's grains take sums of other threads' blocks.
+  bool takes_in(int u) const;
+  void parts_of(int b, std::int64_t lo, std::int64_t hi, std::vector<Part>& out) const;
+  void find_clears();
+  void fetch_ready();
+  void close_piece_of(std::int64_t i0, std::int64_t i1);
+  template <bool K, bool D, bool C>
+  void closing(const PieceGrains& g, std::int64_t i0, std::int64_t lo, std::int64_t hi);
+  template <bool K, bool D>
+  void by_layers(const PieceGrains& g, std::int64_t i0, std::int64_t i1);
+  void close_grains(std::int64_t i0, std::int64_t i1);
+  void settle(std::int64_t up);
+  void reach(std::int32_t up);
+  void chunk_done(std::int32_t up);
+  // One step's sweep of the thread's blocks and grains, then its sums at the barrier; false once
+  // the pass is done.
+  void sweep_blocks();
+  bool between_steps(std::int64_t parity);
+
+  Engine& e_;
+  Pass& pass_;
+  const int t_, nt_;
+  // The step's own sums, and its kind; and the run's state, which every thread keeps alike.
+  std::int64_t contacts_ = 0;
+  double max_overlap_ = 0, max_d2_ = 0, max_v2_ = 0;
+  Close now_;
+  Run mine_;
+  bool refresh_, stale_;
+  double near_travel_;
+  std::int64_t taken_ = 0;
+  // Whether the step's pass measures the grains' displacements from the build's positions: only
+  // where the travel bound, grown by a few of the last step's moves, might not keep them within.
+  bool measure_ = true;
+  // Contiguous blocks per thread: a block goes to the thread whose even share of the list holds its
+  // middle pair, so that few blocks (a small drum's, the small block of wrapping pairs among them)
+  // still share out evenly (blocks dealt round-robin spend their time in cache-line transfers). -1:
+  // an empty list's blocks, which nobody runs.
+  int owner_[force_blocks];
+  std::int64_t r0_ = 0, r1_ = 0;  // the thread's grains
+  // The thread's blocks in the order it runs them: first those that reach another thread's grains,
+  // so that the other thread finds them run by the end of its own sweep and closes those grains
+  // itself, before the step's one barrier.
+  int sequence_[force_blocks];
+  bool exported_[force_blocks];
+  int own_count_ = 0;
+  SlotMap map_[force_blocks];
+  int rings_ = 0;
+  // Who zeroes a block's slots of another thread's grains once they are added. A thread whose own
+  // grains take no other thread's sums (the first of two in the transverse order) ends its sweep
+  // early and waits at the barrier for the one that closes the grains where they meet: it zeroes
+  // them itself after the barrier, so that that one only reads them. Where every thread takes
+  // others' sums (a periodic drum's axial order), each zeroes the slots it adds, as it reads them:
+  // no thread waits at the barrier with time to spare there.
+  bool owner_clears_[force_blocks];
+  // The slots this thread zeroes after the barrier: its blocks' windows beyond its grains, where the
+  // blocks' near pairs reach them (no other pair adds to a slot), as runs of grains found again
+  // whenever the near list is: zeroing the whole windows brings back from the core that read them
+  // several times as many lines.
+  std::vector<Part> beyond_, clears_;
+  std::vector<unsigned char> reached_;
+  // Whether the records of this thread's grains closed at the end of a step are written back
+  // (write_back): where the blocks that read them are zeroed by their owner. Where every thread
+  // takes others' sums, no block's slots are, and writing back both ends' grains costs more than
+  // it saves.
+  bool late_clean_ = false;
+  // The thread's grains that other threads' blocks add to: their slots in those blocks and their
+  // records are fetched for the closing as soon as the block has run (`fetch_ready`), while the
+  // thread's own blocks still run. Fetched by the closing itself, those lines crossing between the
+  // cores keep it waiting: their latency over the few misses a core keeps in flight.
+  std::vector<Part> fetches_;
+  std::int64_t seq_ = 0;  // the pass's step, as the stamps count them
+  // The sums of a piece of grains at a time, in the thread's scratch, which stays in L1: summed in
+  // the force columns, they had cost a trip through the cache hierarchy (or memory) and back per
+  // grain and step.
+  alignas(64) double scratch_[6][close_piece];
+  Rim rim_;
+  Piece columns_;
+  const kernel::SumColumns sums_{scratch_[0], scratch_[1], scratch_[2], scratch_[3], scratch_[4], scratch_[5]};
+  // The sweep: grains [r0, cursor) are closed or left for later (`later`). A block still to run, or
+  // another thread's, may read and add to the grains of its windows.
+  std::vector<Range> later_;
+  std::int64_t cursor_ = 0;
+  bool ran_[force_blocks];
+  int running_ = -1;
+  // Closing in pieces of at least this many grains keeps each piece's fixed cost (a pass over the
+  // blocks, three wall variants, the records) small, its data still in the core's cache.
+  static constexpr std::int64_t settle_grains = 1024;
+  std::int64_t lag_ = settle_grains;  // for a block in a ring, a quarter of it at most
+  // The records of other threads' grains that the running block's near pairs reach (its runs of
+  // `clears`), fetched a chunk before the one that reads them: written back clean by their thread
+  // (write_back), they are copied here while that thread's first block reads them too (fetched
+  // while they are still modified there, they would move away from it).
+  std::size_t ahead_clear_ = 0;  // the next run of `clears` to fetch
+};
+
+template <bool Periodic>
+Engine::Sweep<Periodic>::Sweep(Engine& e, Pass& pass, const Run& run)
+    : e_(e), pass_(pass), t_(omp_get_thread_num()), nt_(omp_get_num_threads()), now_(pass.close), mine_(run),
+      refresh_(e.near_stale_), stale_(e.near_stale_), near_travel_(e.near_travel_) {
+  own_blocks();
+  plan_grains();
+  if (!refresh_) find_clears();
+}
+
+template <bool Periodic>
+std::int64_t Engine::Sweep<Periodic>::first_grain(int u) const {
+  if (u == 0) return 0;
+  for (int b = 0; b < pass_.nb; ++b)
+    if (owner_[b] >= u && !e_.blocks_[b].split && e_.blocks_[b].own.hi > e_.blocks_[b].own.lo)
+      return e_.blocks_[b].own.lo;
+  return pass_.n;
+}
+
+template <bool Periodic>
+bool Engine::Sweep<Periodic>::reaches_out(int b) const {
+  for (int u = 0; u < nt_; ++u)
+    if (u != owner_[b] && reaches_thread(b, u)) return true;
+  return false;
+}
+
+template <bool Periodic>
+bool Engine::Sweep<Periodic>::takes_in(int u) const {
+  for (int b = 0; b < pass_.nb; ++b)
+    if (owner_[b] != u && owner_[b] >= 0 && reaches_thread(b, u)) return true;
+  return false;
+}
+
+template <bool Periodic>
+void Engine::Sweep<Periodic>::parts_of(int b, std::int64_t lo, std::int64_t hi, std::vector<Part>& out) const {
+  const auto part = [&](const Window& win) {
+    const std::int64_t a = std::max<std::int64_t>(win.lo, lo), z = std::min<std::int64_t>(win.hi, hi);
+    if (a < z) out.push_back({b, a, z, static_cast<std::ptrdiff_t>(win.offset) - win.lo, false});
+  };
+  part(e_.blocks_[b].own);
+  if (e_.blocks_[b].split) part(e_.blocks_[b].other);
+}
+
+// The blocks' owners, the thread's grains and its blocks' order and slot maps.
+template <bool Periodic>
+void Engine::Sweep<Periodic>::own_blocks() {
+  for (int b = 0; b < pass_.nb; ++b) {
+    const std::int64_t middle = static_cast<std::int64_t>(e_.blocks_[b].pair_begin + e_.blocks_[b].pair_end) / 2;
+    owner_[b] = -1;
+    for (int u = 0; u < nt_; ++u)
+      if (middle >= pass_.pairs * u / nt_ && middle < pass_.pairs * (u + 1) / nt_) owner_[b] = u;
+  }
+  r0_ = first_grain(t_);
+  r1_ = last_grain(t_);
+  for (int pass = 0; pass < 2; ++pass)
+    for (int b = 0; b < pass_.nb; ++b) {
+      if (owner_[b] != t_) continue;
+      exported_[b] = reaches_out(b);
+      if (exported_[b] == (pass == 0)) sequence_[own_count_++] = b;
+    }
+  rings_ = e_.map_slots(owner_, nt_, map_);
+}
+
+// Who zeroes which slots, which records are written back, and which are fetched.
+template <bool Periodic>
+void Engine::Sweep<Periodic>::plan_grains() {
+  const int nb = pass_.nb;
+  for (int b = 0; b < nb; ++b) owner_clears_[b] = owner_[b] >= 0 && map_[b].quarter == 0 && !takes_in(owner_[b]);
+  for (int b = 0; b < nb; ++b)
+    if (owner_[b] == t_ && owner_clears_[b]) {
+      parts_of(b, 0, r0_, beyond_);
+      parts_of(b, r1_, pass_.n, beyond_);
+    }
+  reached_.assign(beyond_.empty() ? 0 : static_cast<std::size_t>(pass_.n), 0);
+  for (int b = 0; b < nb; ++b)
+    if (owner_[b] != t_ && owner_clears_[b] && reaches_thread(b, t_)) late_clean_ = true;
+  for (int b = 0; b < nb; ++b)
+    if (owner_[b] != t_ && owner_[b] >= 0 && map_[b].quarter == 0) parts_of(b, r0_, r1_, fetches_);
+}
+
+template <bool Periodic>
+void Engine::Sweep<Periodic>::find_clears() {
+  clears_.clear();
+  for (std::size_t k = 0; k < beyond_.size(); ++k) {
+    const int b = beyond_[k].block;
+    if (k == 0 || beyond_[k - 1].block != b) {
+      const std::size_t first = e_.blocks_[b].pair_begin, last = first + e_.near_count_[b];
+      for (std::size_t q = first; q < last; ++q) {
+        const std::int32_t i = e_.near_i_[q], j = e_.near_j_[q];
+        if (i < r0_ || i >= r1_) reached_[static_cast<std::size_t>(i)] = 1;
+        if (j < r0_ || j >= r1_) reached_[static_cast<std::size_t>(j)] = 1;
+      }
+    }
+    const Part& f = beyond_[k];
+    for (std::int64_t g = f.lo; g < f.hi; ++g) {
+      if (!reached_[static_cast<std::size_t>(g)]) continue;
+      reached_[static_cast<std::size_t>(g)] = 0;
+      if (!clears_.empty() && clears_.back().block == b && clears_.back().offset == f.offset && clears_.back().hi == g)
+        ++clears_.back().hi;
+      else
+        clears_.push_back({b, g, g + 1, f.offset, false});
+    }
+  }
+}
+
+template <bool Periodic>
+void Engine::Sweep<Periodic>::fetch_ready() {
+  for (Part& f : fetches_) {
+    if (f.fetched || pass_.stamps[f.block].step.load(std::memory_order_acquire) != seq_) continue;
+    f.fetched = true;
+    for (std::int64_t g = f.lo; g < f.hi; ++g) {
+      __builtin_prefetch(e_.slots_.data() + g + f.offset, 1);
+      __builtin_prefetch(e_.pos_.data() + g, 1);
+      __builtin_prefetch(e_.mot_.data() + g, 1);
+    }
+  }
+}
+
+// Closes grains [i0, i1) of one piece: per grain, gravity, then the blocks in block order, then the
+// walls, the same order for any number of threads; then, by the step's kind, nothing more, the
+// closing half kick, or that and the next step's opening half kick, drift and records.
+template <bool Periodic>
+void Engine::Sweep<Periodic>::close_piece_of(std::int64_t i0, std::int64_t i1) {
+  const std::int64_t count = i1 - i0, n = pass_.n;
+  // The next piece's reference positions, the pass's only stream from memory that the pair
+  // loop has not fetched (on drums whose records outgrow the last-level cache).
+  if (pass_.prefetch_close && measure_)
+    for (std::int64_t g = i1; g < std::min(n, i1 + close_piece); g += 8)
+      for (const double* column : {e_.ref_x_.data(), e_.ref_y_.data(), e_.ref_z_.data()}) __builtin_prefetch(column + g);
+  kernel::unpack<kernel::native>(e_.pos_.data() + i0, e_.mot_.data() + i0, columns_.columns(), count);
+  gravity_sums(columns_.s, pass_.w, sums_, count);
+  const auto drain = [&](const Window& win, bool clear) {
+    const std::int64_t lo = std::max<std::int64_t>(i0, win.lo), hi = std::min<std::int64_t>(i1, win.hi);
+    if (lo >= hi) return;
+    const std::ptrdiff_t o = static_cast<std::ptrdiff_t>(win.offset) - win.lo;
+    kernel::drain<kernel::native>(sums_.from(lo - i0), e_.slots_.data() + (lo + o), hi - lo, clear);
+  };
+  // A ring's slots run on to its end and on from its start.
+  const auto drain_ring = [&](const SlotMap& m, const Window& win) {
+    const std::int64_t lo = std::max<std::int64_t>(i0, win.lo), hi = std::min<std::int64_t>(i1, win.hi);
+    for (std::int64_t g = lo; g < hi;) {
+      const std::int64_t at = g & m.mask, end = std::min(hi, g + (m.mask + 1 - at));
+      kernel::drain<kernel::native>(sums_.from(g - i0), m.slots + at, end - g, true);
+      g = end;
+    }
+  };
+  for (int b = 0; b < pass_.nb; ++b) {
+    if (map_[b].quarter > 0)
+      drain_ring(map_[b], e_.blocks_[b].own);
+    else {
+      const bool clear = owner_[b] == t_ || !owner_clears_[b];
+      drain(e_.blocks_[b].own, clear);
+      if (e_.blocks_[b].split) drain(e_.blocks_[b].other, clear);
+    }
+  }
+  // The cylinder's term goes into the sums of the rim's grains first (add_cylinder); then the
+  // pass, with the caps' terms in the end layers.
+  const auto rim_lo = std::lower_bound(e_.rim_.begin(), e_.rim_.end(), i0);
+  const auto rim_hi = std::lower_bound(rim_lo, e_.rim_.end(), i1);
+  const WallTally c =
+      add_cylinder(columns_, sums_, pass_.w, e_.rim_.data() + (rim_lo - e_.rim_.begin()), rim_hi - rim_lo, i0, rim_);
+  contacts_ += c.contacts;
+  max_overlap_ = std::max(max_overlap_, c.max_overlap);
+  const GrainArrays& a = pass_.a;
+  const PieceGrains g{e_.ref_x_.data() + i0, e_.ref_y_.data() + i0, e_.ref_z_.data() + i0,
+                      kernel::SumColumns{a.fx, a.fy, a.fz, a.tx, a.ty, a.tz}.from(i0)};
+  if (now_ == Close::none) by_layers<false, false>(g, i0, i1);
+  if (now_ == Close::kick) {
+    by_layers<true, false>(g, i0, i1);
+    e_.store_columns(columns_.columns(), i0, count);
+  }
+  if (now_ == Close::kick_and_drift) {
+    by_layers<true, true>(g, i0, i1);
+    kernel::pack<kernel::native>(columns_.columns(), e_.pos_.data() + i0, e_.mot_.data() + i0, 0, count);
+  }
+}
+
+template <bool Periodic>
+template <bool K, bool D, bool C>
+void Engine::Sweep<Periodic>::closing(const PieceGrains& g, std::int64_t i0, std::int64_t lo, std::int64_t hi) {
+  if (lo >= hi) return;
+  const double dt = e_.dt();
+  const Closed cl = measure_ ? close_range<K, D, C, true>(columns_.columns(), sums_, g, pass_.w, pass_.h, dt, lo - i0, hi - i0)
+                             : close_range<K, D, C, false>(columns_.columns(), sums_, g, pass_.w, pass_.h, dt, lo - i0, hi - i0);
+  contacts_ += cl.walls.contacts;
+  max_overlap_ = std::max(max_overlap_, cl.walls.max_overlap);
+  max_d2_ = std::max(max_d2_, cl.travel.max_d2);
+  max_v2_ = std::max(max_v2_, cl.travel.max_v2);
+}
+
+template <bool Periodic>
+template <bool K, bool D>
+void Engine::Sweep<Periodic>::by_layers(const PieceGrains& g, std::int64_t i0, std::int64_t i1) {
+  closing<K, D, true>(g, i0, i0, std::min(i1, pass_.cap_lo));
+  closing<K, D, false>(g, i0, std::max(i0, pass_.cap_lo), std::min(i1, pass_.cap_hi));
+  closing<K, D, true>(g, i0, std::max(i0, pass_.cap_hi), i1);
+}
+
+// Pieces on a fixed grid, so that the pass's loops run in whole vectors.
+template <bool Periodic>
+void Engine::Sweep<Periodic>::close_grains(std::int64_t i0, std::int64_t i1) {
+  for (std::int64_t lo = i0; lo < i1;) {
+    const std::int64_t hi = std::min(i1, (lo / close_piece + 1) * close_piece);
+    close_piece_of(lo, hi);
+    lo = hi;
+  }
+}
+
+// The sweep stops at a grain that one of its own blocks still to run reaches, and leaves for the end
+// of the step the grains that other threads' blocks reach, and those that its wrapping pairs reach
+// in the first layer (so that it goes on past them). The block that runs reads no grain below `up`
+// any more.
+template <bool Periodic>
+void Engine::Sweep<Periodic>::settle(std::int64_t up) {
+  up = std::min(up, r1_);
+  while (cursor_ < up) {
+    std::int64_t covered = cursor_, cut = up;
+    bool stop = false;
+    const auto test = [&](const Window& win, bool mine) {
+      if (win.lo <= cursor_ && cursor_ < win.hi) {
+        if (mine)
+          stop = true;
+        else
+          covered = std::max<std::int64_t>(covered, win.hi);
+      } else if (win.lo > cursor_)
+        cut = std::min<std::int64_t>(cut, win.lo);
+    };
+    for (int b = 0; b < pass_.nb; ++b) {
+      if (owner_[b] == t_ && (ran_[b] || b == running_)) continue;
+      test(e_.blocks_[b].own, owner_[b] == t_);
+      if (e_.blocks_[b].split) test(e_.blocks_[b].other, false);
+    }
+    if (stop) return;
+    if (covered > cursor_) {
+      const std::int64_t end = std::min(up, covered);
+      later_.push_back({cursor_, end});
+      cursor_ = end;
+    } else {
+      close_grains(cursor_, cut);
+      cursor_ = cut;
+    }
+  }
+}
+
+template <bool Periodic>
+void Engine::Sweep<Periodic>::reach(std::int32_t up) {
+  for (; ahead_clear_ < clears_.size() && clears_[ahead_clear_].block == running_ && clears_[ahead_clear_].lo < up;
+       ++ahead_clear_)
+    for (std::int64_t g = clears_[ahead_clear_].lo; g < clears_[ahead_clear_].hi; ++g) {
+      __builtin_prefetch(e_.pos_.data() + g);
+      __builtin_prefetch(e_.mot_.data() + g);
+    }
+}
+
+template <bool Periodic>
+void Engine::Sweep<Periodic>::chunk_done(std::int32_t up) {
+  if (!fetches_.empty()) fetch_ready();
+  if (up - cursor_ >= lag_) settle(up);
+}
+
+template <bool Periodic>
+void Engine::Sweep<Periodic>::sweep_blocks() {
+  const int nb = pass_.nb;
+  contacts_ = 0;
+  max_overlap_ = max_d2_ = max_v2_ = 0;
+  later_.clear();
+  for (Part& f : fetches_) f.fetched = false;
+  cursor_ = r0_;
+  std::fill(ran_, ran_ + nb, false);
+  for (int k = 0; k < own_count_; ++k) {
+    const int b = sequence_[k];
+    running_ = b;
+    lag_ = map_[b].quarter > 0 ? std::min<std::int64_t>(settle_grains, map_[b].quarter) : settle_grains;
+    ahead_clear_ = 0;
+    while (ahead_clear_ < clears_.size() && clears_[ahead_clear_].block != b) ++ahead_clear_;
+    e_.block_forces<Periodic>(b, map_[b], pass_.law, refresh_, [&](std::int32_t up) { reach(up); },
+                              [&](std::int32_t up) { chunk_done(up); });
+    if (exported_[b]) pass_.stamps[b].step.store(seq_, std::memory_order_release);
+    ran_[b] = true;
+    running_ = -1;
+    if (!fetches_.empty()) fetch_ready();
+    settle(r1_);
+  }
+  settle(r1_);  // for a thread without blocks
+  // The grains left for later, once the other threads' blocks that reach them have run.
+  for (const Range& r : later_) {
+    for (int b = 0; b < nb; ++b)
+      if (owner_[b] != t_ && owner_[b] >= 0 && e_.blocks_[b].reaches(r.lo, r.hi))
+        SpinBarrier::spin_until([&] { return pass_.stamps[b].step.load(std::memory_order_acquire) == seq_; });
+    if (!fetches_.empty()) fetch_ready();
+    close_grains(r.lo, r.hi);
+    if (late_clean_) {
+      write_back(e_.pos_.data() + r.lo, e_.pos_.data() + r.hi);
+      write_back(e_.mot_.data() + r.lo, e_.mot_.data() + r.hi);
+    }
+  }
+  for (int b = 0; b < nb; ++b)
+    if (owner_[b] == t_) {
+      contacts_ += e_.block_contacts_[b];
+      max_overlap_ = std::max(max_overlap_, e_.block_overlap_[b]);
+    }
+}
+
+// The step's sums from every thread (one barrier), and what advance() does between two steps, alike
+// on every thread; false when the pass ends.
+template <bool Periodic>
+bool Engine::Sweep<Periodic>::between_steps(std::int64_t parity) {
+  Pass::Tally* set = pass_.tallies.data() + static_cast<std::size_t>(parity) * pass_.most;
+  set[t_] = {contacts_, max_overlap_, max_d2_, max_v2_};
+  if (refresh_) find_clears();
+  pass_.barrier.wait(nt_);
+  for (const Part& c : clears_)
+    std::fill(e_.slots_.begin() + (c.lo + c.offset), e_.slots_.begin() + (c.hi + c.offset), kernel::Slot{});
+  contacts_ = 0;
+  max_overlap_ = max_d2_ = max_v2_ = 0;
+  for (int u = 0; u < nt_; ++u) {
+    const Pass::Tally& y = set[u];
+    contacts_ += y.contacts;
+    max_overlap_ = std::max(max_overlap_, y.max_overlap);
+    max_d2_ = std::max(max_d2_, y.max_d2);
+    max_v2_ = std::max(max_v2_, y.max_v2);
+  }
+  if (refresh_) {
+    stale_ = false;
+    near_travel_ = 0;
+  }
+  if (now_ == Close::kick_and_drift) {
+    near_travel_ += e_.step_travel(max_v2_);
+    mine_.last_travel = e_.step_travel(max_v2_);
+    mine_.travel = e_.travelled(mine_.travel, mine_.last_travel);
+    if (!measure_ && !e_.within_build(mine_.travel)) {
+      // The step outran the bound's allowance: its displacements are measured in a pass of their own.
+      const GrainRange r = thread_grains(pass_.n);
+      double d2 = 0;
+      for (std::int64_t i = r.first; i < r.second; ++i) {
+        const double dx = e_.pos_[i].x - e_.ref_x_[i], dy = e_.pos_[i].y - e_.ref_y_[i], dz = e_.pos_[i].z - e_.ref_z_[i];
+        d2 = std::max(d2, dx * dx + dy * dy + dz * dz);
+      }
+      Pass::Tally* measured = pass_.tallies.data() + 2 * pass_.most;
+      measured[t_].max_d2 = d2;
+      pass_.barrier.wait(nt_);
+      for (int u = 0; u < nt_; ++u) max_d2_ = std::max(max_d2_, measured[u].max_d2);
+    }
+  }
+  if (now_ == Close::none) return false;
+  ++mine_.done;
+  ++taken_;
+  // A NaN (compares false) is kept: it is above any limit.
+  if (!std::isnan(mine_.max_overlap) && !(max_overlap_ <= mine_.max_overlap)) mine_.max_overlap = max_overlap_;
+  if (now_ == Close::kick) return false;
+  // The next step has begun in this pass: it is finished, then the run ends.
+  if (!(max_overlap_ <= mine_.overlap_limit)) mine_.steps = mine_.done + 1;
+  if (e_.near_due(near_travel_)) stale_ = true;
+  if (e_.rebuild_due(max_d2_)) return false;
+  refresh_ = stale_;
+  return true;
+}
+
+// The steps, each closed as the last of the run (kick) or followed by the next one's opening (kick
+// and drift), until the run ends or the list is due: one region for them all and one barrier a
+// step, where a region a step had cost libgomp's futex calls to start and end it.
+template <bool Periodic>
+void Engine::Sweep<Periodic>::steps() {
+  for (std::int64_t parity = 0;; ++seq_, parity ^= 1) {
+    if (pass_.close != Close::none) now_ = mine_.done + 1 >= mine_.steps ? Close::kick : Close::kick_and_drift;
+    measure_ = !e_.within_build(mine_.travel + e_.cfg_.measure_ahead * mine_.last_travel);
+    sweep_blocks();
+    if (!between_steps(parity)) break;
+  }
+}
+
+template <bool Periodic>
+void Engine::Sweep<Periodic>::publish(Run& run) {
+  e_.ring_blocks_ = rings_;
+  mine_.max_d2 = max_d2_;
+  run = mine_;
+  e_.stats_ = {contacts_, max_overlap_};
+  e_.near_stale_ = stale_;
+  e_.near_travel_ = near_travel_;
+  e_.step_ += taken_;
+}
+
 void Engine::forces_and_close(Close close, Run& run) {
   if (cfg_.periodic)
     forces_and_close<true>(close, run);
@@ -1128,431 +1668,37 @@ void Engine::forces_and_close(Close close, Run& run) {
 
 template <bool Periodic>
 void Engine::forces_and_close(Close close, Run& run) {
-  const kernel::PairLaw law = pair_law();
   const std::int64_t n = static_cast<std::int64_t>(p_.size());
-  const GrainArrays a = arrays_of(p_);
-  const Walls w = walls_of(cfg_, omega_);
-  const double h = 0.5 * dt();
-  // Only grains in the end layers at the last build can reach a cap before the next one (a
-  // layer is deeper than a large grain's radius and half a skin); in the transverse order, any grain.
+  const int nb = static_cast<int>(blocks_.size());
+  const std::size_t most = static_cast<std::size_t>(std::max(threads(), 1));
+  const std::size_t ring_size = 2 * most * (static_cast<std::size_t>(cfg_.ring_slots) + buffer_gap);
+  if (rings_.size() < ring_size) rings_.assign(ring_size, kernel::Slot{});
   std::int64_t cap_lo = 0, cap_hi = n;
   if (!cfg_.periodic) {
     cap_lo = transverse_ ? n : layer_first(1);
     cap_hi = transverse_ ? n : layer_first(layer_.count - 1);
   }
-  const int nb = static_cast<int>(blocks_.size());
-  const std::int64_t pairs = static_cast<std::int64_t>(pair_i_.size());
-  const bool prefetch_close = p_.size() >= prefetch_grains;
-  const std::size_t most = static_cast<std::size_t>(std::max(threads(), 1));
-  const std::size_t ring_size = 2 * most * (static_cast<std::size_t>(cfg_.ring_slots) + buffer_gap);
-  if (rings_.size() < ring_size) rings_.assign(ring_size, kernel::Slot{});
-  // Each thread's sums of a step, in two sets, a step's and the next's, so that a thread may go on to
-  // the next step while another still reads the last one's; a third for displacements measured late.
-  struct alignas(64) Tally {
-    std::int64_t contacts;
-    double max_overlap, max_d2, max_v2;
-  };
-  std::vector<Tally> tallies(3 * most);
-  // The step of this pass in which a block last ran, for the blocks whose windows reach another
-  // thread's grains: that thread closes those grains once it reads the step here.
-  struct alignas(64) Stamp {
-    std::atomic<std::int64_t> step{-1};
-  };
-  std::vector<Stamp> stamps(static_cast<std::size_t>(nb));
-  SpinBarrier barrier;
+  Pass pass{close,
+            pair_law(),
+            n,
+            arrays_of(p_),
+            walls_of(cfg_, omega_),
+            0.5 * dt(),
+            cap_lo,
+            cap_hi,
+            nb,
+            static_cast<std::int64_t>(pair_i_.size()),
+            p_.size() >= prefetch_grains,
+            most,
+            std::vector<Pass::Tally>(3 * most),
+            std::vector<Pass::Stamp>(static_cast<std::size_t>(nb)),
+            {}};
 #pragma omp parallel if (parallel())
   {
-    const int t = omp_get_thread_num(), nt = omp_get_num_threads();
-    // The step's own sums, and its kind; and the run's state, which every thread keeps alike.
-    std::int64_t contacts = 0;
-    double max_overlap = 0, max_d2 = 0, max_v2 = 0;
-    Close now = close;
-    Run mine = run;
-    bool refresh = near_stale_, stale = near_stale_;
-    double near_travel = near_travel_;
-    std::int64_t taken = 0;
-    // Whether the step's pass measures the grains' displacements from the build's positions: only
-    // where the travel bound, grown by a few of the last step's moves, might not keep them within.
-    bool measure = true;
-    // Contiguous blocks per thread: a block goes to the thread whose even share of the list holds
-    // its middle pair, so that few blocks (a small drum's, the small block of wrapping pairs among
-    // them) still share out evenly (blocks dealt round-robin spend their time in cache-line
-    // transfers). -1: an empty list's blocks, which nobody runs.
-    int owner[force_blocks];
-    for (int b = 0; b < nb; ++b) {
-      const std::int64_t middle = static_cast<std::int64_t>(blocks_[b].pair_begin + blocks_[b].pair_end) / 2;
-      owner[b] = -1;
-      for (int u = 0; u < nt; ++u)
-        if (middle >= pairs * u / nt && middle < pairs * (u + 1) / nt) owner[b] = u;
-    }
-    // The thread's grains: from the first grain of its first block to that of the next thread's,
-    // so that it closes about the grains its own blocks reach.
-    const auto first_grain = [&](int u) -> std::int64_t {
-      if (u == 0) return 0;
-      for (int b = 0; b < nb; ++b)
-        if (owner[b] >= u && !blocks_[b].split && blocks_[b].own.hi > blocks_[b].own.lo) return blocks_[b].own.lo;
-      return n;
-    };
-    const auto last_grain = [&](int u) { return u + 1 < nt ? first_grain(u + 1) : n; };
-    const std::int64_t r0 = first_grain(t), r1 = last_grain(t);
-    // Whether block b's windows reach thread u's grains.
-    const auto reaches_thread = [&](int b, int u) { return blocks_[b].reaches(first_grain(u), last_grain(u)); };
-    // Whether block b's windows reach grains of another thread than its owner.
-    const auto reaches_out = [&](int b) {
-      for (int u = 0; u < nt; ++u)
-        if (u != owner[b] && reaches_thread(b, u)) return true;
-      return false;
-    };
-    // The thread's blocks in the order it runs them: first those that reach another thread's grains,
-    // so that the other thread finds them run by the end of its own sweep and closes those grains
-    // itself, before the step's one barrier.
-    int sequence[force_blocks];
-    bool exported[force_blocks];
-    int own_count = 0;
-    for (int pass = 0; pass < 2; ++pass)
-      for (int b = 0; b < nb; ++b) {
-        if (owner[b] != t) continue;
-        exported[b] = reaches_out(b);
-        if (exported[b] == (pass == 0)) sequence[own_count++] = b;
-      }
-    SlotMap map[force_blocks];
-    const int rings = map_slots(owner, nt, map);
-    // Each block's windows' share of grains [lo, hi), as slot ranges.
-    struct Part {
-      int block;
-      std::int64_t lo, hi;
-      std::ptrdiff_t offset;  // of grain g's slot: g + offset
-      bool fetched;
-    };
-    const auto parts_of = [&](int b, std::int64_t lo, std::int64_t hi, std::vector<Part>& out) {
-      const auto part = [&](const Window& win) {
-        const std::int64_t a = std::max<std::int64_t>(win.lo, lo), z = std::min<std::int64_t>(win.hi, hi);
-        if (a < z) out.push_back({b, a, z, static_cast<std::ptrdiff_t>(win.offset) - win.lo, false});
-      };
-      part(blocks_[b].own);
-      if (blocks_[b].split) part(blocks_[b].other);
-    };
-    // Whether thread u's grains take sums of other threads' blocks.
-    const auto takes_in = [&](int u) {
-      for (int b = 0; b < nb; ++b)
-        if (owner[b] != u && owner[b] >= 0 && reaches_thread(b, u)) return true;
-      return false;
-    };
-    // Who zeroes a block's slots of another thread's grains once they are added. A thread whose own
-    // grains take no other thread's sums (the first of two in the transverse order) ends its sweep
-    // early and waits at the barrier for the one that closes the grains where they meet: it zeroes
-    // them itself after the barrier, so that that one only reads them. Where every thread takes
-    // others' sums (a periodic drum's axial order), each zeroes the slots it adds, as it reads them:
-    // no thread waits at the barrier with time to spare there.
-    bool owner_clears[force_blocks];
-    for (int b = 0; b < nb; ++b) owner_clears[b] = owner[b] >= 0 && map[b].quarter == 0 && !takes_in(owner[b]);
-    // The slots this thread zeroes after the barrier: its blocks' windows beyond its grains, where the
-    // blocks' near pairs reach them (no other pair adds to a slot), as runs of grains found again
-    // whenever the near list is: zeroing the whole windows brings back from the core that read them
-    // several times as many lines.
-    std::vector<Part> beyond, clears;
-    for (int b = 0; b < nb; ++b)
-      if (owner[b] == t && owner_clears[b]) {
-        parts_of(b, 0, r0, beyond);
-        parts_of(b, r1, n, beyond);
-      }
-    std::vector<unsigned char> reached(beyond.empty() ? 0 : static_cast<std::size_t>(n), 0);
-    // Whether the records of this thread's grains closed at the end of a step are written back
-    // (write_back): where the blocks that read them are zeroed by their owner. Where every thread
-    // takes others' sums, no block's slots are, and writing back both ends' grains costs more than
-    // it saves.
-    bool late_clean = false;
-    for (int b = 0; b < nb; ++b)
-      if (owner[b] != t && owner_clears[b] && reaches_thread(b, t)) late_clean = true;
-    const auto find_clears = [&] {
-      clears.clear();
-      for (std::size_t k = 0; k < beyond.size(); ++k) {
-        const int b = beyond[k].block;
-        if (k == 0 || beyond[k - 1].block != b) {
-          const std::size_t first = blocks_[b].pair_begin, last = first + near_count_[b];
-          for (std::size_t q = first; q < last; ++q) {
-            const std::int32_t i = near_i_[q], j = near_j_[q];
-            if (i < r0 || i >= r1) reached[static_cast<std::size_t>(i)] = 1;
-            if (j < r0 || j >= r1) reached[static_cast<std::size_t>(j)] = 1;
-          }
-        }
-        const Part& f = beyond[k];
-        for (std::int64_t g = f.lo; g < f.hi; ++g) {
-          if (!reached[static_cast<std::size_t>(g)]) continue;
-          reached[static_cast<std::size_t>(g)] = 0;
-          if (!clears.empty() && clears.back().block == b && clears.back().offset == f.offset && clears.back().hi == g)
-            ++clears.back().hi;
-          else
-            clears.push_back({b, g, g + 1, f.offset, false});
-        }
-      }
-    };
-    if (!refresh) find_clears();
-    // The thread's grains that other threads' blocks add to: their slots in those blocks and their
-    // records are fetched for the closing as soon as the block has run (`fetch_ready`), while the
-    // thread's own blocks still run. Fetched by the closing itself, those lines crossing between the
-    // cores keep it waiting: their latency over the few misses a core keeps in flight.
-    std::vector<Part> fetches;
-    for (int b = 0; b < nb; ++b)
-      if (owner[b] != t && owner[b] >= 0 && map[b].quarter == 0) parts_of(b, r0, r1, fetches);
-    std::int64_t seq = 0;  // the pass's step, as the stamps count them
-    const auto fetch_ready = [&] {
-      for (Part& f : fetches) {
-        if (f.fetched || stamps[f.block].step.load(std::memory_order_acquire) != seq) continue;
-        f.fetched = true;
-        for (std::int64_t g = f.lo; g < f.hi; ++g) {
-          __builtin_prefetch(slots_.data() + g + f.offset, 1);
-          __builtin_prefetch(pos_.data() + g, 1);
-          __builtin_prefetch(mot_.data() + g, 1);
-        }
-      }
-    };
-
-    // Closes grains [lo, hi): per grain, gravity, then the blocks in block order, then the walls,
-    // the same order for any number of threads. The sums of a piece of grains at a time, from
-    // `piece`, are in the thread's scratch, which stays in L1: summed in the force columns, they
-    // had cost a trip through the cache hierarchy (or memory) and back per grain and step.
-    alignas(64) double scratch[6][close_piece];
-    Rim rim;
-    Piece columns;
-    const kernel::SumColumns sums{scratch[0], scratch[1], scratch[2], scratch[3], scratch[4], scratch[5]};
-    const auto close_piece_of = [&](std::int64_t i0, std::int64_t i1) {
-      const std::int64_t count = i1 - i0;
-      // The next piece's reference positions, the pass's only stream from memory that the pair
-      // loop has not fetched (on drums whose records outgrow the last-level cache).
-      if (prefetch_close && measure)
-        for (std::int64_t g = i1; g < std::min(n, i1 + close_piece); g += 8)
-          for (const double* column : {ref_x_.data(), ref_y_.data(), ref_z_.data()}) __builtin_prefetch(column + g);
-      kernel::unpack<kernel::native>(pos_.data() + i0, mot_.data() + i0, columns.columns(), count);
-      gravity_sums(columns.s, w, sums, count);
-      const auto drain = [&](const Window& win, bool clear) {
-        const std::int64_t lo = std::max<std::int64_t>(i0, win.lo), hi = std::min<std::int64_t>(i1, win.hi);
-        if (lo >= hi) return;
-        const std::ptrdiff_t o = static_cast<std::ptrdiff_t>(win.offset) - win.lo;
-        kernel::drain<kernel::native>(sums.from(lo - i0), slots_.data() + (lo + o), hi - lo, clear);
-      };
-      // A ring's slots run on to its end and on from its start.
-      const auto drain_ring = [&](const SlotMap& m, const Window& win) {
-        const std::int64_t lo = std::max<std::int64_t>(i0, win.lo), hi = std::min<std::int64_t>(i1, win.hi);
-        for (std::int64_t g = lo; g < hi;) {
-          const std::int64_t at = g & m.mask, end = std::min(hi, g + (m.mask + 1 - at));
-          kernel::drain<kernel::native>(sums.from(g - i0), m.slots + at, end - g, true);
-          g = end;
-        }
-      };
-      for (int b = 0; b < nb; ++b) {
-        if (map[b].quarter > 0)
-          drain_ring(map[b], blocks_[b].own);
-        else {
-          const bool clear = owner[b] == t || !owner_clears[b];
-          drain(blocks_[b].own, clear);
-          if (blocks_[b].split) drain(blocks_[b].other, clear);
-        }
-      }
-      // The cylinder's term goes into the sums of the rim's grains first (add_cylinder); then the
-      // pass, with the caps' terms in the end layers.
-      const auto rim_lo = std::lower_bound(rim_.begin(), rim_.end(), i0);
-      const auto rim_hi = std::lower_bound(rim_lo, rim_.end(), i1);
-      const WallTally c = add_cylinder(columns, sums, w, rim_.data() + (rim_lo - rim_.begin()), rim_hi - rim_lo, i0, rim);
-      contacts += c.contacts;
-      max_overlap = std::max(max_overlap, c.max_overlap);
-      const PieceGrains g{ref_x_.data() + i0, ref_y_.data() + i0, ref_z_.data() + i0,
-                          kernel::SumColumns{a.fx, a.fy, a.fz, a.tx, a.ty, a.tz}.from(i0)};
-      const auto closing = [&](auto kick, auto drift, auto caps, std::int64_t lo, std::int64_t hi) {
-        if (lo >= hi) return;
-        constexpr bool K = decltype(kick)::value, D = decltype(drift)::value, C = decltype(caps)::value;
-        const Closed cl = measure ? close_range<K, D, C, true>(columns.columns(), sums, g, w, h, dt(), lo - i0, hi - i0)
-                                  : close_range<K, D, C, false>(columns.columns(), sums, g, w, h, dt(), lo - i0, hi - i0);
-        contacts += cl.walls.contacts;
-        max_overlap = std::max(max_overlap, cl.walls.max_overlap);
-        max_d2 = std::max(max_d2, cl.travel.max_d2);
-        max_v2 = std::max(max_v2, cl.travel.max_v2);
-      };
-      const auto by_layers = [&](auto kick, auto drift) {
-        closing(kick, drift, std::true_type{}, i0, std::min(i1, cap_lo));
-        closing(kick, drift, std::false_type{}, std::max(i0, cap_lo), std::min(i1, cap_hi));
-        closing(kick, drift, std::true_type{}, std::max(i0, cap_hi), i1);
-      };
-      if (now == Close::none) by_layers(std::false_type{}, std::false_type{});
-      if (now == Close::kick) {
-        by_layers(std::true_type{}, std::false_type{});
-        store_columns(columns.columns(), i0, count);
-      }
-      if (now == Close::kick_and_drift) {
-        by_layers(std::true_type{}, std::true_type{});
-        kernel::pack<kernel::native>(columns.columns(), pos_.data() + i0, mot_.data() + i0, 0, count);
-      }
-    };
-    // Pieces on a fixed grid, so that the pass's loops run in whole vectors.
-    const auto close_grains = [&](std::int64_t i0, std::int64_t i1) {
-      for (std::int64_t lo = i0; lo < i1;) {
-        const std::int64_t hi = std::min(i1, (lo / close_piece + 1) * close_piece);
-        close_piece_of(lo, hi);
-        lo = hi;
-      }
-    };
-
-    // The sweep: grains [r0, cursor) are closed or left for later. A block still to run, or another
-    // thread's, may read and add to the grains of its windows. The sweep stops at a grain that one of
-    // its own blocks still to run reaches, and leaves for the end of the step the grains that other
-    // threads' blocks reach, and those that its wrapping pairs reach in the first layer (so that it
-    // goes on past them). The block that runs reads no grain below `up` any more.
-    std::vector<Range> later;
-    std::int64_t cursor = r0;
-    bool ran[force_blocks];
-    int running = -1;
-    const auto settle = [&](std::int64_t up) {
-      up = std::min(up, r1);
-      while (cursor < up) {
-        std::int64_t covered = cursor, cut = up;
-        bool stop = false;
-        const auto test = [&](const Window& win, bool mine) {
-          if (win.lo <= cursor && cursor < win.hi) {
-            if (mine)
-              stop = true;
-            else
-              covered = std::max<std::int64_t>(covered, win.hi);
-          } else if (win.lo > cursor)
-            cut = std::min<std::int64_t>(cut, win.lo);
-        };
-        for (int b = 0; b < nb; ++b) {
-          if (owner[b] == t && (ran[b] || b == running)) continue;
-          test(blocks_[b].own, owner[b] == t);
-          if (blocks_[b].split) test(blocks_[b].other, false);
-        }
-        if (stop) return;
-        if (covered > cursor) {
-          const std::int64_t end = std::min(up, covered);
-          later.push_back({cursor, end});
-          cursor = end;
-        } else {
-          close_grains(cursor, cut);
-          cursor = cut;
-        }
-      }
-    };
-    // Closing in pieces of at least this many grains keeps each piece's fixed cost (a pass over
-    // the blocks, three wall variants, the records) small, its data still in the core's cache.
-    constexpr std::int64_t settle_grains = 1024;
-    std::int64_t lag = settle_grains;  // for a block in a ring, a quarter of it at most
-    // The records of other threads' grains that the running block's near pairs reach (its runs of
-    // `clears`), fetched a chunk before the one that reads them: written back clean by their thread
-    // (write_back), they are copied here while that thread's first block reads them too (fetched
-    // while they are still modified there, they would move away from it).
-    std::size_t ahead_clear = 0;  // the next run of `clears` to fetch
-    const auto reach = [&](std::int32_t up) {
-      for (; ahead_clear < clears.size() && clears[ahead_clear].block == running && clears[ahead_clear].lo < up; ++ahead_clear)
-        for (std::int64_t g = clears[ahead_clear].lo; g < clears[ahead_clear].hi; ++g) {
-          __builtin_prefetch(pos_.data() + g);
-          __builtin_prefetch(mot_.data() + g);
-        }
-    };
-    const auto chunk_done = [&](std::int32_t up) {
-      if (!fetches.empty()) fetch_ready();
-      if (up - cursor >= lag) settle(up);
-    };
-    // The steps, each closed as the last of the run (kick) or followed by the next one's opening
-    // (kick and drift), until the run ends or the list is due: one region for them all and one
-    // barrier a step, where a region a step had cost libgomp's futex calls to start and end it.
-    for (std::int64_t parity = 0;; ++seq, parity ^= 1) {
-      if (close != Close::none) now = mine.done + 1 >= mine.steps ? Close::kick : Close::kick_and_drift;
-      measure = !within_build(mine.travel + cfg_.measure_ahead * mine.last_travel);
-      contacts = 0;
-      max_overlap = max_d2 = max_v2 = 0;
-      later.clear();
-      for (Part& f : fetches) f.fetched = false;
-      cursor = r0;
-      std::fill(ran, ran + nb, false);
-      for (int k = 0; k < own_count; ++k) {
-        const int b = sequence[k];
-        running = b;
-        lag = map[b].quarter > 0 ? std::min<std::int64_t>(settle_grains, map[b].quarter) : settle_grains;
-        ahead_clear = 0;
-        while (ahead_clear < clears.size() && clears[ahead_clear].block != b) ++ahead_clear;
-        block_forces<Periodic>(b, map[b], law, refresh, reach, chunk_done);
-        if (exported[b]) stamps[b].step.store(seq, std::memory_order_release);
-        ran[b] = true;
-        running = -1;
-        if (!fetches.empty()) fetch_ready();
-        settle(r1);
-      }
-      settle(r1);  // for a thread without blocks
-      // The grains left for later, once the other threads' blocks that reach them have run.
-      for (const Range& r : later) {
-        for (int b = 0; b < nb; ++b)
-          if (owner[b] != t && owner[b] >= 0 && blocks_[b].reaches(r.lo, r.hi))
-            SpinBarrier::spin_until([&] { return stamps[b].step.load(std::memory_order_acquire) == seq; });
-        if (!fetches.empty()) fetch_ready();
-        close_grains(r.lo, r.hi);
-        if (late_clean) {
-          write_back(pos_.data() + r.lo, pos_.data() + r.hi);
-          write_back(mot_.data() + r.lo, mot_.data() + r.hi);
-        }
-      }
-      for (int b = 0; b < nb; ++b)
-        if (owner[b] == t) {
-          contacts += block_contacts_[b];
-          max_overlap = std::max(max_overlap, block_overlap_[b]);
-        }
-      Tally* set = tallies.data() + static_cast<std::size_t>(parity) * most;
-      set[t] = {contacts, max_overlap, max_d2, max_v2};
-      if (refresh) find_clears();
-      barrier.wait(nt);
-      for (const Part& c : clears) std::fill(slots_.begin() + (c.lo + c.offset), slots_.begin() + (c.hi + c.offset), kernel::Slot{});
-      contacts = 0;
-      max_overlap = max_d2 = max_v2 = 0;
-      for (int u = 0; u < nt; ++u) {
-        const Tally& y = set[u];
-        contacts += y.contacts;
-        max_overlap = std::max(max_overlap, y.max_overlap);
-        max_d2 = std::max(max_d2, y.max_d2);
-        max_v2 = std::max(max_v2, y.max_v2);
-      }
-      // What advance() does between two steps, alike on every thread.
-      if (refresh) {
-        stale = false;
-        near_travel = 0;
-      }
-      if (now == Close::kick_and_drift) {
-        near_travel += step_travel(max_v2);
-        mine.last_travel = step_travel(max_v2);
-        mine.travel = travelled(mine.travel, mine.last_travel);
-        if (!measure && !within_build(mine.travel)) {
-          // The step outran the bound's allowance: its displacements are measured in a pass of their own.
-          const GrainRange r = thread_grains(n);
-          double d2 = 0;
-          for (std::int64_t i = r.first; i < r.second; ++i) {
-            const double dx = pos_[i].x - ref_x_[i], dy = pos_[i].y - ref_y_[i], dz = pos_[i].z - ref_z_[i];
-            d2 = std::max(d2, dx * dx + dy * dy + dz * dz);
-          }
-          Tally* measured = tallies.data() + 2 * most;
-          measured[t].max_d2 = d2;
-          barrier.wait(nt);
-          for (int u = 0; u < nt; ++u) max_d2 = std::max(max_d2, measured[u].max_d2);
-        }
-      }
-      if (now == Close::none) break;
-      ++mine.done;
-      ++taken;
-      // A NaN (compares false) is kept: it is above any limit.
-      if (!std::isnan(mine.max_overlap) && !(max_overlap <= mine.max_overlap)) mine.max_overlap = max_overlap;
-      if (now == Close::kick) break;
-      // The next step has begun in this pass: it is finished, then the run ends.
-      if (!(max_overlap <= mine.overlap_limit)) mine.steps = mine.done + 1;
-      if (near_due(near_travel)) stale = true;
-      if (rebuild_due(max_d2)) break;
-      refresh = stale;
-    }
+    Sweep<Periodic> sweep(*this, pass, run);
+    sweep.steps();
 #pragma omp master
-    {
-      ring_blocks_ = rings;
-      mine.max_d2 = max_d2;
-      run = mine;
-      stats_ = {contacts, max_overlap};
-      near_stale_ = stale;
-      near_travel_ = near_travel;
-      step_ += taken;
-    }
+    sweep.publish(run);
   }
 }
 

@@ -162,6 +162,10 @@ private:
   // the last by kick.
   void forces_and_close(Close close, Run& run);
   template <bool Periodic> void forces_and_close(Close close, Run& run);
+  // What a pass's threads share, and one thread's sweep of it: its blocks, its grains and the step's
+  // sums (engine.cpp).
+  struct Pass;
+  template <bool Periodic> class Sweep;
   // Where a block's pairs add their forces: slot (i + oi) & mask of `slots` for grain i, j alike.
   // In a ring (quarter > 0), a chunk's grains, a pair's j past its i and the sweep's lag behind the
   // chunk each span at most a quarter of it (map_slots says why); 0 for a buffer as long as its window.
