@@ -1,5 +1,8 @@
 #include "dem/engine.hpp"
 
+#include "dem/integrator.hpp"
+#include "dem/walls.hpp"
+
 #include <omp.h>
 
 #include <time.h>
@@ -33,15 +36,12 @@ double process_cpu_seconds() {
 constexpr std::int64_t parallel_threshold = 1024;
 // Nor in a drum of fewer cell layers: there the layers the threads' blocks share (and a periodic
 // drum's two end layers) are most of the grains, and their records and slots cross between the cores
-// at every step. 1,998 grains in 5 layers, periodic, on 2 threads (when such grains waited for a
-// barrier and were shared out): 1.03x of 1 thread (3 rounds), each thread closing its ~430 of them
-// at ~26 ns a grain, against ~7 ns in its sweep; an earlier engine, which balanced the threads' blocks
-// worse, had run 0.85x. (That drum is now sorted transversely, 16 layers across: 1.27x.)
+// at every step (bench/results/README.md, "Moved from the engine's comments").
 constexpr int parallel_layers = 5;
 
 // A barrier for the threads of a parallel region, which spins (and yields the core after a while,
 // should there be more threads than cores). libgomp's barrier makes a futex system call each time,
-// 1.3-2.2 us on this VM, against 0.18 us for a cache line to cross between its two cores.
+// which costs several cache-line crossings between cores.
 class SpinBarrier {
 public:
   void wait(int threads) {
@@ -92,27 +92,21 @@ constexpr double near_skin_fraction = 0.2;
 int block_count_for(int layers, bool periodic) {
   // A block's buffer spans its pairs' grains and about one cell layer beyond (their forward
   // neighbours): below two layers a block, the buffers overlap so much that adding them up costs
-  // more than the blocks save (2,000 grains in 5 layers: 16 blocks' buffers held 4.1 slots per
-  // grain, 4 blocks' 1.8). An even number of at least 4 blocks of pairs between neighbours, so that
-  // two threads get even shares, and for a periodic axis one more of the pairs that wrap: with 3
-  // and that one, 2,000 grains in 5 layers had 1.6 of the list's pairs on one thread for 1 on the
-  // other, and the first thread's sweep took 2.5x the second's.
+  // more than the blocks save. An even number of at least 4 blocks of pairs between neighbours, so
+  // that two threads get even shares, and for a periodic axis one more of the pairs that wrap.
   return std::max(4, std::min(force_blocks - 1, layers / 2) / 2 * 2) + (periodic ? 1 : 0);
 }
 
 // The share of the meeting layer's grains (the second thread's first, which it closes once the
-// first thread's last block has run) that the first thread takes beyond half of all grains. 2,000
-// grains on 2 threads: the second thread's closing of that layer took 60 cycles a grain with the
-// vCPUs' cache-line round trip at ~370 ns and 20 at ~105 ns, and the two threads' steps took as long
-// at shares of about 1.3 and 0.3; 0.5 ran within 2 % of the best share of 0, 0.5, 1 and 1.5 in both
-// states (bench/results/README.md).
+// first thread's last block has run) that the first thread takes beyond half of all grains: the
+// closing of those grains costs the second thread more when the lines between the cores are slow,
+// and this share sits between the best shares of the host's two line states (bench/results/README.md).
 constexpr double meet_share = 0.5;
 
 // From this many grains on, the pair loop prefetches. Its records then outgrow the last-level cache
 // (~0.7 kB a grain) and the hardware prefetchers lose track of the streams it reads (i and j in the
-// positions, motions and slots). 200,000 grains: 1.08x on 1 thread (the median of eight sets of
-// runs on this noisy host, 0.92x-1.17x), 1.11x-1.12x on 2; 63,000: even; 13,050 (in cache): 0.94x
-// (bench/results/README.md; measured on the structure of arrays the records replaced).
+// positions, motions and slots). Below, the prefetches cost more than they save
+// (bench/results/README.md).
 constexpr std::size_t prefetch_grains = 100000;
 // Bins in x to a row's depth: a grain's candidates in a row are the bins within its reach, instead of
 // the three cells about its own.
@@ -121,9 +115,7 @@ constexpr int x_bins = 8;
 constexpr std::int64_t close_piece = 256;
 // Slots between two block buffers, or two rings: a page (4 KiB). A core's hardware prefetchers
 // stop at a page's end, so they then do not run on from one buffer into the next, which another core
-// may be adding into or reading. 2,000 grains on 2 threads, with the vCPUs' cache-line round trip
-// at ~400 ns: the pairs of the second thread's first block, whose buffer followed the end of the
-// first thread's last, had cost 1.63x their time on 1 thread, and 1.33x with the gap (1.02x overall).
+// may be adding into or reading.
 constexpr std::size_t buffer_gap = 4096 / sizeof(kernel::Slot);
 
 // The cache lines of grains [from, to) in the pair loop's positions, motions and slots (grain g at
@@ -146,9 +138,7 @@ constexpr std::size_t buffer_gap = 4096 / sizeof(kernel::Slot);
 // step, which another thread's first block reads in the next while this thread's first block reads
 // them too. On this host a line that one core has modified moves whole to the other core that reads
 // it, and back at this core's next read; a clean line is copied to both (bench/cores.cpp's `reread`
-// rows: this core's read 2.69 ns a line after the other's, 0.61 without it, 0.85 written back). 2,000
-// grains on 2 threads, the cores' lines slow: the second thread's first block 1.16x its time on 1
-// thread, against 1.35x.
+// rows).
 template <class T>
 void write_back([[maybe_unused]] const T* begin, [[maybe_unused]] const T* end) {
 #if defined(__CLWB__)
@@ -160,9 +150,8 @@ void write_back([[maybe_unused]] const T* begin, [[maybe_unused]] const T* end) 
 
 // The threads of the parallel region a rebuild runs in, all of which call its phases: each phase
 // splits its work by thread, and waits at sync() where the next part reads what other threads wrote.
-// One region with spinning barriers for a rebuild: its seven regions and libgomp's barriers had cost
-// ~35 us a rebuild on 2 threads with the lines between this VM's cores slow (a region's start and end
-// 3.4 us, a barrier 1.3, a spinning one 0.4).
+// One region with spinning barriers for a rebuild: starting and ending a region, and libgomp's
+// barriers, cost more than a spinning barrier.
 struct Engine::Team {
   int t, nt;
   SpinBarrier& barrier;
@@ -378,8 +367,8 @@ void Engine::sort_by_cell(const Team& team, bool columns) {
       z[i] = pos_[i].z;
     }
   if (cfg_.periodic) {
-    const double l = cfg_.drum_length;
-    for (std::int64_t i = r.first; i < r.second; ++i) z[i] -= l * std::floor(z[i] / l);
+    const PeriodicAxis axis{cfg_.drum_length};
+    for (std::int64_t i = r.first; i < r.second; ++i) z[i] = axis.wrap(z[i]);
   }
   team.sync();
   order_by_cell(team, x, y, z);
@@ -490,9 +479,7 @@ void Engine::layer_pairs(int l0, int l1, const double* px, const double* py, con
 void Engine::build_pairs(const Team& team, const double* px, const double* py, const double* pz) {
   // Each thread finds the pairs of a contiguous range of layers that holds about an even share of the
   // grains, and the parts are joined in range order, so the list is the serial one for any number of
-  // threads. (Shared out as ranges of an even number of layers, the threads' parts had been uneven:
-  // 2,000 grains across 16 layers, most of them on one side of the axis, took 118 us a build on 2
-  // threads, against 132 us on 1.)
+  // threads. (Ranges of an even number of layers are uneven where the bed lies to one side.)
   const int nz = layer_.count, t = team.t, nt = team.nt;
   const std::int64_t n = static_cast<std::int64_t>(p_.size());
   if (team.lead()) {
@@ -597,8 +584,8 @@ void Engine::cut_blocks() {
   std::size_t regular = np;
   if (layer_.wrap) {
     // Only the last layer's grains reach a layer wrapped to z = 0 (their j then sit before them):
-    // the list's tail from its first such i is split, the rest of it left where it is (a pass
-    // over the whole list, serial, had been 2 % of a step at 2e5 grains).
+    // the list's tail from its first such i is split, the rest of it left where it is (a serial
+    // pass over the whole list would be a serial share of every rebuild).
     const std::int32_t last_layer = layer_first(layer_.count - 1);
     const std::size_t tail =
         static_cast<std::size_t>(std::lower_bound(pair_i_.begin(), pair_i_.end(), last_layer) - pair_i_.begin());
@@ -618,8 +605,8 @@ void Engine::cut_blocks() {
     std::copy(wrap_j.begin(), wrap_j.end(), pair_j_.begin() + static_cast<std::ptrdiff_t>(kept));
     regular = kept;
   }
-  // Transverse layers hold ~8 times a run B layer's grains: blocks of two had windows of 2.6 slots a
-  // grain (2,000 grains, 8 blocks), and four of them 1.4 (1.07x on 1 and 2 threads).
+  // Transverse layers hold ~8 times a run B layer's grains: blocks of two layers have windows of too
+  // many slots a grain, so they count half their layers.
   const int block_count = block_count_for(transverse_ ? layer_.count / 2 : layer_.count, layer_.wrap);
   const int nblocks = block_count - (layer_.wrap ? 1 : 0);
   blocks_.assign(block_count, Block{});
@@ -753,47 +740,21 @@ GrainArrays arrays_of(Particles& p) {
 
 #pragma omp declare simd uniform(a, h) linear(i : 1)
 inline void half_kick(const GrainArrays& a, std::int64_t i, double h) {
-  const double im = a.inv_mass[i], ii = a.inv_inertia[i];
-  a.vx[i] += h * im * a.fx[i];
-  a.vy[i] += h * im * a.fy[i];
-  a.vz[i] += h * im * a.fz[i];
-  a.wx[i] += h * ii * a.tx[i];
-  a.wy[i] += h * ii * a.ty[i];
-  a.wz[i] += h * ii * a.tz[i];
+  verlet::half_kick(a.vx[i], a.vy[i], a.vz[i], h, a.inv_mass[i], a.fx[i], a.fy[i], a.fz[i]);
+  verlet::half_kick(a.wx[i], a.wy[i], a.wz[i], h, a.inv_inertia[i], a.tx[i], a.ty[i], a.tz[i]);
 }
 
 
-// The force of one wall on a grain, zero where it does not touch (delta <= 0): branch-free,
-// so that the loop over grains vectorises. The wall is a body of infinite mass and radius
-// whose surface moves at (ux, uy, 0) at the contact; n points from the grain into the wall.
-struct WallForce {
-  double fx, fy, fz, tx, ty, tz;
-};
-
-// Always inlined: a call inside the per-grain loops stops them vectorising.
-[[gnu::always_inline]] inline WallForce wall_force(const PairCoefficients& c, double delta, double r, double nx, double ny, double nz,
-                            double vx, double vy, double vz, double wx, double wy, double wz, double ux, double uy) {
-  const double rvx = vx + r * (wy * nz - wz * ny) - ux;
-  const double rvy = vy + r * (wz * nx - wx * nz) - uy;
-  const double rvz = vz + r * (wx * ny - wy * nx);
-  const ContactForce f = contact_force(c, delta, nx, ny, nz, rvx, rvy, rvz);
-  const double on = delta > 0 ? 1.0 : 0.0;
-  return {on * f.fx, on * f.fy, on * f.fz, on * r * f.tx, on * r * f.ty, on * r * f.tz};
-}
-
-[[gnu::always_inline]] inline PairCoefficients pick(const PairCoefficients (&c)[species_count], bool is_large) {
-  return {is_large ? c[large].k : c[small].k, is_large ? c[large].gamma : c[small].gamma,
-          is_large ? c[large].mu : c[small].mu, is_large ? c[large].gamma_t : c[small].gamma_t};
-}
-
-// The walls of one drum, what the per-grain loop needs by value.
+// The walls of one drum (dem/walls.hpp) and the grains' species' values, what the per-grain loop
+// needs by value.
 struct Walls {
-  double radius, omega, cap_omega, cap_lo, cap_hi, r_split;
-  PairCoefficients cylinder[species_count], cap[species_count];
+  Cylinder cylinder;
+  Cap<-1> low;
+  Cap<1> high;
   // A grain's weight, from 1 / (1 / m), the grains' inverse masses, as the force sums always had it.
   Vec3 weight[species_count];
-  // A grain's inverse mass and inertia, the values of Particles (Engine::add): told by its radius in
-  // the steps, they are not a stream from memory (2e5 grains: 16 bytes a grain and step).
+  // A grain's inverse mass and inertia, the values of Particles (Engine::add): told by its species
+  // in the steps, they are not a stream from memory (2e5 grains: 16 bytes a grain and step).
   double inv_mass[species_count], inv_inertia[species_count];
 };
 
@@ -804,14 +765,11 @@ Walls walls_of(const EngineConfig& cfg, double omega) {
   };
   // Without caps the cap terms are evaluated against walls no grain can reach (finite, so that
   // the masked force is an exact zero, not 0 x inf).
-  return {cfg.drum_radius,
-          omega,
-          cfg.caps_rotate ? omega : 0.0,
-          cfg.periodic ? -1e30 : 0.0,
-          cfg.periodic ? 1e30 : cfg.drum_length,
-          0.5 * (cfg.species.radius[small] + cfg.species.radius[large]),
-          {cfg.table.cylinder[small], cfg.table.cylinder[large]},
-          {cfg.table.cap[small], cfg.table.cap[large]},
+  const WallCoefficients cap{{cfg.table.cap[small], cfg.table.cap[large]}};
+  const double cap_omega = cfg.caps_rotate ? omega : 0.0;
+  return {{{{cfg.table.cylinder[small], cfg.table.cylinder[large]}}, cfg.drum_radius, omega},
+          {cap, cfg.periodic ? -1e30 : 0.0, cap_omega},
+          {cap, cfg.periodic ? 1e30 : cfg.drum_length, cap_omega},
           {weight(small), weight(large)},
           {cfg.species.inv_mass(small), cfg.species.inv_mass(large)},
           {cfg.species.inv_inertia(small), cfg.species.inv_inertia(large)}};
@@ -822,15 +780,15 @@ struct WallTally {
   double max_overlap = 0;
 };
 
-// Gravity alone, the start of every force sum, for grains [0, count) of radii `radius` into the sums;
-// a grain's species told by its radius, as in the walls' coefficients.
-void gravity_sums(const double* __restrict radius, const Walls& w, const kernel::SumColumns s, std::int64_t count) {
+// Gravity alone, the start of every force sum, for grains [0, count) of species `species` (as the
+// records hold it) into the sums.
+void gravity_sums(const double* __restrict species, const Walls& w, const kernel::SumColumns s, std::int64_t count) {
   double *__restrict fx = s.fx, *__restrict fy = s.fy, *__restrict fz = s.fz;
   double *__restrict tx = s.tx, *__restrict ty = s.ty, *__restrict tz = s.tz;
   const Vec3 ws = w.weight[small], wl = w.weight[large];
 #pragma omp simd
   for (std::int64_t k = 0; k < count; ++k) {
-    const bool is_large = radius[k] > w.r_split;
+    const bool is_large = species[k] > 0;
     fx[k] = is_large ? wl.x : ws.x;
     fy[k] = is_large ? wl.y : ws.y;
     fz[k] = is_large ? wl.z : ws.z;
@@ -846,14 +804,14 @@ void gravity_sums(const double* __restrict radius, const Walls& w, const kernel:
 struct Piece {
   alignas(64) double x[close_piece], y[close_piece], z[close_piece], r[close_piece];
   alignas(64) double vx[close_piece], vy[close_piece], vz[close_piece];
-  alignas(64) double wx[close_piece], wy[close_piece], wz[close_piece];
-  kernel::FieldColumns columns() { return {x, y, z, r, vx, vy, vz, wx, wy, wz}; }
+  alignas(64) double wx[close_piece], wy[close_piece], wz[close_piece], s[close_piece];
+  kernel::FieldColumns columns() { return {x, y, z, r, vx, vy, vz, wx, wy, wz, s}; }
 };
 
 // A piece's grains at the rim (Engine::plan_rim), gathered: positions, radii and motions in, the
 // cylinder's force and torque out.
 struct Rim {
-  alignas(64) double x[close_piece], y[close_piece], r[close_piece];
+  alignas(64) double x[close_piece], y[close_piece], r[close_piece], s[close_piece];
   alignas(64) double vx[close_piece], vy[close_piece], vz[close_piece];
   alignas(64) double wx[close_piece], wy[close_piece], wz[close_piece];
   alignas(64) double fx[close_piece], fy[close_piece], fz[close_piece];
@@ -862,21 +820,18 @@ struct Rim {
 
 // The cylinder's force on the rim's grains [0, count), in a loop of its own over them alone: inside
 // the per-grain pass, the chain of its two square roots and three divisions left the core unable to
-// hold the next grains' work while it waited (perf put ~30 % of the pass's samples on the
-// instructions after them). Gathered, so that the loop vectorises: over the grains' indices it ran
-// scalar. The caps' terms follow in the pass.
+// hold the next grains' work while it waited. Gathered, so that the loop vectorises (over the
+// grains' indices it does not). The caps' terms follow in the pass.
 WallTally add_cylinder(Rim& q, const Walls w, std::int64_t count) {
   std::int64_t contacts = 0;
   double max_overlap = 0;
-  const double rd = w.radius, om = w.omega;
+  const Cylinder cyl = w.cylinder;
 #pragma omp simd reduction(+ : contacts) reduction(max : max_overlap)
   for (std::int64_t m = 0; m < count; ++m) {
-    const double xi = q.x[m], yi = q.y[m], r = q.r[m];
-    // Its distance from the axis; a grain on the axis has no normal, and is far from the cylinder.
-    const double rho = std::max(std::sqrt(xi * xi + yi * yi), 1e-300);
-    const double overlap = rho - (rd - r), nx = xi / rho, ny = yi / rho;
-    const WallForce c = wall_force(pick(w.cylinder, r > w.r_split), overlap, r, nx, ny, 0.0, q.vx[m], q.vy[m], q.vz[m],
-                                   q.wx[m], q.wy[m], q.wz[m], -om * rd * ny, om * rd * nx);
+    const double r = q.r[m];
+    const WallContact k = cyl.contact(q.x[m], q.y[m], 0.0, r);
+    const double overlap = k.delta;
+    const WallForce c = wall_force(cyl.coefficients(q.s[m] > 0), k, r, q.vx[m], q.vy[m], q.vz[m], q.wx[m], q.wy[m], q.wz[m]);
     q.fx[m] = c.fx;
     q.fy[m] = c.fy;
     q.fz[m] = c.fz;
@@ -898,6 +853,7 @@ WallTally add_cylinder(const Piece& c, const kernel::SumColumns s, const Walls w
     q.x[m] = c.x[k];
     q.y[m] = c.y[k];
     q.r[m] = c.r[k];
+    q.s[m] = c.s[k];
     q.vx[m] = c.vx[k];
     q.vy[m] = c.vy[k];
     q.vz[m] = c.vz[k];
@@ -950,6 +906,7 @@ Closed close_range(const kernel::FieldColumns c, const kernel::SumColumns s, con
                    double h, double step, std::int64_t k0, std::int64_t k1) {
   double *__restrict x = c.x, *__restrict y = c.y, *__restrict z = c.z;
   const double* __restrict rad = c.r;
+  const double* __restrict species = c.s;
   double *__restrict cvx = c.vx, *__restrict cvy = c.vy, *__restrict cvz = c.vz;
   double *__restrict cwx = c.wx, *__restrict cwy = c.wy, *__restrict cwz = c.wz;
   const double *__restrict sfx = s.fx, *__restrict sfy = s.fy, *__restrict sfz = s.fz;
@@ -958,7 +915,6 @@ Closed close_range(const kernel::FieldColumns c, const kernel::SumColumns s, con
   double *__restrict otx = g.f.tx, *__restrict oty = g.f.ty, *__restrict otz = g.f.tz;
   std::int64_t contacts = 0;
   double max_overlap = 0, max_d2 = 0, max_v2 = 0;
-  const double cap_om = w.cap_omega;
 #pragma omp simd reduction(+ : contacts) reduction(max : max_overlap, max_d2, max_v2)
   for (std::int64_t k = k0; k < k1; ++k) {
     const double xi = x[k], yi = y[k], zi = z[k], r = rad[k];
@@ -966,10 +922,11 @@ Closed close_range(const kernel::FieldColumns c, const kernel::SumColumns s, con
     WallForce cf{0, 0, 0, 0, 0, 0};
     // Where no cap can reach the grain there is no overlap, and no division for it.
     if constexpr (Caps) {
-      const PairCoefficients cc = pick(w.cap, r > w.r_split);
-      const double gap_lo = w.cap_lo + r - zi, gap_hi = zi + r - w.cap_hi;
-      const WallForce lo = wall_force(cc, gap_lo, r, 0.0, 0.0, -1.0, vx, vy, vz, wx, wy, wz, -cap_om * yi, cap_om * xi);
-      const WallForce hi = wall_force(cc, gap_hi, r, 0.0, 0.0, 1.0, vx, vy, vz, wx, wy, wz, -cap_om * yi, cap_om * xi);
+      const bool large = species[k] > 0;
+      const WallContact at_lo = w.low.contact(xi, yi, zi, r), at_hi = w.high.contact(xi, yi, zi, r);
+      const double gap_lo = at_lo.delta, gap_hi = at_hi.delta;
+      const WallForce lo = wall_force(w.low.coefficients(large), at_lo, r, vx, vy, vz, wx, wy, wz);
+      const WallForce hi = wall_force(w.high.coefficients(large), at_hi, r, vx, vy, vz, wx, wy, wz);
       cf = {lo.fx + hi.fx, lo.fy + hi.fy, lo.fz + hi.fz, lo.tx + hi.tx, lo.ty + hi.ty, lo.tz + hi.tz};
       contacts += (gap_lo > 0) + (gap_hi > 0);
       const double overlap = std::max(gap_lo, gap_hi);
@@ -979,22 +936,15 @@ Closed close_range(const kernel::FieldColumns c, const kernel::SumColumns s, con
     const double tx = stx[k] + cf.tx, ty = sty[k] + cf.ty, tz = stz[k] + cf.tz;
     double ux = vx, uy = vy, uz = vz, sx = wx, sy = wy, sz = wz;
     if constexpr (Kick) {
-      const bool is_large = r > w.r_split;
+      const bool is_large = species[k] > 0;
       const double im = is_large ? w.inv_mass[large] : w.inv_mass[small];
       const double ii = is_large ? w.inv_inertia[large] : w.inv_inertia[small];
-      ux += h * im * fx;
-      uy += h * im * fy;
-      uz += h * im * fz;
-      sx += h * ii * tx;
-      sy += h * ii * ty;
-      sz += h * ii * tz;
+      // The closing half kick, and with Drift the next step's opening one: the forces are the same.
+      verlet::half_kick(ux, uy, uz, h, im, fx, fy, fz);
+      verlet::half_kick(sx, sy, sz, h, ii, tx, ty, tz);
       if constexpr (Drift) {
-        ux += h * im * fx;
-        uy += h * im * fy;
-        uz += h * im * fz;
-        sx += h * ii * tx;
-        sy += h * ii * ty;
-        sz += h * ii * tz;
+        verlet::half_kick(ux, uy, uz, h, im, fx, fy, fz);
+        verlet::half_kick(sx, sy, sz, h, ii, tx, ty, tz);
       }
       cvx[k] = ux;
       cvy[k] = uy;
@@ -1004,7 +954,7 @@ Closed close_range(const kernel::FieldColumns c, const kernel::SumColumns s, con
       cwz[k] = sz;
     }
     if constexpr (Drift) {
-      const double nx = xi + step * ux, ny = yi + step * uy, nz = zi + step * uz;
+      const double nx = verlet::drift(xi, step, ux), ny = verlet::drift(yi, step, uy), nz = verlet::drift(zi, step, uz);
       x[k] = nx;
       y[k] = ny;
       z[k] = nz;
@@ -1033,9 +983,9 @@ Travel kick_drift_range(const GrainArrays a, double* __restrict x, double* __res
 #pragma omp simd reduction(max : max_d2, max_v2)
   for (std::int64_t i = i0; i < i1; ++i) {
     half_kick(a, i, h);
-    x[i] += step * a.vx[i];
-    y[i] += step * a.vy[i];
-    z[i] += step * a.vz[i];
+    x[i] = verlet::drift(x[i], step, a.vx[i]);
+    y[i] = verlet::drift(y[i], step, a.vy[i]);
+    z[i] = verlet::drift(z[i], step, a.vz[i]);
     const double dx = x[i] - rx[i], dy = y[i] - ry[i], dz = z[i] - rz[i];
     max_d2 = std::max(max_d2, dx * dx + dy * dy + dz * dz);
     max_v2 = std::max(max_v2, a.vx[i] * a.vx[i] + a.vy[i] * a.vy[i] + a.vz[i] * a.vz[i]);
@@ -1093,8 +1043,7 @@ void Engine::block_forces(int b, const SlotMap& map, const kernel::PairLaw& law,
   }
   // The near pairs in chunks, each filtered to its touching pairs, whose forces follow at once: the
   // chunk's grains are still in cache, and its touching pairs (16 kB) in L1 (filtered for the whole
-  // block first, they had been read back from L2 and the block's positions fetched twice). Chunks of
-  // 512 near pairs cost 2 % in run B (13,050 grains) and gave 2 % less at 2e5 grains.
+  // block first, they are read back from L2 and the block's positions fetched twice).
   const std::size_t m = near_count_[b];
   constexpr std::size_t chunk = 2048;
   alignas(64) std::int32_t ti[chunk], tj[chunk];
@@ -1131,7 +1080,6 @@ kernel::PairLaw Engine::pair_law() const {
     law.mu[kind] = by_kind[kind].mu;
     law.gamma_t[kind] = by_kind[kind].gamma_t;
   }
-  law.r_split = 0.5 * (cfg_.species.radius[small] + cfg_.species.radius[large]);
   law.length = cfg_.drum_length;
   return law;
 }
@@ -1171,6 +1119,546 @@ int Engine::map_slots(const int* owner, int nt, SlotMap* map) {
   return rings;
 }
 
+// What the threads of one forces_and_close pass share: the pass's constants, the threads' sums of a
+// step, the blocks' stamps and the barrier.
+struct Engine::Pass {
+  // Each thread's sums of a step, in two sets, a step's and the next's, so that a thread may go on to
+  // the next step while another still reads the last one's; a third for displacements measured late.
+  struct alignas(64) Tally {
+    std::int64_t contacts;
+    double max_overlap, max_d2, max_v2;
+  };
+  // The step of this pass in which a block last ran, for the blocks whose windows reach another
+  // thread's grains: that thread closes those grains once it reads the step here.
+  struct alignas(64) Stamp {
+    std::atomic<std::int64_t> step{-1};
+  };
+  Close close;
+  kernel::PairLaw law;
+  std::int64_t n;
+  GrainArrays a;
+  Walls w;
+  double h;
+  // Only grains in the end layers at the last build can reach a cap before the next one (a layer is
+  // deeper than a large grain's radius and half a skin); in the transverse order, any grain.
+  std::int64_t cap_lo, cap_hi;
+  int nb;
+  std::int64_t pairs;
+  bool prefetch_close;
+  std::size_t most;
+  std::vector<Tally> tallies;
+  std::vector<Stamp> stamps;
+  SpinBarrier barrier;
+};
+
+// One thread's part of a pass: the blocks it owns and the order it runs them in, the grains it
+// closes (its range, those it leaves for the end of a step, the slots it zeroes and fetches for
+// others), the step's sums, and the run's state, which every thread keeps alike. Each thread runs
+// its blocks of the pair list in order, putting the pairs' forces into the block buffers, and closes
+// each grain of its range as soon as no block left to run can read it or add to it (Engine's
+// forces_and_close says why).
+template <bool Periodic>
+class Engine::Sweep {
+public:
+  Sweep(Engine& e, Pass& pass, const Run& run);
+  // The steps, until the run ends or the list is due; then the run's state to the engine (one thread).
+  void steps();
+  void publish(Run& run);
+
+private:
+  // Each block's windows' share of grains [lo, hi), as slot ranges.
+  struct Part {
+    int block;
+    std::int64_t lo, hi;
+    std::ptrdiff_t offset;  // of grain g's slot: g + offset
+    bool fetched;
+  };
+  void own_blocks();
+  void plan_grains();
+  // Thread u's grains: from the first grain of its first block to that of the next thread's, so that
+  // it closes about the grains its own blocks reach.
+  std::int64_t first_grain(int u) const;
+  std::int64_t last_grain(int u) const { return u + 1 < nt_ ? first_grain(u + 1) : pass_.n; }
+  // Whether block b's windows reach thread u's grains.
+  bool reaches_thread(int b, int u) const { return e_.blocks_[b].reaches(first_grain(u), last_grain(u)); }
+  // Whether block b's windows reach grains of another thread than its owner.
+  bool reaches_out(int b) const;
+  // Whether thread u's grains take sums of other threads' blocks.
+  bool takes_in(int u) const;
+  void parts_of(int b, std::int64_t lo, std::int64_t hi, std::vector<Part>& out) const;
+  void find_clears();
+  void fetch_ready();
+  void close_piece_of(std::int64_t i0, std::int64_t i1);
+  template <bool K, bool D, bool C>
+  void closing(const PieceGrains& g, std::int64_t i0, std::int64_t lo, std::int64_t hi);
+  template <bool K, bool D>
+  void by_layers(const PieceGrains& g, std::int64_t i0, std::int64_t i1);
+  void close_grains(std::int64_t i0, std::int64_t i1);
+  void settle(std::int64_t up);
+  void reach(std::int32_t up);
+  void chunk_done(std::int32_t up);
+  // One step's sweep of the thread's blocks and grains, then its sums at the barrier; false once
+  // the pass is done.
+  void sweep_blocks();
+  bool between_steps(std::int64_t parity);
+
+  Engine& e_;
+  Pass& pass_;
+  const int t_, nt_;
+  // The step's own sums, and its kind; and the run's state, which every thread keeps alike.
+  std::int64_t contacts_ = 0;
+  double max_overlap_ = 0, max_d2_ = 0, max_v2_ = 0;
+  Close now_;
+  Run mine_;
+  bool refresh_, stale_;
+  double near_travel_;
+  std::int64_t taken_ = 0;
+  // Whether the step's pass measures the grains' displacements from the build's positions: only
+  // where the travel bound, grown by a few of the last step's moves, might not keep them within.
+  bool measure_ = true;
+  // Contiguous blocks per thread: a block goes to the thread whose even share of the list holds its
+  // middle pair, so that few blocks (a small drum's, the small block of wrapping pairs among them)
+  // still share out evenly (blocks dealt round-robin spend their time in cache-line transfers). -1:
+  // an empty list's blocks, which nobody runs.
+  int owner_[force_blocks];
+  std::int64_t r0_ = 0, r1_ = 0;  // the thread's grains
+  // The thread's blocks in the order it runs them: first those that reach another thread's grains,
+  // so that the other thread finds them run by the end of its own sweep and closes those grains
+  // itself, before the step's one barrier.
+  int sequence_[force_blocks];
+  bool exported_[force_blocks];
+  int own_count_ = 0;
+  SlotMap map_[force_blocks];
+  int rings_ = 0;
+  // Who zeroes a block's slots of another thread's grains once they are added. A thread whose own
+  // grains take no other thread's sums (the first of two in the transverse order) ends its sweep
+  // early and waits at the barrier for the one that closes the grains where they meet: it zeroes
+  // them itself after the barrier, so that that one only reads them. Where every thread takes
+  // others' sums (a periodic drum's axial order), each zeroes the slots it adds, as it reads them:
+  // no thread waits at the barrier with time to spare there.
+  bool owner_clears_[force_blocks];
+  // The slots this thread zeroes after the barrier: its blocks' windows beyond its grains, where the
+  // blocks' near pairs reach them (no other pair adds to a slot), as runs of grains found again
+  // whenever the near list is: zeroing the whole windows brings back from the core that read them
+  // several times as many lines.
+  std::vector<Part> beyond_, clears_;
+  std::vector<unsigned char> reached_;
+  // Whether the records of this thread's grains closed at the end of a step are written back
+  // (write_back): where the blocks that read them are zeroed by their owner. Where every thread
+  // takes others' sums, no block's slots are, and writing back both ends' grains costs more than
+  // it saves.
+  bool late_clean_ = false;
+  // The thread's grains that other threads' blocks add to: their slots in those blocks and their
+  // records are fetched for the closing as soon as the block has run (`fetch_ready`), while the
+  // thread's own blocks still run. Fetched by the closing itself, those lines crossing between the
+  // cores keep it waiting: their latency over the few misses a core keeps in flight.
+  std::vector<Part> fetches_;
+  std::int64_t seq_ = 0;  // the pass's step, as the stamps count them
+  // The sums of a piece of grains at a time, in the thread's scratch, which stays in L1: summed in
+  // the force columns, they had cost a trip through the cache hierarchy (or memory) and back per
+  // grain and step.
+  alignas(64) double scratch_[6][close_piece];
+  Rim rim_;
+  Piece columns_;
+  const kernel::SumColumns sums_{scratch_[0], scratch_[1], scratch_[2], scratch_[3], scratch_[4], scratch_[5]};
+  // The sweep: grains [r0, cursor) are closed or left for later (`later`). A block still to run, or
+  // another thread's, may read and add to the grains of its windows.
+  std::vector<Range> later_;
+  std::int64_t cursor_ = 0;
+  bool ran_[force_blocks];
+  int running_ = -1;
+  // Closing in pieces of at least this many grains keeps each piece's fixed cost (a pass over the
+  // blocks, three wall variants, the records) small, its data still in the core's cache.
+  static constexpr std::int64_t settle_grains = 1024;
+  std::int64_t lag_ = settle_grains;  // for a block in a ring, a quarter of it at most
+  // The records of other threads' grains that the running block's near pairs reach (its runs of
+  // `clears`), fetched a chunk before the one that reads them: written back clean by their thread
+  // (write_back), they are copied here while that thread's first block reads them too (fetched
+  // while they are still modified there, they would move away from it).
+  std::size_t ahead_clear_ = 0;  // the next run of `clears` to fetch
+};
+
+template <bool Periodic>
+Engine::Sweep<Periodic>::Sweep(Engine& e, Pass& pass, const Run& run)
+    : e_(e), pass_(pass), t_(omp_get_thread_num()), nt_(omp_get_num_threads()), now_(pass.close), mine_(run),
+      refresh_(e.near_stale_), stale_(e.near_stale_), near_travel_(e.near_travel_) {
+  own_blocks();
+  plan_grains();
+  if (!refresh_) find_clears();
+}
+
+template <bool Periodic>
+std::int64_t Engine::Sweep<Periodic>::first_grain(int u) const {
+  if (u == 0) return 0;
+  for (int b = 0; b < pass_.nb; ++b)
+    if (owner_[b] >= u && !e_.blocks_[b].split && e_.blocks_[b].own.hi > e_.blocks_[b].own.lo)
+      return e_.blocks_[b].own.lo;
+  return pass_.n;
+}
+
+template <bool Periodic>
+bool Engine::Sweep<Periodic>::reaches_out(int b) const {
+  for (int u = 0; u < nt_; ++u)
+    if (u != owner_[b] && reaches_thread(b, u)) return true;
+  return false;
+}
+
+template <bool Periodic>
+bool Engine::Sweep<Periodic>::takes_in(int u) const {
+  for (int b = 0; b < pass_.nb; ++b)
+    if (owner_[b] != u && owner_[b] >= 0 && reaches_thread(b, u)) return true;
+  return false;
+}
+
+template <bool Periodic>
+void Engine::Sweep<Periodic>::parts_of(int b, std::int64_t lo, std::int64_t hi, std::vector<Part>& out) const {
+  const auto part = [&](const Window& win) {
+    const std::int64_t a = std::max<std::int64_t>(win.lo, lo), z = std::min<std::int64_t>(win.hi, hi);
+    if (a < z) out.push_back({b, a, z, static_cast<std::ptrdiff_t>(win.offset) - win.lo, false});
+  };
+  part(e_.blocks_[b].own);
+  if (e_.blocks_[b].split) part(e_.blocks_[b].other);
+}
+
+// The blocks' owners, the thread's grains and its blocks' order and slot maps.
+template <bool Periodic>
+void Engine::Sweep<Periodic>::own_blocks() {
+  for (int b = 0; b < pass_.nb; ++b) {
+    const std::int64_t middle = static_cast<std::int64_t>(e_.blocks_[b].pair_begin + e_.blocks_[b].pair_end) / 2;
+    owner_[b] = -1;
+    for (int u = 0; u < nt_; ++u)
+      if (middle >= pass_.pairs * u / nt_ && middle < pass_.pairs * (u + 1) / nt_) owner_[b] = u;
+  }
+  r0_ = first_grain(t_);
+  r1_ = last_grain(t_);
+  for (int pass = 0; pass < 2; ++pass)
+    for (int b = 0; b < pass_.nb; ++b) {
+      if (owner_[b] != t_) continue;
+      exported_[b] = reaches_out(b);
+      if (exported_[b] == (pass == 0)) sequence_[own_count_++] = b;
+    }
+  rings_ = e_.map_slots(owner_, nt_, map_);
+}
+
+// Who zeroes which slots, which records are written back, and which are fetched.
+template <bool Periodic>
+void Engine::Sweep<Periodic>::plan_grains() {
+  const int nb = pass_.nb;
+  for (int b = 0; b < nb; ++b) owner_clears_[b] = owner_[b] >= 0 && map_[b].quarter == 0 && !takes_in(owner_[b]);
+  for (int b = 0; b < nb; ++b)
+    if (owner_[b] == t_ && owner_clears_[b]) {
+      parts_of(b, 0, r0_, beyond_);
+      parts_of(b, r1_, pass_.n, beyond_);
+    }
+  reached_.assign(beyond_.empty() ? 0 : static_cast<std::size_t>(pass_.n), 0);
+  for (int b = 0; b < nb; ++b)
+    if (owner_[b] != t_ && owner_clears_[b] && reaches_thread(b, t_)) late_clean_ = true;
+  for (int b = 0; b < nb; ++b)
+    if (owner_[b] != t_ && owner_[b] >= 0 && map_[b].quarter == 0) parts_of(b, r0_, r1_, fetches_);
+}
+
+template <bool Periodic>
+void Engine::Sweep<Periodic>::find_clears() {
+  clears_.clear();
+  for (std::size_t k = 0; k < beyond_.size(); ++k) {
+    const int b = beyond_[k].block;
+    if (k == 0 || beyond_[k - 1].block != b) {
+      const std::size_t first = e_.blocks_[b].pair_begin, last = first + e_.near_count_[b];
+      for (std::size_t q = first; q < last; ++q) {
+        const std::int32_t i = e_.near_i_[q], j = e_.near_j_[q];
+        if (i < r0_ || i >= r1_) reached_[static_cast<std::size_t>(i)] = 1;
+        if (j < r0_ || j >= r1_) reached_[static_cast<std::size_t>(j)] = 1;
+      }
+    }
+    const Part& f = beyond_[k];
+    for (std::int64_t g = f.lo; g < f.hi; ++g) {
+      if (!reached_[static_cast<std::size_t>(g)]) continue;
+      reached_[static_cast<std::size_t>(g)] = 0;
+      if (!clears_.empty() && clears_.back().block == b && clears_.back().offset == f.offset && clears_.back().hi == g)
+        ++clears_.back().hi;
+      else
+        clears_.push_back({b, g, g + 1, f.offset, false});
+    }
+  }
+}
+
+template <bool Periodic>
+void Engine::Sweep<Periodic>::fetch_ready() {
+  for (Part& f : fetches_) {
+    if (f.fetched || pass_.stamps[f.block].step.load(std::memory_order_acquire) != seq_) continue;
+    f.fetched = true;
+    for (std::int64_t g = f.lo; g < f.hi; ++g) {
+      __builtin_prefetch(e_.slots_.data() + g + f.offset, 1);
+      __builtin_prefetch(e_.pos_.data() + g, 1);
+      __builtin_prefetch(e_.mot_.data() + g, 1);
+    }
+  }
+}
+
+// Closes grains [i0, i1) of one piece: per grain, gravity, then the blocks in block order, then the
+// walls, the same order for any number of threads; then, by the step's kind, nothing more, the
+// closing half kick, or that and the next step's opening half kick, drift and records.
+template <bool Periodic>
+void Engine::Sweep<Periodic>::close_piece_of(std::int64_t i0, std::int64_t i1) {
+  const std::int64_t count = i1 - i0, n = pass_.n;
+  // The next piece's reference positions, the pass's only stream from memory that the pair
+  // loop has not fetched (on drums whose records outgrow the last-level cache).
+  if (pass_.prefetch_close && measure_)
+    for (std::int64_t g = i1; g < std::min(n, i1 + close_piece); g += 8)
+      for (const double* column : {e_.ref_x_.data(), e_.ref_y_.data(), e_.ref_z_.data()}) __builtin_prefetch(column + g);
+  kernel::unpack<kernel::native>(e_.pos_.data() + i0, e_.mot_.data() + i0, columns_.columns(), count);
+  gravity_sums(columns_.s, pass_.w, sums_, count);
+  const auto drain = [&](const Window& win, bool clear) {
+    const std::int64_t lo = std::max<std::int64_t>(i0, win.lo), hi = std::min<std::int64_t>(i1, win.hi);
+    if (lo >= hi) return;
+    const std::ptrdiff_t o = static_cast<std::ptrdiff_t>(win.offset) - win.lo;
+    kernel::drain<kernel::native>(sums_.from(lo - i0), e_.slots_.data() + (lo + o), hi - lo, clear);
+  };
+  // A ring's slots run on to its end and on from its start.
+  const auto drain_ring = [&](const SlotMap& m, const Window& win) {
+    const std::int64_t lo = std::max<std::int64_t>(i0, win.lo), hi = std::min<std::int64_t>(i1, win.hi);
+    for (std::int64_t g = lo; g < hi;) {
+      const std::int64_t at = g & m.mask, end = std::min(hi, g + (m.mask + 1 - at));
+      kernel::drain<kernel::native>(sums_.from(g - i0), m.slots + at, end - g, true);
+      g = end;
+    }
+  };
+  for (int b = 0; b < pass_.nb; ++b) {
+    if (map_[b].quarter > 0)
+      drain_ring(map_[b], e_.blocks_[b].own);
+    else {
+      const bool clear = owner_[b] == t_ || !owner_clears_[b];
+      drain(e_.blocks_[b].own, clear);
+      if (e_.blocks_[b].split) drain(e_.blocks_[b].other, clear);
+    }
+  }
+  // The cylinder's term goes into the sums of the rim's grains first (add_cylinder); then the
+  // pass, with the caps' terms in the end layers.
+  const auto rim_lo = std::lower_bound(e_.rim_.begin(), e_.rim_.end(), i0);
+  const auto rim_hi = std::lower_bound(rim_lo, e_.rim_.end(), i1);
+  const WallTally c =
+      add_cylinder(columns_, sums_, pass_.w, e_.rim_.data() + (rim_lo - e_.rim_.begin()), rim_hi - rim_lo, i0, rim_);
+  contacts_ += c.contacts;
+  max_overlap_ = std::max(max_overlap_, c.max_overlap);
+  const GrainArrays& a = pass_.a;
+  const PieceGrains g{e_.ref_x_.data() + i0, e_.ref_y_.data() + i0, e_.ref_z_.data() + i0,
+                      kernel::SumColumns{a.fx, a.fy, a.fz, a.tx, a.ty, a.tz}.from(i0)};
+  if (now_ == Close::none) by_layers<false, false>(g, i0, i1);
+  if (now_ == Close::kick) {
+    by_layers<true, false>(g, i0, i1);
+    e_.store_columns(columns_.columns(), i0, count);
+  }
+  if (now_ == Close::kick_and_drift) {
+    by_layers<true, true>(g, i0, i1);
+    kernel::pack<kernel::native>(columns_.columns(), e_.pos_.data() + i0, e_.mot_.data() + i0, 0, count);
+  }
+}
+
+template <bool Periodic>
+template <bool K, bool D, bool C>
+void Engine::Sweep<Periodic>::closing(const PieceGrains& g, std::int64_t i0, std::int64_t lo, std::int64_t hi) {
+  if (lo >= hi) return;
+  const double dt = e_.dt();
+  const Closed cl = measure_ ? close_range<K, D, C, true>(columns_.columns(), sums_, g, pass_.w, pass_.h, dt, lo - i0, hi - i0)
+                             : close_range<K, D, C, false>(columns_.columns(), sums_, g, pass_.w, pass_.h, dt, lo - i0, hi - i0);
+  contacts_ += cl.walls.contacts;
+  max_overlap_ = std::max(max_overlap_, cl.walls.max_overlap);
+  max_d2_ = std::max(max_d2_, cl.travel.max_d2);
+  max_v2_ = std::max(max_v2_, cl.travel.max_v2);
+}
+
+template <bool Periodic>
+template <bool K, bool D>
+void Engine::Sweep<Periodic>::by_layers(const PieceGrains& g, std::int64_t i0, std::int64_t i1) {
+  closing<K, D, true>(g, i0, i0, std::min(i1, pass_.cap_lo));
+  closing<K, D, false>(g, i0, std::max(i0, pass_.cap_lo), std::min(i1, pass_.cap_hi));
+  closing<K, D, true>(g, i0, std::max(i0, pass_.cap_hi), i1);
+}
+
+// Pieces on a fixed grid, so that the pass's loops run in whole vectors.
+template <bool Periodic>
+void Engine::Sweep<Periodic>::close_grains(std::int64_t i0, std::int64_t i1) {
+  for (std::int64_t lo = i0; lo < i1;) {
+    const std::int64_t hi = std::min(i1, (lo / close_piece + 1) * close_piece);
+    close_piece_of(lo, hi);
+    lo = hi;
+  }
+}
+
+// The sweep stops at a grain that one of its own blocks still to run reaches, and leaves for the end
+// of the step the grains that other threads' blocks reach, and those that its wrapping pairs reach
+// in the first layer (so that it goes on past them). The block that runs reads no grain below `up`
+// any more.
+template <bool Periodic>
+void Engine::Sweep<Periodic>::settle(std::int64_t up) {
+  up = std::min(up, r1_);
+  while (cursor_ < up) {
+    std::int64_t covered = cursor_, cut = up;
+    bool stop = false;
+    const auto test = [&](const Window& win, bool mine) {
+      if (win.lo <= cursor_ && cursor_ < win.hi) {
+        if (mine)
+          stop = true;
+        else
+          covered = std::max<std::int64_t>(covered, win.hi);
+      } else if (win.lo > cursor_)
+        cut = std::min<std::int64_t>(cut, win.lo);
+    };
+    for (int b = 0; b < pass_.nb; ++b) {
+      if (owner_[b] == t_ && (ran_[b] || b == running_)) continue;
+      test(e_.blocks_[b].own, owner_[b] == t_);
+      if (e_.blocks_[b].split) test(e_.blocks_[b].other, false);
+    }
+    if (stop) return;
+    if (covered > cursor_) {
+      const std::int64_t end = std::min(up, covered);
+      later_.push_back({cursor_, end});
+      cursor_ = end;
+    } else {
+      close_grains(cursor_, cut);
+      cursor_ = cut;
+    }
+  }
+}
+
+template <bool Periodic>
+void Engine::Sweep<Periodic>::reach(std::int32_t up) {
+  for (; ahead_clear_ < clears_.size() && clears_[ahead_clear_].block == running_ && clears_[ahead_clear_].lo < up;
+       ++ahead_clear_)
+    for (std::int64_t g = clears_[ahead_clear_].lo; g < clears_[ahead_clear_].hi; ++g) {
+      __builtin_prefetch(e_.pos_.data() + g);
+      __builtin_prefetch(e_.mot_.data() + g);
+    }
+}
+
+template <bool Periodic>
+void Engine::Sweep<Periodic>::chunk_done(std::int32_t up) {
+  if (!fetches_.empty()) fetch_ready();
+  if (up - cursor_ >= lag_) settle(up);
+}
+
+template <bool Periodic>
+void Engine::Sweep<Periodic>::sweep_blocks() {
+  const int nb = pass_.nb;
+  contacts_ = 0;
+  max_overlap_ = max_d2_ = max_v2_ = 0;
+  later_.clear();
+  for (Part& f : fetches_) f.fetched = false;
+  cursor_ = r0_;
+  std::fill(ran_, ran_ + nb, false);
+  for (int k = 0; k < own_count_; ++k) {
+    const int b = sequence_[k];
+    running_ = b;
+    lag_ = map_[b].quarter > 0 ? std::min<std::int64_t>(settle_grains, map_[b].quarter) : settle_grains;
+    ahead_clear_ = 0;
+    while (ahead_clear_ < clears_.size() && clears_[ahead_clear_].block != b) ++ahead_clear_;
+    e_.block_forces<Periodic>(b, map_[b], pass_.law, refresh_, [&](std::int32_t up) { reach(up); },
+                              [&](std::int32_t up) { chunk_done(up); });
+    if (exported_[b]) pass_.stamps[b].step.store(seq_, std::memory_order_release);
+    ran_[b] = true;
+    running_ = -1;
+    if (!fetches_.empty()) fetch_ready();
+    settle(r1_);
+  }
+  settle(r1_);  // for a thread without blocks
+  // The grains left for later, once the other threads' blocks that reach them have run.
+  for (const Range& r : later_) {
+    for (int b = 0; b < nb; ++b)
+      if (owner_[b] != t_ && owner_[b] >= 0 && e_.blocks_[b].reaches(r.lo, r.hi))
+        SpinBarrier::spin_until([&] { return pass_.stamps[b].step.load(std::memory_order_acquire) == seq_; });
+    if (!fetches_.empty()) fetch_ready();
+    close_grains(r.lo, r.hi);
+    if (late_clean_) {
+      write_back(e_.pos_.data() + r.lo, e_.pos_.data() + r.hi);
+      write_back(e_.mot_.data() + r.lo, e_.mot_.data() + r.hi);
+    }
+  }
+  for (int b = 0; b < nb; ++b)
+    if (owner_[b] == t_) {
+      contacts_ += e_.block_contacts_[b];
+      max_overlap_ = std::max(max_overlap_, e_.block_overlap_[b]);
+    }
+}
+
+// The step's sums from every thread (one barrier), and what advance() does between two steps, alike
+// on every thread; false when the pass ends.
+template <bool Periodic>
+bool Engine::Sweep<Periodic>::between_steps(std::int64_t parity) {
+  Pass::Tally* set = pass_.tallies.data() + static_cast<std::size_t>(parity) * pass_.most;
+  set[t_] = {contacts_, max_overlap_, max_d2_, max_v2_};
+  if (refresh_) find_clears();
+  pass_.barrier.wait(nt_);
+  for (const Part& c : clears_)
+    std::fill(e_.slots_.begin() + (c.lo + c.offset), e_.slots_.begin() + (c.hi + c.offset), kernel::Slot{});
+  contacts_ = 0;
+  max_overlap_ = max_d2_ = max_v2_ = 0;
+  for (int u = 0; u < nt_; ++u) {
+    const Pass::Tally& y = set[u];
+    contacts_ += y.contacts;
+    max_overlap_ = std::max(max_overlap_, y.max_overlap);
+    max_d2_ = std::max(max_d2_, y.max_d2);
+    max_v2_ = std::max(max_v2_, y.max_v2);
+  }
+  if (refresh_) {
+    stale_ = false;
+    near_travel_ = 0;
+  }
+  if (now_ == Close::kick_and_drift) {
+    near_travel_ += e_.step_travel(max_v2_);
+    mine_.last_travel = e_.step_travel(max_v2_);
+    mine_.travel = e_.travelled(mine_.travel, mine_.last_travel);
+    if (!measure_ && !e_.within_build(mine_.travel)) {
+      // The step outran the bound's allowance: its displacements are measured in a pass of their own.
+      const GrainRange r = thread_grains(pass_.n);
+      double d2 = 0;
+      for (std::int64_t i = r.first; i < r.second; ++i) {
+        const double dx = e_.pos_[i].x - e_.ref_x_[i], dy = e_.pos_[i].y - e_.ref_y_[i], dz = e_.pos_[i].z - e_.ref_z_[i];
+        d2 = std::max(d2, dx * dx + dy * dy + dz * dz);
+      }
+      Pass::Tally* measured = pass_.tallies.data() + 2 * pass_.most;
+      measured[t_].max_d2 = d2;
+      pass_.barrier.wait(nt_);
+      for (int u = 0; u < nt_; ++u) max_d2_ = std::max(max_d2_, measured[u].max_d2);
+    }
+  }
+  if (now_ == Close::none) return false;
+  ++mine_.done;
+  ++taken_;
+  // A NaN (compares false) is kept: it is above any limit.
+  if (!std::isnan(mine_.max_overlap) && !(max_overlap_ <= mine_.max_overlap)) mine_.max_overlap = max_overlap_;
+  if (now_ == Close::kick) return false;
+  // The next step has begun in this pass: it is finished, then the run ends.
+  if (!(max_overlap_ <= mine_.overlap_limit)) mine_.steps = mine_.done + 1;
+  if (e_.near_due(near_travel_)) stale_ = true;
+  if (e_.rebuild_due(max_d2_)) return false;
+  refresh_ = stale_;
+  return true;
+}
+
+// The steps, each closed as the last of the run (kick) or followed by the next one's opening (kick
+// and drift), until the run ends or the list is due: one region for them all and one barrier a
+// step, where a region a step had cost libgomp's futex calls to start and end it.
+template <bool Periodic>
+void Engine::Sweep<Periodic>::steps() {
+  for (std::int64_t parity = 0;; ++seq_, parity ^= 1) {
+    if (pass_.close != Close::none) now_ = mine_.done + 1 >= mine_.steps ? Close::kick : Close::kick_and_drift;
+    measure_ = !e_.within_build(mine_.travel + e_.cfg_.measure_ahead * mine_.last_travel);
+    sweep_blocks();
+    if (!between_steps(parity)) break;
+  }
+}
+
+template <bool Periodic>
+void Engine::Sweep<Periodic>::publish(Run& run) {
+  e_.ring_blocks_ = rings_;
+  mine_.max_d2 = max_d2_;
+  run = mine_;
+  e_.stats_ = {contacts_, max_overlap_};
+  e_.near_stale_ = stale_;
+  e_.near_travel_ = near_travel_;
+  e_.step_ += taken_;
+}
+
 void Engine::forces_and_close(Close close, Run& run) {
   if (cfg_.periodic)
     forces_and_close<true>(close, run);
@@ -1180,444 +1668,45 @@ void Engine::forces_and_close(Close close, Run& run) {
 
 template <bool Periodic>
 void Engine::forces_and_close(Close close, Run& run) {
-  const kernel::PairLaw law = pair_law();
   const std::int64_t n = static_cast<std::int64_t>(p_.size());
-  const GrainArrays a = arrays_of(p_);
-  const Walls w = walls_of(cfg_, omega_);
-  const double h = 0.5 * dt();
-  // Only grains in the end layers at the last build can reach a cap before the next one (a
-  // layer is deeper than a large grain's radius and half a skin); in the transverse order, any grain.
+  const int nb = static_cast<int>(blocks_.size());
+  const std::size_t most = static_cast<std::size_t>(std::max(threads(), 1));
+  const std::size_t ring_size = 2 * most * (static_cast<std::size_t>(cfg_.ring_slots) + buffer_gap);
+  if (rings_.size() < ring_size) rings_.assign(ring_size, kernel::Slot{});
   std::int64_t cap_lo = 0, cap_hi = n;
   if (!cfg_.periodic) {
     cap_lo = transverse_ ? n : layer_first(1);
     cap_hi = transverse_ ? n : layer_first(layer_.count - 1);
   }
-  const int nb = static_cast<int>(blocks_.size());
-  const std::int64_t pairs = static_cast<std::int64_t>(pair_i_.size());
-  const bool prefetch_close = p_.size() >= prefetch_grains;
-  const std::size_t most = static_cast<std::size_t>(std::max(threads(), 1));
-  const std::size_t ring_size = 2 * most * (static_cast<std::size_t>(cfg_.ring_slots) + buffer_gap);
-  if (rings_.size() < ring_size) rings_.assign(ring_size, kernel::Slot{});
-  // Each thread's sums of a step, in two sets, a step's and the next's, so that a thread may go on to
-  // the next step while another still reads the last one's; a third for displacements measured late.
-  struct alignas(64) Tally {
-    std::int64_t contacts;
-    double max_overlap, max_d2, max_v2;
-  };
-  std::vector<Tally> tallies(3 * most);
-  // The step of this pass in which a block last ran, for the blocks whose windows reach another
-  // thread's grains: that thread closes those grains once it reads the step here.
-  struct alignas(64) Stamp {
-    std::atomic<std::int64_t> step{-1};
-  };
-  std::vector<Stamp> stamps(static_cast<std::size_t>(nb));
-  SpinBarrier barrier;
+  Pass pass{close,
+            pair_law(),
+            n,
+            arrays_of(p_),
+            walls_of(cfg_, omega_),
+            0.5 * dt(),
+            cap_lo,
+            cap_hi,
+            nb,
+            static_cast<std::int64_t>(pair_i_.size()),
+            p_.size() >= prefetch_grains,
+            most,
+            std::vector<Pass::Tally>(3 * most),
+            std::vector<Pass::Stamp>(static_cast<std::size_t>(nb)),
+            {}};
 #pragma omp parallel if (parallel())
   {
-    const int t = omp_get_thread_num(), nt = omp_get_num_threads();
-    // The step's own sums, and its kind; and the run's state, which every thread keeps alike.
-    std::int64_t contacts = 0;
-    double max_overlap = 0, max_d2 = 0, max_v2 = 0;
-    Close now = close;
-    Run mine = run;
-    bool refresh = near_stale_, stale = near_stale_;
-    double near_travel = near_travel_;
-    std::int64_t taken = 0;
-    // Whether the step's pass measures the grains' displacements from the build's positions: only
-    // where the travel bound, grown by a few of the last step's moves, might not keep them within.
-    bool measure = true;
-    // Contiguous blocks per thread: a block goes to the thread whose even share of the list holds
-    // its middle pair, so that few blocks (a small drum's, the small block of wrapping pairs among
-    // them) still share out evenly (blocks dealt round-robin cost 1.7x the CPU time on 2 threads,
-    // in cache-line transfers). -1: an empty list's blocks, which nobody runs.
-    int owner[force_blocks];
-    for (int b = 0; b < nb; ++b) {
-      const std::int64_t middle = static_cast<std::int64_t>(blocks_[b].pair_begin + blocks_[b].pair_end) / 2;
-      owner[b] = -1;
-      for (int u = 0; u < nt; ++u)
-        if (middle >= pairs * u / nt && middle < pairs * (u + 1) / nt) owner[b] = u;
-    }
-    // The thread's grains: from the first grain of its first block to that of the next thread's,
-    // so that it closes about the grains its own blocks reach.
-    const auto first_grain = [&](int u) -> std::int64_t {
-      if (u == 0) return 0;
-      for (int b = 0; b < nb; ++b)
-        if (owner[b] >= u && !blocks_[b].split && blocks_[b].own.hi > blocks_[b].own.lo) return blocks_[b].own.lo;
-      return n;
-    };
-    const auto last_grain = [&](int u) { return u + 1 < nt ? first_grain(u + 1) : n; };
-    const std::int64_t r0 = first_grain(t), r1 = last_grain(t);
-    // Whether block b's windows reach thread u's grains.
-    const auto reaches_thread = [&](int b, int u) { return blocks_[b].reaches(first_grain(u), last_grain(u)); };
-    // Whether block b's windows reach grains of another thread than its owner.
-    const auto reaches_out = [&](int b) {
-      for (int u = 0; u < nt; ++u)
-        if (u != owner[b] && reaches_thread(b, u)) return true;
-      return false;
-    };
-    // The thread's blocks in the order it runs them: first those that reach another thread's grains,
-    // so that the other thread finds them run by the end of its own sweep and closes those grains
-    // itself, before the step's one barrier.
-    int sequence[force_blocks];
-    bool exported[force_blocks];
-    int own_count = 0;
-    for (int pass = 0; pass < 2; ++pass)
-      for (int b = 0; b < nb; ++b) {
-        if (owner[b] != t) continue;
-        exported[b] = reaches_out(b);
-        if (exported[b] == (pass == 0)) sequence[own_count++] = b;
-      }
-    SlotMap map[force_blocks];
-    const int rings = map_slots(owner, nt, map);
-    // Each block's windows' share of grains [lo, hi), as slot ranges.
-    struct Part {
-      int block;
-      std::int64_t lo, hi;
-      std::ptrdiff_t offset;  // of grain g's slot: g + offset
-      bool fetched;
-    };
-    const auto parts_of = [&](int b, std::int64_t lo, std::int64_t hi, std::vector<Part>& out) {
-      const auto part = [&](const Window& win) {
-        const std::int64_t a = std::max<std::int64_t>(win.lo, lo), z = std::min<std::int64_t>(win.hi, hi);
-        if (a < z) out.push_back({b, a, z, static_cast<std::ptrdiff_t>(win.offset) - win.lo, false});
-      };
-      part(blocks_[b].own);
-      if (blocks_[b].split) part(blocks_[b].other);
-    };
-    // Whether thread u's grains take sums of other threads' blocks.
-    const auto takes_in = [&](int u) {
-      for (int b = 0; b < nb; ++b)
-        if (owner[b] != u && owner[b] >= 0 && reaches_thread(b, u)) return true;
-      return false;
-    };
-    // Who zeroes a block's slots of another thread's grains once they are added. A thread whose own
-    // grains take no other thread's sums (the first of two in the transverse order) ends its sweep
-    // early and waits at the barrier for the one that closes the grains where they meet: it zeroes
-    // them itself after the barrier, so that that one only reads them (2,000 grains on 2 threads:
-    // 1.04x). Where every thread takes others' sums (a periodic drum's axial order), each zeroes the
-    // slots it adds, as it reads them: zeroed by their owners after the barrier, they had cost 0.94x
-    // at 6,300 grains.
-    bool owner_clears[force_blocks];
-    for (int b = 0; b < nb; ++b) owner_clears[b] = owner[b] >= 0 && map[b].quarter == 0 && !takes_in(owner[b]);
-    // The slots this thread zeroes after the barrier: its blocks' windows beyond its grains, where the
-    // blocks' near pairs reach them (no other pair adds to a slot), as runs of grains found again
-    // whenever the near list is. Zeroed in the whole windows, three times as many lines had come back
-    // from the core that read them: 2,000 grains on 2 threads, 80 of 219 grains, ~1.9 us a step with
-    // the lines slow. (The zeroing then took a fifth of the time, but the thread reached the other's
-    // grains in its first block sooner, while that one's first block still read them: 1.01x, and 1.03x
-    // to 1.05x with those grains' records written back, write_back; run B, 13,050 grains: 1.01x.)
-    std::vector<Part> beyond, clears;
-    for (int b = 0; b < nb; ++b)
-      if (owner[b] == t && owner_clears[b]) {
-        parts_of(b, 0, r0, beyond);
-        parts_of(b, r1, n, beyond);
-      }
-    std::vector<unsigned char> reached(beyond.empty() ? 0 : static_cast<std::size_t>(n), 0);
-    // Whether the records of this thread's grains closed at the end of a step are written back
-    // (write_back): where the blocks that read them are zeroed by their owner. Where every thread
-    // takes others' sums, no block's slots are, and writing back both ends' grains had cost 0.99x
-    // (20,000 grains on 2 threads).
-    bool late_clean = false;
-    for (int b = 0; b < nb; ++b)
-      if (owner[b] != t && owner_clears[b] && reaches_thread(b, t)) late_clean = true;
-    const auto find_clears = [&] {
-      clears.clear();
-      for (std::size_t k = 0; k < beyond.size(); ++k) {
-        const int b = beyond[k].block;
-        if (k == 0 || beyond[k - 1].block != b) {
-          const std::size_t first = blocks_[b].pair_begin, last = first + near_count_[b];
-          for (std::size_t q = first; q < last; ++q) {
-            const std::int32_t i = near_i_[q], j = near_j_[q];
-            if (i < r0 || i >= r1) reached[static_cast<std::size_t>(i)] = 1;
-            if (j < r0 || j >= r1) reached[static_cast<std::size_t>(j)] = 1;
-          }
-        }
-        const Part& f = beyond[k];
-        for (std::int64_t g = f.lo; g < f.hi; ++g) {
-          if (!reached[static_cast<std::size_t>(g)]) continue;
-          reached[static_cast<std::size_t>(g)] = 0;
-          if (!clears.empty() && clears.back().block == b && clears.back().offset == f.offset && clears.back().hi == g)
-            ++clears.back().hi;
-          else
-            clears.push_back({b, g, g + 1, f.offset, false});
-        }
-      }
-    };
-    if (!refresh) find_clears();
-    // The thread's grains that other threads' blocks add to: their slots in those blocks and their
-    // records are fetched for the closing as soon as the block has run (`fetch_ready`), while the
-    // thread's own blocks still run. Fetched by the closing itself, those lines crossing between the
-    // cores had kept it waiting: their latency (~400 ns in this host's slow state) over the few misses
-    // a core keeps in flight (2,000 grains on 2 threads: 1.03x, 6,300: 1.01x).
-    std::vector<Part> fetches;
-    for (int b = 0; b < nb; ++b)
-      if (owner[b] != t && owner[b] >= 0 && map[b].quarter == 0) parts_of(b, r0, r1, fetches);
-    std::int64_t seq = 0;  // the pass's step, as the stamps count them
-    const auto fetch_ready = [&] {
-      for (Part& f : fetches) {
-        if (f.fetched || stamps[f.block].step.load(std::memory_order_acquire) != seq) continue;
-        f.fetched = true;
-        for (std::int64_t g = f.lo; g < f.hi; ++g) {
-          __builtin_prefetch(slots_.data() + g + f.offset, 1);
-          __builtin_prefetch(pos_.data() + g, 1);
-          __builtin_prefetch(mot_.data() + g, 1);
-        }
-      }
-    };
-
-    // Closes grains [lo, hi): per grain, gravity, then the blocks in block order, then the walls,
-    // the same order for any number of threads. The sums of a piece of grains at a time, from
-    // `piece`, are in the thread's scratch, which stays in L1: summed in the force columns, they
-    // had cost a trip through the cache hierarchy (or memory) and back per grain and step.
-    alignas(64) double scratch[6][close_piece];
-    Rim rim;
-    Piece columns;
-    const kernel::SumColumns sums{scratch[0], scratch[1], scratch[2], scratch[3], scratch[4], scratch[5]};
-    const auto close_piece_of = [&](std::int64_t i0, std::int64_t i1) {
-      const std::int64_t count = i1 - i0;
-      // The next piece's reference positions, the pass's only stream from memory that the pair
-      // loop has not fetched (2e5 grains: its cost per grain had been 1.7x that of 63,000 grains,
-      // which fit the last-level cache).
-      if (prefetch_close && measure)
-        for (std::int64_t g = i1; g < std::min(n, i1 + close_piece); g += 8)
-          for (const double* column : {ref_x_.data(), ref_y_.data(), ref_z_.data()}) __builtin_prefetch(column + g);
-      kernel::unpack<kernel::native>(pos_.data() + i0, mot_.data() + i0, columns.columns(), count);
-      gravity_sums(columns.r, w, sums, count);
-      const auto drain = [&](const Window& win, bool clear) {
-        const std::int64_t lo = std::max<std::int64_t>(i0, win.lo), hi = std::min<std::int64_t>(i1, win.hi);
-        if (lo >= hi) return;
-        const std::ptrdiff_t o = static_cast<std::ptrdiff_t>(win.offset) - win.lo;
-        kernel::drain<kernel::native>(sums.from(lo - i0), slots_.data() + (lo + o), hi - lo, clear);
-      };
-      // A ring's slots run on to its end and on from its start.
-      const auto drain_ring = [&](const SlotMap& m, const Window& win) {
-        const std::int64_t lo = std::max<std::int64_t>(i0, win.lo), hi = std::min<std::int64_t>(i1, win.hi);
-        for (std::int64_t g = lo; g < hi;) {
-          const std::int64_t at = g & m.mask, end = std::min(hi, g + (m.mask + 1 - at));
-          kernel::drain<kernel::native>(sums.from(g - i0), m.slots + at, end - g, true);
-          g = end;
-        }
-      };
-      for (int b = 0; b < nb; ++b) {
-        if (map[b].quarter > 0)
-          drain_ring(map[b], blocks_[b].own);
-        else {
-          const bool clear = owner[b] == t || !owner_clears[b];
-          drain(blocks_[b].own, clear);
-          if (blocks_[b].split) drain(blocks_[b].other, clear);
-        }
-      }
-      // The cylinder's term goes into the sums of the rim's grains first (add_cylinder); then the
-      // pass, with the caps' terms in the end layers.
-      const auto rim_lo = std::lower_bound(rim_.begin(), rim_.end(), i0);
-      const auto rim_hi = std::lower_bound(rim_lo, rim_.end(), i1);
-      const WallTally c = add_cylinder(columns, sums, w, rim_.data() + (rim_lo - rim_.begin()), rim_hi - rim_lo, i0, rim);
-      contacts += c.contacts;
-      max_overlap = std::max(max_overlap, c.max_overlap);
-      const PieceGrains g{ref_x_.data() + i0, ref_y_.data() + i0, ref_z_.data() + i0,
-                          kernel::SumColumns{a.fx, a.fy, a.fz, a.tx, a.ty, a.tz}.from(i0)};
-      const auto closing = [&](auto kick, auto drift, auto caps, std::int64_t lo, std::int64_t hi) {
-        if (lo >= hi) return;
-        constexpr bool K = decltype(kick)::value, D = decltype(drift)::value, C = decltype(caps)::value;
-        const Closed cl = measure ? close_range<K, D, C, true>(columns.columns(), sums, g, w, h, dt(), lo - i0, hi - i0)
-                                  : close_range<K, D, C, false>(columns.columns(), sums, g, w, h, dt(), lo - i0, hi - i0);
-        contacts += cl.walls.contacts;
-        max_overlap = std::max(max_overlap, cl.walls.max_overlap);
-        max_d2 = std::max(max_d2, cl.travel.max_d2);
-        max_v2 = std::max(max_v2, cl.travel.max_v2);
-      };
-      const auto by_layers = [&](auto kick, auto drift) {
-        closing(kick, drift, std::true_type{}, i0, std::min(i1, cap_lo));
-        closing(kick, drift, std::false_type{}, std::max(i0, cap_lo), std::min(i1, cap_hi));
-        closing(kick, drift, std::true_type{}, std::max(i0, cap_hi), i1);
-      };
-      if (now == Close::none) by_layers(std::false_type{}, std::false_type{});
-      if (now == Close::kick) {
-        by_layers(std::true_type{}, std::false_type{});
-        store_columns(columns.columns(), i0, count);
-      }
-      if (now == Close::kick_and_drift) {
-        by_layers(std::true_type{}, std::true_type{});
-        kernel::pack<kernel::native>(columns.columns(), pos_.data() + i0, mot_.data() + i0, 0, count);
-      }
-    };
-    // Pieces on a fixed grid, so that the pass's loops run in whole vectors.
-    const auto close_grains = [&](std::int64_t i0, std::int64_t i1) {
-      for (std::int64_t lo = i0; lo < i1;) {
-        const std::int64_t hi = std::min(i1, (lo / close_piece + 1) * close_piece);
-        close_piece_of(lo, hi);
-        lo = hi;
-      }
-    };
-
-    // The sweep: grains [r0, cursor) are closed or left for later. A block still to run, or another
-    // thread's, may read and add to the grains of its windows. The sweep stops at a grain that one of
-    // its own blocks still to run reaches, and leaves for the end of the step the grains that other
-    // threads' blocks reach, and those that its wrapping pairs reach in the first layer (so that it
-    // goes on past them). The block that runs reads no grain below `up` any more.
-    std::vector<Range> later;
-    std::int64_t cursor = r0;
-    bool ran[force_blocks];
-    int running = -1;
-    const auto settle = [&](std::int64_t up) {
-      up = std::min(up, r1);
-      while (cursor < up) {
-        std::int64_t covered = cursor, cut = up;
-        bool stop = false;
-        const auto test = [&](const Window& win, bool mine) {
-          if (win.lo <= cursor && cursor < win.hi) {
-            if (mine)
-              stop = true;
-            else
-              covered = std::max<std::int64_t>(covered, win.hi);
-          } else if (win.lo > cursor)
-            cut = std::min<std::int64_t>(cut, win.lo);
-        };
-        for (int b = 0; b < nb; ++b) {
-          if (owner[b] == t && (ran[b] || b == running)) continue;
-          test(blocks_[b].own, owner[b] == t);
-          if (blocks_[b].split) test(blocks_[b].other, false);
-        }
-        if (stop) return;
-        if (covered > cursor) {
-          const std::int64_t end = std::min(up, covered);
-          later.push_back({cursor, end});
-          cursor = end;
-        } else {
-          close_grains(cursor, cut);
-          cursor = cut;
-        }
-      }
-    };
-    // Closing in pieces of at least this many grains keeps each piece's fixed cost (a pass over
-    // the blocks, three wall variants, the records) small, its data still in the core's cache.
-    constexpr std::int64_t settle_grains = 1024;
-    std::int64_t lag = settle_grains;  // for a block in a ring, a quarter of it at most
-    // The records of other threads' grains that the running block's near pairs reach (its runs of
-    // `clears`), fetched a chunk before the one that reads them: written back clean by their thread
-    // (write_back), they are copied here while that thread's first block reads them too (2,000
-    // grains on 2 threads, the lines slow: 1.03x; fetched while they were still modified there, they
-    // had moved away from it: 0.99x).
-    std::size_t ahead_clear = 0;  // the next run of `clears` to fetch
-    const auto reach = [&](std::int32_t up) {
-      for (; ahead_clear < clears.size() && clears[ahead_clear].block == running && clears[ahead_clear].lo < up; ++ahead_clear)
-        for (std::int64_t g = clears[ahead_clear].lo; g < clears[ahead_clear].hi; ++g) {
-          __builtin_prefetch(pos_.data() + g);
-          __builtin_prefetch(mot_.data() + g);
-        }
-    };
-    const auto chunk_done = [&](std::int32_t up) {
-      if (!fetches.empty()) fetch_ready();
-      if (up - cursor >= lag) settle(up);
-    };
-    // The steps, each closed as the last of the run (kick) or followed by the next one's opening
-    // (kick and drift), until the run ends or the list is due: one region for them all and one
-    // barrier a step, where a region a step had cost libgomp's futex calls to start and end it.
-    for (std::int64_t parity = 0;; ++seq, parity ^= 1) {
-      if (close != Close::none) now = mine.done + 1 >= mine.steps ? Close::kick : Close::kick_and_drift;
-      measure = !within_build(mine.travel + cfg_.measure_ahead * mine.last_travel);
-      contacts = 0;
-      max_overlap = max_d2 = max_v2 = 0;
-      later.clear();
-      for (Part& f : fetches) f.fetched = false;
-      cursor = r0;
-      std::fill(ran, ran + nb, false);
-      for (int k = 0; k < own_count; ++k) {
-        const int b = sequence[k];
-        running = b;
-        lag = map[b].quarter > 0 ? std::min<std::int64_t>(settle_grains, map[b].quarter) : settle_grains;
-        ahead_clear = 0;
-        while (ahead_clear < clears.size() && clears[ahead_clear].block != b) ++ahead_clear;
-        block_forces<Periodic>(b, map[b], law, refresh, reach, chunk_done);
-        if (exported[b]) stamps[b].step.store(seq, std::memory_order_release);
-        ran[b] = true;
-        running = -1;
-        if (!fetches.empty()) fetch_ready();
-        settle(r1);
-      }
-      settle(r1);  // for a thread without blocks
-      // The grains left for later, once the other threads' blocks that reach them have run.
-      for (const Range& r : later) {
-        for (int b = 0; b < nb; ++b)
-          if (owner[b] != t && owner[b] >= 0 && blocks_[b].reaches(r.lo, r.hi))
-            SpinBarrier::spin_until([&] { return stamps[b].step.load(std::memory_order_acquire) == seq; });
-        if (!fetches.empty()) fetch_ready();
-        close_grains(r.lo, r.hi);
-        if (late_clean) {
-          write_back(pos_.data() + r.lo, pos_.data() + r.hi);
-          write_back(mot_.data() + r.lo, mot_.data() + r.hi);
-        }
-      }
-      for (int b = 0; b < nb; ++b)
-        if (owner[b] == t) {
-          contacts += block_contacts_[b];
-          max_overlap = std::max(max_overlap, block_overlap_[b]);
-        }
-      Tally* set = tallies.data() + static_cast<std::size_t>(parity) * most;
-      set[t] = {contacts, max_overlap, max_d2, max_v2};
-      if (refresh) find_clears();
-      barrier.wait(nt);
-      for (const Part& c : clears) std::fill(slots_.begin() + (c.lo + c.offset), slots_.begin() + (c.hi + c.offset), kernel::Slot{});
-      contacts = 0;
-      max_overlap = max_d2 = max_v2 = 0;
-      for (int u = 0; u < nt; ++u) {
-        const Tally& y = set[u];
-        contacts += y.contacts;
-        max_overlap = std::max(max_overlap, y.max_overlap);
-        max_d2 = std::max(max_d2, y.max_d2);
-        max_v2 = std::max(max_v2, y.max_v2);
-      }
-      // What advance() does between two steps, alike on every thread.
-      if (refresh) {
-        stale = false;
-        near_travel = 0;
-      }
-      if (now == Close::kick_and_drift) {
-        near_travel += step_travel(max_v2);
-        mine.last_travel = step_travel(max_v2);
-        mine.travel = travelled(mine.travel, mine.last_travel);
-        if (!measure && !within_build(mine.travel)) {
-          // The step outran the bound's allowance: its displacements are measured in a pass of their own.
-          const GrainRange r = thread_grains(n);
-          double d2 = 0;
-          for (std::int64_t i = r.first; i < r.second; ++i) {
-            const double dx = pos_[i].x - ref_x_[i], dy = pos_[i].y - ref_y_[i], dz = pos_[i].z - ref_z_[i];
-            d2 = std::max(d2, dx * dx + dy * dy + dz * dz);
-          }
-          Tally* measured = tallies.data() + 2 * most;
-          measured[t].max_d2 = d2;
-          barrier.wait(nt);
-          for (int u = 0; u < nt; ++u) max_d2 = std::max(max_d2, measured[u].max_d2);
-        }
-      }
-      if (now == Close::none) break;
-      ++mine.done;
-      ++taken;
-      // A NaN (compares false) is kept: it is above any limit.
-      if (!std::isnan(mine.max_overlap) && !(max_overlap <= mine.max_overlap)) mine.max_overlap = max_overlap;
-      if (now == Close::kick) break;
-      // The next step has begun in this pass: it is finished, then the run ends.
-      if (!(max_overlap <= mine.overlap_limit)) mine.steps = mine.done + 1;
-      if (near_due(near_travel)) stale = true;
-      if (rebuild_due(max_d2)) break;
-      refresh = stale;
-    }
+    Sweep<Periodic> sweep(*this, pass, run);
+    sweep.steps();
 #pragma omp master
-    {
-      ring_blocks_ = rings;
-      mine.max_d2 = max_d2;
-      run = mine;
-      stats_ = {contacts, max_overlap};
-      near_stale_ = stale;
-      near_travel_ = near_travel;
-      step_ += taken;
-    }
+    sweep.publish(run);
   }
 }
 
 void Engine::pack_range(std::int64_t i0, std::int64_t i1) {
+  for (std::int64_t i = i0; i < i1; ++i) species_value_[i] = p_.species[i] == large ? 1.0 : 0.0;
   const kernel::GrainColumns c{p_.x.data(),  p_.y.data(),  p_.z.data(),  p_.radius.data(), p_.vx.data(),
-                               p_.vy.data(), p_.vz.data(), p_.wx.data(), p_.wy.data(),     p_.wz.data()};
+                               p_.vy.data(), p_.vz.data(), p_.wx.data(), p_.wy.data(),     p_.wz.data(),
+                               species_value_.data()};
   kernel::pack<kernel::native>(c, pos_.data(), mot_.data(), i0, i1);
 }
 
@@ -1632,6 +1721,7 @@ void Engine::pack_all(const Team& team) {
   if (team.lead()) {
     pos_.resize(p_.size());
     mot_.resize(p_.size());
+    species_value_.resize(p_.size());
   }
   team.sync();
   const GrainRange r = thread_grains(static_cast<std::int64_t>(p_.size()));

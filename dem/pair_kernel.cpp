@@ -24,7 +24,7 @@ namespace {
 void pack_portable(const GrainColumns& c, Position* pos, Motion* mot, std::int64_t i0, std::int64_t i1) {
   for (std::int64_t i = i0; i < i1; ++i) {
     pos[i] = {c.x[i], c.y[i], c.z[i], c.r[i]};
-    mot[i] = {c.vx[i], c.vy[i], c.vz[i], c.wx[i], c.wy[i], c.wz[i], 0, 0};
+    mot[i] = {c.vx[i], c.vy[i], c.vz[i], c.wx[i], c.wy[i], c.wz[i], c.s[i], 0};
   }
 }
 
@@ -40,6 +40,7 @@ void unpack_portable(const Position* pos, const Motion* mot, const FieldColumns&
     c.wx[k] = mot[k].wx;
     c.wy[k] = mot[k].wy;
     c.wz[k] = mot[k].wz;
+    c.s[k] = mot[k].species;
   }
 }
 
@@ -111,7 +112,7 @@ double pair_forces_portable(const PairLaw& law, const Position* pos, const Motio
   constexpr std::size_t chunk = 256;
   alignas(64) double tfx[chunk], tfy[chunk], tfz[chunk], ttx[chunk], tty[chunk], ttz[chunk];
   double max_overlap = 0;
-  const double l = law.length, r_split = law.r_split;
+  const double l = law.length;
   for (std::size_t c0 = 0; c0 < n; c0 += chunk) {
     const std::size_t cn = std::min(chunk, n - c0);
     const std::int32_t* ci = ti + c0;
@@ -133,7 +134,7 @@ double pair_forces_portable(const PairLaw& law, const Position* pos, const Motio
       const double rvx = u.vx - v.vx + (ay * nz - az * ny);
       const double rvy = u.vy - v.vy + (az * nx - ax * nz);
       const double rvz = u.vz - v.vz + (ax * ny - ay * nx);
-      const int kind = (ri > r_split) + (rj > r_split);
+      const int kind = (u.species > 0) + (v.species > 0);
       const PairCoefficients c{law.k[kind], law.gamma[kind], law.mu[kind], law.gamma_t[kind]};
       const ContactForce f = contact_force(c, delta, nx, ny, nz, rvx, rvy, rvz);
       tfx[m] = f.fx;
@@ -178,6 +179,23 @@ using Y = __m256d;
 inline Y splat4(double v) { return _mm256_set1_pd(v); }
 inline Y neg4(Y a) { return _mm256_xor_pd(a, splat4(-0.0)); }
 
+// Four lanes as the contact law's lane type (dem/contact_law.hpp).
+struct Lanes4 {
+  Y v;
+};
+[[gnu::always_inline]] inline Lanes4 operator+(Lanes4 a, Lanes4 b) { return {_mm256_add_pd(a.v, b.v)}; }
+[[gnu::always_inline]] inline Lanes4 operator-(Lanes4 a, Lanes4 b) { return {_mm256_sub_pd(a.v, b.v)}; }
+[[gnu::always_inline]] inline Lanes4 operator*(Lanes4 a, Lanes4 b) { return {_mm256_mul_pd(a.v, b.v)}; }
+[[gnu::always_inline]] inline Lanes4 operator/(Lanes4 a, Lanes4 b) { return {_mm256_div_pd(a.v, b.v)}; }
+[[gnu::always_inline]] inline Lanes4 operator-(Lanes4 a) { return {neg4(a.v)}; }
+[[gnu::always_inline]] inline Lanes4 sqrt(Lanes4 a) { return {_mm256_sqrt_pd(a.v)}; }
+[[gnu::always_inline]] inline Lanes4 positive_part(Lanes4 a) {
+  return {_mm256_and_pd(_mm256_cmp_pd(a.v, _mm256_setzero_pd(), _CMP_GT_OQ), a.v)};
+}
+[[gnu::always_inline]] inline Lanes4 select_le(Lanes4 a, Lanes4 b, Lanes4 x, Lanes4 y) {
+  return {_mm256_blendv_pd(y.v, x.v, _mm256_cmp_pd(a.v, b.v, _CMP_LE_OQ))};
+}
+
 struct Quad {
   Y a, b, c, d;
 };
@@ -194,19 +212,6 @@ struct Quad {
 [[gnu::always_inline]] inline Quad load_fields4(const double* base, std::ptrdiff_t stride, const std::int32_t* idx) {
   return transpose4(_mm256_load_pd(base + stride * idx[0]), _mm256_load_pd(base + stride * idx[1]),
                     _mm256_load_pd(base + stride * idx[2]), _mm256_load_pd(base + stride * idx[3]));
-}
-
-// Two doubles at base + stride * idx[k] + 4, k = 0..3 (a motion's spin y and z), as two vectors of
-// four lanes: four shuffles where a 4 x 4 transpose with the pads is eight (run B, 1 thread, with
-// tails4 in the scatter: the force kernel's share 26.5 % -> 25.5 %, 1.03x the step rate).
-struct Pair {
-  Y a, b;
-};
-[[gnu::always_inline]] inline Pair load_tail4(const double* base, std::ptrdiff_t stride, const std::int32_t* idx) {
-  const auto at = [&](int k) { return _mm_load_pd(base + stride * idx[k] + 4); };
-  const Y g02 = _mm256_insertf128_pd(_mm256_castpd128_pd256(at(0)), at(2), 1);
-  const Y g13 = _mm256_insertf128_pd(_mm256_castpd128_pd256(at(1)), at(3), 1);
-  return {_mm256_unpacklo_pd(g02, g13), _mm256_unpackhi_pd(g02, g13)};
 }
 
 // Two vectors of four lanes as four grains' pairs of doubles, each in the low half of a vector.
@@ -326,10 +331,8 @@ std::size_t append_within_avx2(std::int32_t i, double x, double y, double z, dou
 // in an L1-resident scratch: the geometry (to the first square root and division), the sliding
 // velocity (to the second square root), then the forces and their scatter. A pair's chain of two
 // square roots and three divisions is ~100 cycles on a Zen 3 core, and one loop over a whole pair
-// is too long for the core to hold a second pair's instructions while it waits: perf put a quarter
-// of the single loop's samples on the instructions after them. The passes' shorter bodies overlap,
-// and the first fetches the j's motions and slots into L1 for the others (run B, 1 thread: the
-// kernel's share of a step 32 % -> 28 %; the prefetches in the single loop alone gave 30 %).
+// is too long for the core to hold a second pair's instructions while it waits. The passes' shorter
+// bodies overlap, and the first fetches the j's motions and slots into L1 for the others.
 template <bool Periodic>
 double pair_forces_avx2(const PairLaw& law, const Position* pos, const Motion* mot, const std::int32_t* ti,
                         const std::int32_t* tj, std::size_t n, Slot* slots, std::ptrdiff_t oi, std::ptrdiff_t oj,
@@ -338,15 +341,12 @@ double pair_forces_avx2(const PairLaw& law, const Position* pos, const Motion* m
   struct Geometry {
     Y nx, ny, nz, ri, rj, delta;
   };
-  struct Sliding {
-    Y vtx, vty, vtz, vt, fn, coulomb, gamma_t;
-  };
   Geometry geo[groups];
-  Sliding sl[groups];
+  Sliding<Lanes4> sl[groups];
   const double* p = &pos[0].x;
   const double* u = &mot[0].vx;
   double* s = &slots[0].fx;
-  const Y zero = _mm256_setzero_pd(), one = splat4(1.0), r_split = splat4(law.r_split);
+  const Y zero = _mm256_setzero_pd(), one = splat4(1.0);
   const auto pick = [](Y one_large, Y both_large, const double (&c)[3]) {
     return _mm256_blendv_pd(_mm256_blendv_pd(splat4(c[0]), splat4(c[1]), one_large), splat4(c[2]), both_large);
   };
@@ -375,7 +375,8 @@ double pair_forces_avx2(const PairLaw& law, const Position* pos, const Motion* m
     for (std::size_t q = 0; q < ng; ++q) {
       const Group4 g(ti + c0 + 4 * q, tj + c0 + 4 * q, cn - 4 * q);
       const Quad ua = load_fields4(u, 8, g.i), ub = load_fields4(u, 8, g.j);
-      const Pair wa = load_tail4(u, 8, g.i), wb = load_tail4(u, 8, g.j);
+      // The second half of a motion: spin y and z, the species.
+      const Quad wa = load_fields4(u + 4, 8, g.i), wb = load_fields4(u + 4, 8, g.j);
       const Geometry& e = geo[q];
       const Y ax = _mm256_add_pd(_mm256_mul_pd(e.ri, ua.d), _mm256_mul_pd(e.rj, ub.d));
       const Y ay = _mm256_add_pd(_mm256_mul_pd(e.ri, wa.a), _mm256_mul_pd(e.rj, wb.a));
@@ -386,37 +387,17 @@ double pair_forces_avx2(const PairLaw& law, const Position* pos, const Motion* m
           _mm256_add_pd(_mm256_sub_pd(ua.b, ub.b), _mm256_sub_pd(_mm256_mul_pd(az, e.nx), _mm256_mul_pd(ax, e.nz)));
       const Y rvz =
           _mm256_add_pd(_mm256_sub_pd(ua.c, ub.c), _mm256_sub_pd(_mm256_mul_pd(ax, e.ny), _mm256_mul_pd(ay, e.nx)));
-      const Y large_i = _mm256_cmp_pd(e.ri, r_split, _CMP_GT_OQ), large_j = _mm256_cmp_pd(e.rj, r_split, _CMP_GT_OQ);
+      const Y large_i = _mm256_cmp_pd(wa.c, zero, _CMP_GT_OQ), large_j = _mm256_cmp_pd(wb.c, zero, _CMP_GT_OQ);
       const Y one_large = _mm256_xor_pd(large_i, large_j), both_large = _mm256_and_pd(large_i, large_j);
-      const Y k = pick(one_large, both_large, law.k), gamma = pick(one_large, both_large, law.gamma);
-      const Y mu = pick(one_large, both_large, law.mu), gamma_t = pick(one_large, both_large, law.gamma_t);
-      // contact_force (dem/contact.hpp), operation for operation, over this pass and the next.
-      const Y vn =
-          _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(rvx, e.nx), _mm256_mul_pd(rvy, e.ny)), _mm256_mul_pd(rvz, e.nz));
-      const Y fn = _mm256_add_pd(_mm256_mul_pd(k, e.delta), _mm256_mul_pd(gamma, vn));
-      const Y vtx = _mm256_sub_pd(rvx, _mm256_mul_pd(vn, e.nx));
-      const Y vty = _mm256_sub_pd(rvy, _mm256_mul_pd(vn, e.ny));
-      const Y vtz = _mm256_sub_pd(rvz, _mm256_mul_pd(vn, e.nz));
-      const Y vt = _mm256_sqrt_pd(
-          _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(vtx, vtx), _mm256_mul_pd(vty, vty)), _mm256_mul_pd(vtz, vtz)));
-      const Y coulomb = _mm256_mul_pd(mu, _mm256_and_pd(_mm256_cmp_pd(fn, zero, _CMP_GT_OQ), fn));
-      sl[q] = {vtx, vty, vtz, vt, fn, coulomb, gamma_t};
+      const LawCoefficients<Lanes4> c{{pick(one_large, both_large, law.k)}, {pick(one_large, both_large, law.gamma)},
+                                      {pick(one_large, both_large, law.mu)}, {pick(one_large, both_large, law.gamma_t)}};
+      sl[q] = normal_and_sliding(c, {e.delta}, {e.nx}, {e.ny}, {e.nz}, {rvx}, {rvy}, {rvz});
     }
     for (std::size_t q = 0; q < ng; ++q) {
       const Group4 g(ti + c0 + 4 * q, tj + c0 + 4 * q, cn - 4 * q);
       const Geometry& e = geo[q];
-      const Sliding& v = sl[q];
-      const Y viscous = _mm256_mul_pd(v.gamma_t, v.vt);
-      const Y scale = _mm256_blendv_pd(_mm256_div_pd(neg4(v.coulomb), v.vt), neg4(v.gamma_t),
-                                       _mm256_cmp_pd(viscous, v.coulomb, _CMP_LE_OQ));
-      const Y ftx = _mm256_mul_pd(scale, v.vtx), fty = _mm256_mul_pd(scale, v.vty), ftz = _mm256_mul_pd(scale, v.vtz);
-      const Y nfn = neg4(v.fn);
-      const Y fx = _mm256_add_pd(_mm256_mul_pd(nfn, e.nx), ftx);
-      const Y fy = _mm256_add_pd(_mm256_mul_pd(nfn, e.ny), fty);
-      const Y fz = _mm256_add_pd(_mm256_mul_pd(nfn, e.nz), ftz);
-      const Y tx = _mm256_sub_pd(_mm256_mul_pd(e.ny, ftz), _mm256_mul_pd(e.nz, fty));
-      const Y ty = _mm256_sub_pd(_mm256_mul_pd(e.nz, ftx), _mm256_mul_pd(e.nx, ftz));
-      const Y tz = _mm256_sub_pd(_mm256_mul_pd(e.nx, fty), _mm256_mul_pd(e.ny, ftx));
+      const LawForce<Lanes4> f = tangential_and_total(sl[q], {e.nx}, {e.ny}, {e.nz});
+      const Y fx = f.fx.v, fy = f.fy.v, fz = f.fz.v, tx = f.tx.v, ty = f.ty.v, tz = f.tz.v;
       // A slot is (fx, fy, fz, tx), then (ty, tz) and its pads, which stay zero.
       const Quad lo_i = transpose4(fx, fy, fz, _mm256_mul_pd(e.ri, tx));
       const Quad lo_j = transpose4(neg4(fx), neg4(fy), neg4(fz), _mm256_mul_pd(e.rj, tx));
@@ -460,7 +441,7 @@ void pack_avx2(const GrainColumns& c, Position* pos, Motion* mot, std::int64_t i
                                _mm256_loadu_pd(c.r + i));
     const Quad lo = transpose4(_mm256_loadu_pd(c.vx + i), _mm256_loadu_pd(c.vy + i), _mm256_loadu_pd(c.vz + i),
                                _mm256_loadu_pd(c.wx + i));
-    const Quad hi = transpose4(_mm256_loadu_pd(c.wy + i), _mm256_loadu_pd(c.wz + i), zero, zero);
+    const Quad hi = transpose4(_mm256_loadu_pd(c.wy + i), _mm256_loadu_pd(c.wz + i), _mm256_loadu_pd(c.s + i), zero);
     const Y rec[4] = {at.a, at.b, at.c, at.d}, mlo[4] = {lo.a, lo.b, lo.c, lo.d}, mhi[4] = {hi.a, hi.b, hi.c, hi.d};
     for (int q = 0; q < 4; ++q) {
       _mm256_store_pd(p + 4 * (i + q), rec[q]);
@@ -481,7 +462,7 @@ void unpack_avx2(const Position* pos, const Motion* mot, const FieldColumns& c, 
   for (; k + 4 <= count; k += 4) {
     const Quad at = load_fields4(p + 4 * k, 4, identity4);
     const Quad lo = load_fields4(u + 8 * k, 8, identity4);
-    const Pair hi = load_tail4(u + 8 * k, 8, identity4);
+    const Quad hi = load_fields4(u + 8 * k + 4, 8, identity4);
     _mm256_storeu_pd(c.x + k, at.a);
     _mm256_storeu_pd(c.y + k, at.b);
     _mm256_storeu_pd(c.z + k, at.c);
@@ -492,6 +473,7 @@ void unpack_avx2(const Position* pos, const Motion* mot, const FieldColumns& c, 
     _mm256_storeu_pd(c.wx + k, lo.d);
     _mm256_storeu_pd(c.wy + k, hi.a);
     _mm256_storeu_pd(c.wz + k, hi.b);
+    _mm256_storeu_pd(c.s + k, hi.c);
   }
   unpack_portable(pos + k, mot + k, c.from(k), count - k);
 }
@@ -528,6 +510,23 @@ using V = __m512d;
 
 inline V splat(double v) { return _mm512_set1_pd(v); }
 inline V neg(V a) { return _mm512_xor_pd(a, splat(-0.0)); }
+
+// Eight lanes as the contact law's lane type (dem/contact_law.hpp).
+struct Lanes8 {
+  V v;
+};
+[[gnu::always_inline]] inline Lanes8 operator+(Lanes8 a, Lanes8 b) { return {_mm512_add_pd(a.v, b.v)}; }
+[[gnu::always_inline]] inline Lanes8 operator-(Lanes8 a, Lanes8 b) { return {_mm512_sub_pd(a.v, b.v)}; }
+[[gnu::always_inline]] inline Lanes8 operator*(Lanes8 a, Lanes8 b) { return {_mm512_mul_pd(a.v, b.v)}; }
+[[gnu::always_inline]] inline Lanes8 operator/(Lanes8 a, Lanes8 b) { return {_mm512_div_pd(a.v, b.v)}; }
+[[gnu::always_inline]] inline Lanes8 operator-(Lanes8 a) { return {neg(a.v)}; }
+[[gnu::always_inline]] inline Lanes8 sqrt(Lanes8 a) { return {_mm512_sqrt_pd(a.v)}; }
+[[gnu::always_inline]] inline Lanes8 positive_part(Lanes8 a) {
+  return {_mm512_maskz_mov_pd(_mm512_cmp_pd_mask(a.v, _mm512_setzero_pd(), _CMP_GT_OQ), a.v)};
+}
+[[gnu::always_inline]] inline Lanes8 select_le(Lanes8 a, Lanes8 b, Lanes8 x, Lanes8 y) {
+  return {_mm512_mask_blend_pd(_mm512_cmp_pd_mask(a.v, b.v, _CMP_LE_OQ), y.v, x.v)};
+}
 
 struct Four {
   V a, b, c, d;
@@ -679,15 +678,12 @@ double pair_forces_avx512(const PairLaw& law, const Position* pos, const Motion*
   struct Geometry {
     V nx, ny, nz, ri, rj, delta;
   };
-  struct Sliding {
-    V vtx, vty, vtz, vt, fn, coulomb, gamma_t;
-  };
   Geometry geo[groups];
-  Sliding sl[groups];
+  Sliding<Lanes8> sl[groups];
   const double* p = &pos[0].x;
   const double* u = &mot[0].vx;
   double* s = &slots[0].fx;
-  const V zero = _mm512_setzero_pd(), one = splat(1.0), r_split = splat(law.r_split);
+  const V zero = _mm512_setzero_pd(), one = splat(1.0);
   // By the kind: none, one or both grains large.
   const auto pick = [](__mmask8 one_large, __mmask8 both_large, const double (&c)[3]) {
     return _mm512_mask_blend_pd(both_large, _mm512_mask_blend_pd(one_large, splat(c[0]), splat(c[1])), splat(c[2]));
@@ -719,7 +715,8 @@ double pair_forces_avx512(const PairLaw& law, const Position* pos, const Motion*
       const Four ua = load_fields(u, 8, g.i), ub = load_fields(u, 8, g.j);
       const Four wa = load_fields(u + 4, 8, g.i), wb = load_fields(u + 4, 8, g.j);
       const Geometry& e = geo[q];
-      // Spins: wx is the fourth field of the first half of Motion, wy and wz the first two of the second.
+      // Spins: wx is the fourth field of the first half of Motion, wy and wz the first two of the
+      // second, and the species its third.
       const V ax = _mm512_add_pd(_mm512_mul_pd(e.ri, ua.d), _mm512_mul_pd(e.rj, ub.d));
       const V ay = _mm512_add_pd(_mm512_mul_pd(e.ri, wa.a), _mm512_mul_pd(e.rj, wb.a));
       const V az = _mm512_add_pd(_mm512_mul_pd(e.ri, wa.b), _mm512_mul_pd(e.rj, wb.b));
@@ -729,38 +726,18 @@ double pair_forces_avx512(const PairLaw& law, const Position* pos, const Motion*
           _mm512_add_pd(_mm512_sub_pd(ua.b, ub.b), _mm512_sub_pd(_mm512_mul_pd(az, e.nx), _mm512_mul_pd(ax, e.nz)));
       const V rvz =
           _mm512_add_pd(_mm512_sub_pd(ua.c, ub.c), _mm512_sub_pd(_mm512_mul_pd(ax, e.ny), _mm512_mul_pd(ay, e.nx)));
-      const __mmask8 large_i = _mm512_cmp_pd_mask(e.ri, r_split, _CMP_GT_OQ);
-      const __mmask8 large_j = _mm512_cmp_pd_mask(e.rj, r_split, _CMP_GT_OQ);
+      const __mmask8 large_i = _mm512_cmp_pd_mask(wa.c, zero, _CMP_GT_OQ);
+      const __mmask8 large_j = _mm512_cmp_pd_mask(wb.c, zero, _CMP_GT_OQ);
       const __mmask8 one_large = large_i ^ large_j, both_large = large_i & large_j;
-      const V k = pick(one_large, both_large, law.k), gamma = pick(one_large, both_large, law.gamma);
-      const V mu = pick(one_large, both_large, law.mu), gamma_t = pick(one_large, both_large, law.gamma_t);
-      // contact_force (dem/contact.hpp), operation for operation, over this pass and the next.
-      const V vn =
-          _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(rvx, e.nx), _mm512_mul_pd(rvy, e.ny)), _mm512_mul_pd(rvz, e.nz));
-      const V fn = _mm512_add_pd(_mm512_mul_pd(k, e.delta), _mm512_mul_pd(gamma, vn));
-      const V vtx = _mm512_sub_pd(rvx, _mm512_mul_pd(vn, e.nx));
-      const V vty = _mm512_sub_pd(rvy, _mm512_mul_pd(vn, e.ny));
-      const V vtz = _mm512_sub_pd(rvz, _mm512_mul_pd(vn, e.nz));
-      const V vt = _mm512_sqrt_pd(
-          _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(vtx, vtx), _mm512_mul_pd(vty, vty)), _mm512_mul_pd(vtz, vtz)));
-      const V coulomb = _mm512_mul_pd(mu, _mm512_maskz_mov_pd(_mm512_cmp_pd_mask(fn, zero, _CMP_GT_OQ), fn));
-      sl[q] = {vtx, vty, vtz, vt, fn, coulomb, gamma_t};
+      const LawCoefficients<Lanes8> c{{pick(one_large, both_large, law.k)}, {pick(one_large, both_large, law.gamma)},
+                                      {pick(one_large, both_large, law.mu)}, {pick(one_large, both_large, law.gamma_t)}};
+      sl[q] = normal_and_sliding(c, {e.delta}, {e.nx}, {e.ny}, {e.nz}, {rvx}, {rvy}, {rvz});
     }
     for (std::size_t q = 0; q < ng; ++q) {
       const Group g(ti + c0 + 8 * q, tj + c0 + 8 * q, cn - 8 * q);
       const Geometry& e = geo[q];
-      const Sliding& v = sl[q];
-      const V viscous = _mm512_mul_pd(v.gamma_t, v.vt);
-      const V scale = _mm512_mask_blend_pd(_mm512_cmp_pd_mask(viscous, v.coulomb, _CMP_LE_OQ),
-                                           _mm512_div_pd(neg(v.coulomb), v.vt), neg(v.gamma_t));
-      const V ftx = _mm512_mul_pd(scale, v.vtx), fty = _mm512_mul_pd(scale, v.vty), ftz = _mm512_mul_pd(scale, v.vtz);
-      const V nfn = neg(v.fn);
-      const V fx = _mm512_add_pd(_mm512_mul_pd(nfn, e.nx), ftx);
-      const V fy = _mm512_add_pd(_mm512_mul_pd(nfn, e.ny), fty);
-      const V fz = _mm512_add_pd(_mm512_mul_pd(nfn, e.nz), ftz);
-      const V tx = _mm512_sub_pd(_mm512_mul_pd(e.ny, ftz), _mm512_mul_pd(e.nz, fty));
-      const V ty = _mm512_sub_pd(_mm512_mul_pd(e.nz, ftx), _mm512_mul_pd(e.nx, ftz));
-      const V tz = _mm512_sub_pd(_mm512_mul_pd(e.nx, fty), _mm512_mul_pd(e.ny, ftx));
+      const LawForce<Lanes8> f = tangential_and_total(sl[q], {e.nx}, {e.ny}, {e.nz});
+      const V fx = f.fx.v, fy = f.fy.v, fz = f.fz.v, tx = f.tx.v, ty = f.ty.v, tz = f.tz.v;
       const Eight to_i = transpose(fx, fy, fz, _mm512_mul_pd(e.ri, tx), _mm512_mul_pd(e.ri, ty),
                                    _mm512_mul_pd(e.ri, tz), zero, zero);
       const Eight to_j = transpose(neg(fx), neg(fy), neg(fz), _mm512_mul_pd(e.rj, tx), _mm512_mul_pd(e.rj, ty),
@@ -807,7 +784,8 @@ void pack_avx512(const GrainColumns& c, Position* pos, Motion* mot, std::int64_t
     _mm512_storeu_pd(p + 4 * i + 16, at.c);
     _mm512_storeu_pd(p + 4 * i + 24, at.d);
     const Eight m = transpose(_mm512_loadu_pd(vx + i), _mm512_loadu_pd(vy + i), _mm512_loadu_pd(vz + i),
-                              _mm512_loadu_pd(wx + i), _mm512_loadu_pd(wy + i), _mm512_loadu_pd(wz + i), zero, zero);
+                              _mm512_loadu_pd(wx + i), _mm512_loadu_pd(wy + i), _mm512_loadu_pd(wz + i),
+                              _mm512_loadu_pd(c.s + i), zero);
     _mm512_store_pd(u + 8 * i, m.v0);
     _mm512_store_pd(u + 8 * i + 8, m.v1);
     _mm512_store_pd(u + 8 * i + 16, m.v2);
@@ -842,6 +820,7 @@ void unpack_avx512(const Position* pos, const Motion* mot, const FieldColumns& c
     _mm512_storeu_pd(c.wx + k, f.v3);
     _mm512_storeu_pd(c.wy + k, f.v4);
     _mm512_storeu_pd(c.wz + k, f.v5);
+    _mm512_storeu_pd(c.s + k, f.v6);
   }
   unpack_portable(pos + k, mot + k, c.from(k), count - k);
 }

@@ -4,12 +4,15 @@
 // Why packed records: a pair's force needs ten values of each of its two grains. Kept in ten arrays
 // (the engine's structure of arrays), a vector of eight pairs takes 160 scalar loads and as many
 // inserts to assemble, since AMD's cores run AVX-512 gathers slower than that (CMakeLists.txt).
-// perf put two thirds of the force loop's instructions there. In records (position and radius in
-// 32 bytes, velocity and spin in 64) the same values are 24 vector loads and a few dozen shuffles,
+// In records (position and radius in 32 bytes, velocity and spin and species in 64) the same
+// values are 24 vector loads and a few dozen shuffles,
 // and a pair's six sums go into one 64-byte slot of the block buffer in one load and one store.
 //
-// Every kernel does the engine's arithmetic in the engine's order (compiled without contraction into
-// fused multiply-adds), so the two implementations agree to the bit (tests/dem/test_kernels.cpp).
+// The force kernels only load the pairs' records, transpose them into lanes, pick the coefficients
+// by the pair's kind and scatter the sums: the contact law itself is the one evaluator of
+// dem/contact_law.hpp, instantiated on doubles and on four and eight lanes, so (compiled without
+// contraction into fused multiply-adds) the implementations agree to the bit
+// (tests/dem/test_kernels.cpp).
 #pragma once
 
 #include <cstddef>
@@ -20,8 +23,10 @@ namespace drumseg::dem::kernel {
 struct alignas(32) Position {
   double x, y, z, r;
 };
+// A grain's motion and its species (0 small, 1 large, as a double so that it loads with the spin):
+// the pair law and the walls take a grain's coefficients from it, never from its radius.
 struct alignas(64) Motion {
-  double vx, vy, vz, wx, wy, wz, pad0, pad1;
+  double vx, vy, vz, wx, wy, wz, species, pad;
 };
 // A grain's share of a block's force sums (the pads stay zero).
 struct alignas(64) Slot {
@@ -29,10 +34,9 @@ struct alignas(64) Slot {
 };
 
 // The pair law's coefficients by the number of large grains in the pair (0, 1, 2), told by the
-// radius: a grain is large above r_split.
+// grains' species (Motion::species).
 struct PairLaw {
   double k[3], gamma[3], mu[3], gamma_t[3];
-  double r_split = 0;
   double length = 0;  // of the periodic axis
 };
 
@@ -55,16 +59,17 @@ inline double axial_image(double dz, double l) {
 }
 
 // The grains' structure of arrays, as the kernels read and write it.
+// s: the species as Motion holds it.
 struct GrainColumns {
-  const double *x, *y, *z, *r, *vx, *vy, *vz, *wx, *wy, *wz;
+  const double *x, *y, *z, *r, *vx, *vy, *vz, *wx, *wy, *wz, *s;
 };
 // The same fields as writable columns: a piece of grains unpacked from the records.
 struct FieldColumns {
-  double *x, *y, *z, *r, *vx, *vy, *vz, *wx, *wy, *wz;
+  double *x, *y, *z, *r, *vx, *vy, *vz, *wx, *wy, *wz, *s;
   FieldColumns from(std::ptrdiff_t k) const {
-    return {x + k, y + k, z + k, r + k, vx + k, vy + k, vz + k, wx + k, wy + k, wz + k};
+    return {x + k, y + k, z + k, r + k, vx + k, vy + k, vz + k, wx + k, wy + k, wz + k, s + k};
   }
-  operator GrainColumns() const { return {x, y, z, r, vx, vy, vz, wx, wy, wz}; }
+  operator GrainColumns() const { return {x, y, z, r, vx, vy, vz, wx, wy, wz, s}; }
 };
 struct SumColumns {
   double *fx, *fy, *fz, *tx, *ty, *tz;
