@@ -1,9 +1,11 @@
 # End-to-end tests of the drumseg program on tiny scenes (seconds each).
-foreach(name restart kill_resume kill_stress threads bad_input contacts report continuum_solve fit_select export_state reproduce)
+foreach(name restart kill_resume kill_stress threads bad_input contacts report continuum_solve fit_select export_state reproduce paraview)
   add_test(NAME e2e_${name}
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/${name}.sh $<TARGET_FILE:drumseg> ${CMAKE_SOURCE_DIR})
   set_tests_properties(e2e_${name} PROPERTIES TIMEOUT 300)
 endforeach()
+# Skipped (77) where pvpython is missing, except under CI, where it fails.
+set_tests_properties(e2e_paraview PROPERTIES SKIP_RETURN_CODE 77)
 
 # A fit record made from a model file, standing in for `drumseg fit` in predict and compare.
 add_executable(drumseg_fit_fixture fit_fixture.cpp)

@@ -21,7 +21,9 @@ for f in $figures; do
   grep -qF "($f.png)" "$work/rep/report.md" || fail "report.md does not show $f.png"
 done
 grep -q "period 2" "$work/rep/report.md" || fail "report.md lacks the 2-rotation period"
-grep -q "osc.h5:/snapshots/00000/x" "$work/rep/osc.xmf" || fail "the sidecar does not reference the snapshots"
+grep -q "osc.h5:/snapshots/00000/id" "$work/rep/osc.xmf" || fail "the sidecar does not reference the snapshots"
+grep -q "osc.xmf.h5:/snapshots/00000/position" "$work/rep/osc.xmf" || fail "the sidecar does not reference the positions"
+h5ls "$work/rep/osc.xmf.h5/snapshots/00000/position" >/dev/null || fail "no interleaved positions beside the sidecar"
 grep -q "osc.h5:/fields/n_small" "$work/rep/osc.xmf" || fail "the sidecar does not reference the fields"
 if command -v xmllint >/dev/null; then xmllint --noout "$work/rep/osc.xmf" || fail "the sidecar is not well-formed XML"; fi
 passed=$((passed + 1))
