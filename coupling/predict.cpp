@@ -124,7 +124,10 @@ Prediction predict(const FitRecord& fit, const std::vector<double>& times, doubl
   // The start frame is the data's; the law describes what the model adds after it.
   t.erase(t.begin());
   n.erase(n.begin());
-  if (t.size() >= 3) p.law = fit_coarsening_law(t, n);
+  if (t.size() >= min_law_samples) {
+    p.laws = compare_coarsening_laws(t, n);
+    p.law = p.laws.best();
+  }
   return p;
 }
 
@@ -157,6 +160,17 @@ void write_prediction(h5::File& run, const Prediction& p, double seconds_per_rot
   run.set_attr(g, "law_b", p.law.b);
   run.set_attr(g, "law_rms", p.law.rms);
   run.set_attr(g, "law_r_squared", p.law.r_squared);
+  // Whether the data single out the law (docs/analysis.md, "Coarsening laws"), and its intervals.
+  run.set_attr(g, "law_decided", static_cast<std::int64_t>(p.laws.decided));
+  if (p.laws.fits.size() > 1) {
+    run.set_attr(g, "law_runner_up", std::string(law_name(p.laws.fits[1].kind)));
+    run.set_attr(g, "law_runner_up_delta_aicc", p.laws.delta(1));
+  }
+  run.set_attr(g, "law_converged", static_cast<std::int64_t>(p.law.converged));
+  run.set_attr(g, "law_a_low", p.law.a_interval.low);
+  run.set_attr(g, "law_a_high", p.law.a_interval.high);
+  run.set_attr(g, "law_b_low", p.law.b_interval.low);
+  run.set_attr(g, "law_b_high", p.law.b_interval.high);
   run.set_attr(g, "arrest_rotations", p.coarsening.arrest_rotations);
   run.set_attr(g, "arrested", static_cast<std::int64_t>(p.coarsening.arrested));
   run.set_attr(g, "last_change_rotations", p.coarsening.last_change_rotations);

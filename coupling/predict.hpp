@@ -46,7 +46,10 @@ struct Prediction {
   std::vector<std::pair<std::string, std::vector<double>>> other_fields;  // angle, core_small, ...
   std::vector<int> band_count;     // fields::detect_band_frames' count per frame
   fields::Coarsening coarsening;   // arrest by docs/analysis.md's definition on the predicted field
-  LawFit law;                      // fitted to N(t) over every predicted frame after the start
+  // Every coarsening law fitted to N(t) over the predicted frames after the start (at least
+  // min_law_samples of them, else none), and the one of lowest AICc.
+  LawComparison laws;
+  LawFit law;
   continuum::Statistics statistics;
   double wall_seconds = 0;
 };
