@@ -5,16 +5,20 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 #include <sstream>
+#include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace drumseg::apps {
 
 namespace {
 
 struct AnalyseOptions {
-  std::string run;
+  std::vector<std::string> runs;
+  bool table = false;
   double from = -INFINITY, to = INFINITY, origin = NAN;
   int surrogates = 199;
 };
@@ -99,21 +103,132 @@ std::string analysis_json(const fields::RunAnalysis& a) {
   return js.str();
 }
 
+// One table row's numbers of a run.
+struct Row {
+  std::string name, group;
+  double rotations = 0, delta = 0, floor = NAN, bands = 0, small = 0, large = 0, last_change = NAN, loss = NAN;
+  double p = NAN, period = NAN, kept = NAN;  // kept: the least, over origin L-bands, of the most of it one band holds
+  char left = '?', right = '?';
+  bool arrested = false, oscillating = false, any_core = false, any_whole = false;
+};
+
+Row row_of(const std::string& path, const fields::RunAnalysis& a) {
+  Row r;
+  r.name = std::filesystem::path(path).stem().string();
+  const auto cut = r.name.rfind("_s");
+  r.group = cut != std::string::npos && cut + 2 < r.name.size() &&
+                    r.name.find_first_not_of("0123456789", cut + 2) == std::string::npos
+                ? r.name.substr(0, cut)
+                : r.name;
+  const auto& s = a.segregation;
+  const std::size_t n = s.total.size(), tail = std::max<std::size_t>(1, n / 10);
+  r.delta = 0;
+  double floor = 0;
+  for (std::size_t i = n - tail; i < n; ++i) r.delta += s.total[i] / tail, floor += a.floor ? a.floor->total[i] / tail : 0;
+  if (a.floor) r.floor = floor;
+  r.rotations = a.fields.small.rotations.back();
+  const auto& c = a.coarsening;
+  r.bands = c.count.back();
+  r.small = c.count_small.back();
+  r.large = c.count_large.back();
+  r.left = c.left_wall;
+  r.right = c.right_wall;
+  r.last_change = c.last_change_rotations;
+  r.arrested = c.arrested;
+  if (a.core) r.any_core = a.core->any_core, r.any_whole = a.core->any_whole, r.loss = a.core->loss_rotations;
+  r.p = a.oscillation.significance.p_value;
+  r.period = a.oscillation.period_rotations;
+  r.oscillating = a.oscillation.oscillating;
+  if (a.tracking && !a.tracking->later.empty()) {
+    r.kept = 1;
+    for (const auto& d : a.tracking->later.back().destination)
+      if (!d.empty()) r.kept = std::min(r.kept, *std::max_element(d.begin(), d.end()));
+  }
+  return r;
+}
+
+std::string fmt(double v, const char* f = "%.3g") {
+  if (!std::isfinite(v)) return "-";
+  char buf[40];
+  std::snprintf(buf, sizeof buf, f, v);
+  return buf;
+}
+
+// Mean +- s.d. over a group's runs (the s.d. of the runs, n - 1; one run: its value alone).
+std::string spread(const std::vector<double>& v) {
+  double m = 0, q = 0;
+  int n = 0;
+  for (double x : v)
+    if (std::isfinite(x)) m += x, ++n;
+  if (n == 0) return "-";
+  m /= n;
+  for (double x : v)
+    if (std::isfinite(x)) q += (x - m) * (x - m);
+  return n == 1 ? fmt(m) : fmt(m) + " +- " + fmt(std::sqrt(q / (n - 1)));
+}
+
+// The runs as one markdown table, then each group (runs named NAME_sSEED) over its seeds.
+std::string table(const std::vector<Row>& rows) {
+  std::ostringstream md;
+  md << "| run | rotations | Delta_seg (floor) | bands (S + L) | walls | last change of N | arrested | L-band core "
+        "(loss) | oscillation p (period) | largest share of an origin L-band kept together |\n"
+     << "|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const Row& r : rows)
+    md << "| " << r.name << " | " << fmt(r.rotations, "%.1f") << " | " << fmt(r.delta) << " (" << fmt(r.floor) << ") | "
+       << fmt(r.bands, "%.0f") << " (" << fmt(r.small, "%.0f") << " + " << fmt(r.large, "%.0f") << ") | " << r.left << " "
+       << r.right << " | " << fmt(r.last_change, "%.1f") << " | " << (r.arrested ? "yes" : "no") << " | "
+       << (!r.any_core ? "none" : !r.any_whole ? "never whole" : "lost at " + fmt(r.loss, "%.1f")) << " | " << fmt(r.p)
+       << " (" << fmt(r.period) << ") | " << fmt(r.kept) << " |\n";
+  md << "\n| scenes | seeds | Delta_seg | floor | bands | S-bands | L-bands | arrested | oscillating (p <= 0.01) |\n"
+     << "|---|---|---|---|---|---|---|---|---|\n";
+  std::vector<std::string> groups;
+  for (const Row& r : rows)
+    if (std::find(groups.begin(), groups.end(), r.group) == groups.end()) groups.push_back(r.group);
+  for (const std::string& g : groups) {
+    std::vector<double> delta, floor, bands, small, large;
+    int seeds = 0, arrested = 0, oscillating = 0;
+    for (const Row& r : rows) {
+      if (r.group != g) continue;
+      ++seeds;
+      delta.push_back(r.delta), floor.push_back(r.floor), bands.push_back(r.bands), small.push_back(r.small),
+          large.push_back(r.large);
+      arrested += r.arrested;
+      oscillating += r.oscillating;
+    }
+    md << "| " << g << " | " << seeds << " | " << spread(delta) << " | " << spread(floor) << " | " << spread(bands) << " | "
+       << spread(small) << " | " << spread(large) << " | " << arrested << " of " << seeds << " | " << oscillating << " of "
+       << seeds << " |\n";
+  }
+  return md.str();
+}
+
 void analyse(const AnalyseOptions& opt) {
-  const fields::h5::File run = fields::h5::File::open(opt.run, fields::h5::File::Mode::read_only);
   fields::RunAnalysisOptions ao;
   ao.origin_rotations = opt.origin;
   ao.oscillation.from = opt.from;
   ao.oscillation.to = opt.to;
   ao.oscillation.significance.surrogates = opt.surrogates;
-  std::printf("%s\n", analysis_json(fields::analyse_run(run, ao)).c_str());
+  if (!opt.table && opt.runs.size() != 1) throw std::runtime_error("analyse: one run file, or several with --table");
+  std::vector<Row> rows;
+  for (const std::string& path : opt.runs) {
+    const fields::h5::File run = fields::h5::File::open(path, fields::h5::File::Mode::read_only);
+    const fields::RunAnalysis a = fields::analyse_run(run, ao);
+    if (!opt.table) {
+      std::printf("%s\n", analysis_json(a).c_str());
+      return;
+    }
+    rows.push_back(row_of(path, a));
+  }
+  std::printf("%s", table(rows).c_str());
 }
 
 void add_analyse(CLI::App& app) {
   auto opt = std::make_shared<AnalyseOptions>();
   CLI::App* cmd = app.add_subcommand(
       "analyse", "Every measure of docs/analysis.md on a run file as one JSON object (read only; no figures)");
-  cmd->add_option("run", opt->run, "Run file (HDF5, DEM or continuum)")->required();
+  cmd->add_option("runs", opt->runs, "Run file (HDF5, DEM or continuum); several with --table")->required();
+  cmd->add_flag("--table", opt->table,
+                "A markdown table of the runs instead, then their groups (files named NAME_sSEED) over seeds");
   cmd->add_option("--from", opt->from, "First rotation of the spectral window");
   cmd->add_option("--to", opt->to, "Last rotation of the spectral window");
   cmd->add_option("--origin", opt->origin, "Rotation of the snapshot whose bands label the grains' origin");

@@ -248,9 +248,13 @@ finish_one() {
   done
   { echo "# $id"; echo; echo "Made by scripts/reproduce.sh from ${campaign#"$root"/}; commands (UTC date, commit):"; echo
     sed 's/^/    /' "$d/commands"; echo; echo "Last progress line: $(cat "$d/done")"; echo; echo "$analyses"; } > "$results/$id.md"
+  # The campaign's table so far: every finished run, then each scene over its seeds.
+  { echo "# $name: finished runs"; echo; echo "\`drumseg analyse --table\` of the compact copies ($("$analyser" --version)); docs/analysis.md defines the measures."; echo
+    "$analyser" analyse --table "$results"/*.h5 --surrogates 99; } > "$results/summary.md.tmp" 2> "$d/table.log" &&
+    mv "$results/summary.md.tmp" "$results/summary.md" || rm -f "$results/summary.md.tmp"
   if [ "$commit_results" = 1 ]; then
     local files=("$results/$id.h5" "$results/$id.md") f
-    for f in "$results/$id.spectrum.json" "$results/$id.analyse.json"; do [ -f "$f" ] && files+=("$f"); done
+    for f in "$results/$id.spectrum.json" "$results/$id.analyse.json" "$results/summary.md"; do [ -f "$f" ] && files+=("$f"); done
     git -C "$root" add -- "${files[@]}"
     git -C "$root" commit -q -m "reproduce/$name: $id finished ($(sed 's/^drumseg run: //' "$d/done"))" -- "${files[@]}" ||
       echo "reproduce: $id: git commit failed" >&2
