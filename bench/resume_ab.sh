@@ -9,7 +9,7 @@
 #   bench/resume_ab.sh 4541fa1 3 0.05 --set drum.axis=periodic --set grains.n_small=5600 \
 #     --set grains.n_large=700 --set drum.length=0.1931 --set fill.max_settle_time=0.2
 # Appends one row per timed run to bench/results/resume_ab.csv and prints each round's new/old ratio
-# and their median.
+# and their median. OLD_DRUMSEG=path: that binary is OLD's drumseg, and no worktree is built.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 old=${1:?usage: bench/resume_ab.sh OLD_COMMIT [ROUNDS] [TURNS] [--set key=value ...]}
@@ -17,7 +17,15 @@ rounds=${2:-3}
 turns=${3:-0.05}
 shift $(($# < 3 ? $# : 3))
 source bench/stamp.sh
-bench_ab_start "$old" drumseg
+if [ -n "${OLD_DRUMSEG:-}" ]; then
+  # A drumseg already built at OLD (e.g. from `git archive OLD`), instead of a worktree build of it.
+  work=$(mktemp -d)
+  trap 'rm -rf "$work"' EXIT
+  mkdir -p "$work/old/build/apps"
+  ln -s "$(realpath "$OLD_DRUMSEG")" "$work/old/build/apps/drumseg"
+else
+  bench_ab_start "$old" drumseg
+fi
 new=$(bench_commit dem)
 quiet=(--set output.sample_interval=0.01 --set output.snapshot_interval=1000 --set output.checkpoint_interval=1000)
 build/apps/drumseg run examples/run_b.toml -o "$work/spun.h5" --threads 2 --set time.rotations=0.75 \

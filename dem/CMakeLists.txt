@@ -12,11 +12,11 @@ target_compile_options(drumseg_dem PRIVATE -fno-trapping-math)
 # boundaries, and a grain that falls in a vector body with one thread and in a scalar remainder with
 # two would round differently; without contraction both round alike, and runs stay bitwise equal
 # for any thread count (and the contact law's scalar and vector instantiations agree). The engine's
-# headers (contact_law, walls, integrator) are compiled in these two files. The target's other
+# headers (contact_law, walls, integrator) are compiled in these files. The target's other
 # files (the contact table, filling, observers, run files) contract today (GCC's default for C++),
 # and turning it off there changes run files by rounding: that is a change of results, not of
 # structure (docs/ARCHITECTURE.md).
 # The force loop must vectorise at -O2: GCC 12's -O2 cost model ("very cheap") refuses its gathers
 # even under `omp simd`, so the engine uses the dynamic model.
-set_source_files_properties(engine.cpp pair_kernel.cpp PROPERTIES COMPILE_OPTIONS
-  "-fvect-cost-model=dynamic;-ffp-contract=off")
+set_source_files_properties(engine.cpp neighbour_list.cpp block_plan.cpp sweep.cpp pair_kernel.cpp PROPERTIES
+  COMPILE_OPTIONS "-fvect-cost-model=dynamic;-ffp-contract=off")
