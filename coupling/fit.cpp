@@ -231,7 +231,8 @@ FitProblem::FitProblem(const Observations& obs, const FitOptions& options)
         }
         const double sigma = observed_[k]->sigma_at(at);
         if (!(sigma > 0)) throw std::invalid_argument("the " + observed_[k]->name + " field has an entry of zero noise");
-        entries_.push_back({sigma, last[i], observed_[k]->correlation});
+        const double volume = observed_[k]->volume.empty() ? 0.0 : observed_[k]->volume[at];
+        entries_.push_back({sigma, last[i], observed_[k]->correlation, volume});
         last[i] = static_cast<long>(entries_.size()) - 1;
       }
     if (k == 0) small_residuals_ = entries_.size();
@@ -296,6 +297,26 @@ std::vector<double> FitProblem::residuals(const continuum::Trajectory& tr) const
   }
   whiten(r);
   return r;
+}
+
+bool FitProblem::reweight(const std::vector<double>& x) {
+  const double ratio = obs_.small.volume_ratio;
+  if (obs_.small.volume.empty() || !(ratio > 0)) return false;
+  const continuum::Trajectory tr = trajectory(x, false);
+  std::vector<double> c(obs_.cells);
+  std::size_t m = 0;
+  for (std::size_t j = 0; j < frames_.size(); ++j) {
+    model_->output_field(0, tr.times[j], tr.y[j].data(), c.data());
+    const double* o = obs_.small.values.data() + static_cast<std::size_t>(frames_[j]) * obs_.cells;
+    for (int i = 0; i < obs_.cells; ++i) {
+      if (std::isnan(o[i])) continue;
+      Entry& e = entries_[m++];
+      // Kept off the pure ends, where a model's c of 0 or 1 would claim an exact observation.
+      const double cm = std::clamp(c[i], 1e-3, 1 - 1e-3);
+      if (e.volume > 0) e.sigma = std::sqrt(fields::volume_fraction_variance(cm, e.volume, 1, ratio));
+    }
+  }
+  return true;
 }
 
 void FitProblem::whiten(std::vector<double>& r) const {
@@ -593,7 +614,10 @@ FitRecord fit(const Observations& obs, const FitOptions& options) {
   };
   LevenbergOptions levenberg = options.levenberg;
   levenberg.lower = problem.lower_bounds();
-  const LevenbergResult lm = levenberg_marquardt(lsq, problem.start_x(), levenberg);
+  LevenbergResult lm = levenberg_marquardt(lsq, problem.start_x(), levenberg);
+  // Iteratively reweighted: the counting sigma at the fitted model's c, then the fit again from
+  // there (twice: the second pass moves the estimate by a small fraction of its error).
+  for (int pass = 0; pass < 2 && problem.reweight(lm.x); ++pass) lm = levenberg_marquardt(lsq, lm.x, levenberg);
   const Window& w = problem.window();
   // k model parameters, and the start profile's cells as nuisance parameters.
   const std::size_t k = problem.fitted().size(), nx = lm.x.size(), n = lm.at_x.residual.size();

@@ -95,6 +95,10 @@ public:
   // The residuals' layout: the fitted frames (t0 first, the start state's own observation), and
   // how many of the residuals, from the first, are of c_small.
   const std::vector<int>& frames() const { return frames_; }
+  // Where the run has counts: each c_small entry's sigma recomputed at the model's c at x (the
+  // random mixture at the slice's solid volume), so that the weights do not follow the noise.
+  // Returns false (and changes nothing) where the run has none.
+  bool reweight(const std::vector<double>& x);
   std::size_t small_residuals() const { return small_residuals_; }
   // The trajectory at x through the held-out window (and frames of both windows).
   continuum::Trajectory trajectory(const std::vector<double>& x, bool through_holdout);
@@ -115,6 +119,7 @@ private:
     double sigma = 0;       // the observation's standard deviation
     long previous = -1;     // the same cell's entry in the frame before, -1 if none
     double rho = 0;         // the field's frame-to-frame correlation
+    double volume = 0;      // the slice's solid volume where sigma follows the model (0: fixed)
   };
 
   const Observations& obs_;

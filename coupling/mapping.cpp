@@ -31,10 +31,13 @@ ObservedField volume_fraction(const h5::File& run, const std::string& name, cons
   f.name = name;
   f.values.resize(ns.size());
   f.sigma.resize(ns.size());
+  f.volume.resize(ns.size());
+  f.volume_ratio = vl / vs;
   for (std::size_t i = 0; i < ns.size(); ++i) {
     const double s = ns[i] * vs, total = s + nl[i] * vl;
     f.values[i] = total > 0 ? s / total : std::nan("");
     f.sigma[i] = std::sqrt(fields::slice_variance(ns[i], nl[i], vs, vl));
+    f.volume[i] = ns[i] + nl[i] * f.volume_ratio;
   }
   return f;
 }
@@ -113,7 +116,7 @@ Observations read_observations(const h5::File& run, std::optional<double> phi_mi
   const auto take = [&](ObservedField f) -> std::optional<ObservedField> {
     if (f.values.size() < frames * obs.cells) return std::nullopt;
     f.values.resize(frames * obs.cells);
-    if (!f.sigma.empty()) f.sigma.resize(frames * obs.cells);
+    if (!f.sigma.empty()) f.sigma.resize(frames * obs.cells), f.volume.resize(frames * obs.cells);
     return f;
   };
   obs.small = *take(obs.small);

@@ -22,6 +22,10 @@ struct ObservedField {
   // Per entry [frames x cells], the standard deviation of a random mixture at the slice's counts
   // (fields::slice_variance); empty where the run has no counts (the level `noise` everywhere).
   std::vector<double> sigma;
+  // With `sigma`: each entry's solid volume in small-grain volumes and the large grain's volume in
+  // the same unit, from which the fit recomputes sigma at its model's c (fields::volume_fraction_variance).
+  std::vector<double> volume;
+  double volume_ratio = 0;
   // Lag-1 correlation of the noise of successive frames (correlation_from_differences).
   double correlation = 0;
   double sigma_at(std::size_t entry) const { return sigma.empty() ? noise : sigma[entry]; }

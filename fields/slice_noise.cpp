@@ -12,6 +12,11 @@ double random_mixture_variance(double p, double grains, double v_small, double v
   return c * (1 - c) * v_small * v_large / (grains * mean_volume * mean_volume);
 }
 
+double volume_fraction_variance(double c, double solid_volume, double v_small, double v_large) {
+  if (!(solid_volume > 0)) return std::nan("");
+  return c * (1 - c) * v_small * v_large * (c / v_small + (1 - c) / v_large) / solid_volume;
+}
+
 double slice_variance(double n_small, double n_large, double v_small, double v_large) {
   const double n = n_small + n_large;
   if (!(n > 0)) return std::nan("");

@@ -14,6 +14,12 @@ namespace drumseg::fields {
 // Equal volumes give the binomial p (1 - p) / N. Volumes in any common unit (r^3 will do).
 double random_mixture_variance(double small_number_fraction, double grains, double v_small, double v_large);
 
+// The same at volume fraction c for a slice of solid volume V = N vbar:
+//   var c = c (1 - c) v_S v_L (c / v_S + (1 - c) / v_L) / V.
+// Weights from a model's c at the slice's volume are free of the observation's own noise, which
+// weights from the observed counts are not (they favour the noise that lowers the variance).
+double volume_fraction_variance(double c, double solid_volume, double v_small, double v_large);
+
 // The same at a slice's observed counts, with p = (N_S + 1/2) / (N + 1) (Jeffreys' estimate) so that
 // a pure slice keeps a finite variance; NaN for an empty slice.
 double slice_variance(double n_small, double n_large, double v_small, double v_large);

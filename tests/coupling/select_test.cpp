@@ -46,5 +46,28 @@ TEST(Select, OscillatingAransonTsimringDataSelectAransonTsimring) {
   EXPECT_EQ(s.chosen, "aranson_tsimring") << s.reason;
 }
 
+// The false-selection rate on fields without dynamics (the start profile held, 12 cells, run B's
+// counting noise with run C's frame correlation): select must keep the frozen baseline. For a model
+// with k more parameters nested in the data, a false choice needs chi^2_k > 10 + 2k (the margin
+// plus the penalty): p = 0.003 for k = 4 (cahn_hilliard with its plateau), so 8 seeds are expected
+// to give none; one of 8 is allowed (a rate of 12 %, far above the nominal one, would already show).
+TEST(Select, FieldsWithoutDynamicsKeepTheFrozenBaseline) {
+  testing::Truth t = testing::cahn_hilliard_truth();
+  t.parameters.emplace_back("D0", 0.0);
+  t.slice_volume = testing::kRunBSliceVolume;
+  t.correlation = testing::kRunCFrameCorrelation;
+  FitOptions o;
+  o.from = 0;
+  o.to = 14;
+  o.profile = false;
+  int wrong = 0;
+  for (unsigned seed = 1; seed <= 8; ++seed) {
+    const Selection s = select_model(testing::synthetic(t, seed), o);
+    std::printf("seed %u: chosen %s (%s)\n", seed, s.chosen.c_str(), s.reason.c_str());
+    wrong += s.chosen != kFrozen;
+  }
+  EXPECT_LE(wrong, 1) << "false selections of 8";
+}
+
 }  // namespace
 }  // namespace drumseg::coupling

@@ -5,7 +5,9 @@
 #include "continuum/integrate.hpp"
 #include "continuum/registry.hpp"
 #include "coupling/mapping.hpp"
+#include "fields/slice_noise.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <string>
@@ -28,7 +30,21 @@ struct Truth {
   double noise_other = kDemoNoise;
   std::vector<double> profile;        // u at t = 0; empty: a few low modes
   bool with_second_field = true;      // the angle or core field as a measured field
+  // Counting noise instead of `noise` on c_small where > 0: a slice holds this solid volume in
+  // small-grain volumes, its grains a random mixture (fields::random_mixture_variance) with large
+  // grains `volume_ratio` times the volume, and the fit sees each slice's sigma at its counts.
+  double slice_volume = 0;
+  double volume_ratio = 8;
+  double correlation = 0;             // every field's noise: AR(1) over frames with this lag-1 rho
 };
+
+// Run B's slices (examples/run_b.toml: 11,600 S + 1,450 L of 8 times the volume over 83 slices):
+// 279.5 small-grain volumes each, 140 S + 17.5 L when mixed.
+inline constexpr double kRunBSliceVolume = (11600.0 + 8 * 1450.0) / 83;
+// The frames' lag-1 noise correlation of the demo scene (run C's friction) sampled at run C's 0.1
+// rotation (`drumseg run examples/demo.toml --set output.sample_interval=0.1`, then
+// coupling::correlation_from_differences of its c_small): 0.328.
+inline constexpr double kRunCFrameCorrelation = 0.33;
 
 // Stationary Cahn-Hilliard bands, one cell per xi, over 20 rotations: the case the fit, the
 // selection and the prediction tests start from.
@@ -66,6 +82,20 @@ inline Observations synthetic(const Truth& truth, unsigned seed) {
   const continuum::Trajectory tr = continuum::solve(*m, y0, 0.0, times, s);
   std::mt19937_64 rng(seed);
   std::normal_distribution<double> gauss(0.0, 1.0);
+  std::vector<double> innovation(truth.cells);
+  const auto correlated = [&](std::size_t frame, int cell) {  // unit variance, AR(1) over frames
+    const double fresh = gauss(rng);
+    double& e = innovation[static_cast<std::size_t>(cell)];
+    e = frame == 0 ? fresh : truth.correlation * e + std::sqrt(1 - truth.correlation * truth.correlation) * fresh;
+    return e;
+  };
+  // The random-mixture sigma of a slice of volume fraction c.
+  const auto counting_sigma = [&](double c) {
+    c = std::clamp(c, 1e-3, 1 - 1e-3);
+    const double p = c / (c + (1 - c) / truth.volume_ratio);  // number fraction of small grains
+    const double grains = truth.slice_volume / (p + (1 - p) * truth.volume_ratio);
+    return std::sqrt(fields::random_mixture_variance(p, grains, 1, truth.volume_ratio));  // = volume_fraction_variance
+  };
   Observations obs;
   obs.cells = truth.cells;
   obs.length = truth.length;
@@ -80,10 +110,17 @@ inline Observations synthetic(const Truth& truth, unsigned seed) {
     ObservedField f;
     f.name = outputs[k].name;
     const double sigma = k == 0 ? truth.noise : truth.noise_other;
+    const bool counts = k == 0 && truth.slice_volume > 0;
     for (std::size_t j = 0; j < tr.times.size(); ++j) {
       m->output_field(static_cast<int>(k), tr.times[j], tr.y[j].data(), row.data());
-      for (double r : row) f.values.push_back(r + sigma * gauss(rng));
+      for (int i = 0; i < truth.cells; ++i) {
+        const double v = row[i] + (counts ? counting_sigma(row[i]) : sigma) * correlated(j, i);
+        f.values.push_back(v);
+        if (counts) f.sigma.push_back(counting_sigma(v));  // as from the observed counts
+        if (counts) f.volume.push_back(truth.slice_volume);
+      }
     }
+    if (counts) f.volume_ratio = truth.volume_ratio;
     set_noise(f, truth.cells);
     if (k == 0) obs.small = f;
     else if (f.name == "angle") obs.angle = f;

@@ -49,6 +49,14 @@ TEST(SliceNoise, DeltaMethodMatchesTheExactBinomialVarianceOfTheVolumeFraction) 
   }
 }
 
+// The same variance in terms of c and the slice's solid volume: 140 S + 17.5 L of 8x the volume.
+TEST(SliceNoise, VolumeFractionVarianceIsTheRandomMixtureVarianceAtTheSameSlice) {
+  const double ns = 140, nl = 17.5, vs = 1, vl = 8;
+  const double c = ns * vs / (ns * vs + nl * vl), volume = ns * vs + nl * vl;
+  EXPECT_NEAR(volume_fraction_variance(c, volume, vs, vl), random_mixture_variance(ns / (ns + nl), ns + nl, vs, vl), 1e-15);
+  EXPECT_TRUE(std::isnan(volume_fraction_variance(0.5, 0, vs, vl)));
+}
+
 TEST(SliceNoise, SliceCountsUseJeffreysEstimate) {
   EXPECT_DOUBLE_EQ(slice_variance(140, 17, 1, 8), random_mixture_variance(140.5 / 158, 157, 1, 8));
   EXPECT_GT(slice_variance(0, 20, 1, 8), 0);  // a pure slice keeps a finite weight
