@@ -210,7 +210,10 @@ CompareTable compare_run(const fields::h5::File& run, const CompareOptions& opti
         q.early = &*early_a;
       }
     }
-    add(model, column(q));
+    // A prediction forced from a fit that did not determine its dynamics says so in its column.
+    const std::string g = "/predictions/" + model;
+    const bool forecast = !run.has_attr(g, "forecast") || run.attr_int(g, "forecast") != 0;
+    add(forecast ? model : model + " (not a forecast)", column(q));
   }
   return t;
 }

@@ -27,6 +27,8 @@ h5ls "$work/open.h5/predictions" >/dev/null 2>&1 && fail "a refused prediction w
 "$drumseg" predict "$work/open.h5" --model cahn_hilliard --until 1000 --force > "$work/forced.txt"
 grep -qF "NOT A FORECAST (--force): the data do not determine" "$work/forced.txt" || fail "forced output not labelled: $(cat "$work/forced.txt")"
 h5dump -a /predictions/cahn_hilliard/forecast "$work/open.h5" | grep -q "(0): 0" || fail "forced prediction not marked forecast = 0"
+"$drumseg" compare "$work/open.h5" --surrogates 19 --json > "$work/open_compare.json"
+grep -qF '"cahn_hilliard (not a forecast)"' "$work/open_compare.json" || fail "compare column of a forced prediction not labelled"
 "$drumseg" predict "$work/ch.h5" --model cahn_hilliard --until 5000 --json > "$work/predict.json"
 for key in '"model": "cahn_hilliard"' '"until_rotations": 5000' '"law": "' '"final_band_count": ' '"arrested": '; do
   grep -qF "$key" "$work/predict.json" || fail "predict JSON lacks $key: $(cat "$work/predict.json")"
