@@ -299,6 +299,12 @@ std::vector<double> FitProblem::residuals(const continuum::Trajectory& tr) const
   return r;
 }
 
+double FitProblem::small_log_sigma() const {
+  double s = 0;
+  for (std::size_t m = 0; m < small_residuals_; ++m) s += std::log(entries_[m].sigma);
+  return s;
+}
+
 bool FitProblem::reweight(const std::vector<double>& x) {
   const double ratio = obs_.small.volume_ratio;
   if (obs_.small.volume.empty() || !(ratio > 0)) return false;
@@ -682,14 +688,17 @@ FitRecord fit(const Observations& obs, const FitOptions& options) {
   rec.observations = static_cast<long>(n);
   // Information criteria of the whitened c_small residuals alone (the data every model predicts,
   // the same for every model on the same window), one common scale estimated:
-  // AIC = n_c ln(RSS_c / n_c) + 2k, BIC = n_c ln(RSS_c / n_c) + k ln n_c, k counting the start
-  // state too (the same for every model).
+  // AIC = -2 ln L + 2k, BIC = -2 ln L + k ln n_c, k counting the start state too (the same for
+  // every model).
   const std::size_t nc = problem.small_residuals();
   const double rss_c = squared_norm(std::vector<double>(lm.at_x.residual.begin(), lm.at_x.residual.begin() + static_cast<std::ptrdiff_t>(nc)));
   rec.criterion_observations = static_cast<long>(nc);
   rec.effective_observations = static_cast<double>(nc) * fields::effective_sample_fraction(obs.small.correlation);
-  rec.aic = nc * std::log(rss_c / nc) + 2.0 * nx;
-  rec.bic = nc * std::log(rss_c / nc) + nx * std::log(static_cast<double>(nc));
+  // -2 ln L = n_c ln(RSS_c / n_c) + 2 sum ln sigma + const: the sigma term matters where the
+  // weights follow the model's c.
+  const double deviance = nc * std::log(rss_c / nc) + 2 * problem.small_log_sigma();
+  rec.aic = deviance + 2.0 * nx;
+  rec.bic = deviance + nx * std::log(static_cast<double>(nc));
   rec.converged = lm.converged;
   rec.iterations = lm.iterations;
   std::vector<double> c(obs.cells);

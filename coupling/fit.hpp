@@ -100,6 +100,9 @@ public:
   // Returns false (and changes nothing) where the run has none.
   bool reweight(const std::vector<double>& x);
   std::size_t small_residuals() const { return small_residuals_; }
+  // Sum of ln sigma over the c_small residuals: the Gaussian likelihood's normalisation, which
+  // differs between models where sigma follows each model's c (reweight).
+  double small_log_sigma() const;
   // The trajectory at x through the held-out window (and frames of both windows).
   continuum::Trajectory trajectory(const std::vector<double>& x, bool through_holdout);
   continuum::Model& model() { return *model_; }
