@@ -231,7 +231,8 @@ FitProblem::FitProblem(const Observations& obs, const FitOptions& options)
         }
         const double sigma = observed_[k]->sigma_at(at);
         if (!(sigma > 0)) throw std::invalid_argument("the " + observed_[k]->name + " field has an entry of zero noise");
-        entries_.push_back({sigma, last[i], observed_[k]->correlation});
+        const double volume = observed_[k]->volume.empty() ? 0.0 : observed_[k]->volume[at];
+        entries_.push_back({sigma, last[i], observed_[k]->correlation, volume});
         last[i] = static_cast<long>(entries_.size()) - 1;
       }
     if (k == 0) small_residuals_ = entries_.size();
@@ -296,6 +297,32 @@ std::vector<double> FitProblem::residuals(const continuum::Trajectory& tr) const
   }
   whiten(r);
   return r;
+}
+
+double FitProblem::small_log_sigma() const {
+  double s = 0;
+  for (std::size_t m = 0; m < small_residuals_; ++m) s += std::log(entries_[m].sigma);
+  return s;
+}
+
+bool FitProblem::reweight(const std::vector<double>& x) {
+  const double ratio = obs_.small.volume_ratio;
+  if (obs_.small.volume.empty() || !(ratio > 0)) return false;
+  const continuum::Trajectory tr = trajectory(x, false);
+  std::vector<double> c(obs_.cells);
+  std::size_t m = 0;
+  for (std::size_t j = 0; j < frames_.size(); ++j) {
+    model_->output_field(0, tr.times[j], tr.y[j].data(), c.data());
+    const double* o = obs_.small.values.data() + static_cast<std::size_t>(frames_[j]) * obs_.cells;
+    for (int i = 0; i < obs_.cells; ++i) {
+      if (std::isnan(o[i])) continue;
+      Entry& e = entries_[m++];
+      // Kept off the pure ends, where a model's c of 0 or 1 would claim an exact observation.
+      const double cm = std::clamp(c[i], 1e-3, 1 - 1e-3);
+      if (e.volume > 0) e.sigma = std::sqrt(fields::volume_fraction_variance(cm, e.volume, 1, ratio));
+    }
+  }
+  return true;
 }
 
 void FitProblem::whiten(std::vector<double>& r) const {
@@ -593,7 +620,10 @@ FitRecord fit(const Observations& obs, const FitOptions& options) {
   };
   LevenbergOptions levenberg = options.levenberg;
   levenberg.lower = problem.lower_bounds();
-  const LevenbergResult lm = levenberg_marquardt(lsq, problem.start_x(), levenberg);
+  LevenbergResult lm = levenberg_marquardt(lsq, problem.start_x(), levenberg);
+  // Iteratively reweighted: the counting sigma at the fitted model's c, then the fit again from
+  // there (twice: the second pass moves the estimate by a small fraction of its error).
+  for (int pass = 0; pass < 2 && problem.reweight(lm.x); ++pass) lm = levenberg_marquardt(lsq, lm.x, levenberg);
   const Window& w = problem.window();
   // k model parameters, and the start profile's cells as nuisance parameters.
   const std::size_t k = problem.fitted().size(), nx = lm.x.size(), n = lm.at_x.residual.size();
@@ -658,14 +688,17 @@ FitRecord fit(const Observations& obs, const FitOptions& options) {
   rec.observations = static_cast<long>(n);
   // Information criteria of the whitened c_small residuals alone (the data every model predicts,
   // the same for every model on the same window), one common scale estimated:
-  // AIC = n_c ln(RSS_c / n_c) + 2k, BIC = n_c ln(RSS_c / n_c) + k ln n_c, k counting the start
-  // state too (the same for every model).
+  // AIC = -2 ln L + 2k, BIC = -2 ln L + k ln n_c, k counting the start state too (the same for
+  // every model).
   const std::size_t nc = problem.small_residuals();
   const double rss_c = squared_norm(std::vector<double>(lm.at_x.residual.begin(), lm.at_x.residual.begin() + static_cast<std::ptrdiff_t>(nc)));
   rec.criterion_observations = static_cast<long>(nc);
   rec.effective_observations = static_cast<double>(nc) * fields::effective_sample_fraction(obs.small.correlation);
-  rec.aic = nc * std::log(rss_c / nc) + 2.0 * nx;
-  rec.bic = nc * std::log(rss_c / nc) + nx * std::log(static_cast<double>(nc));
+  // -2 ln L = n_c ln(RSS_c / n_c) + 2 sum ln sigma + const: the sigma term matters where the
+  // weights follow the model's c.
+  const double deviance = nc * std::log(rss_c / nc) + 2 * problem.small_log_sigma();
+  rec.aic = deviance + 2.0 * nx;
+  rec.bic = deviance + nx * std::log(static_cast<double>(nc));
   rec.converged = lm.converged;
   rec.iterations = lm.iterations;
   std::vector<double> c(obs.cells);
