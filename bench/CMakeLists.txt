@@ -15,3 +15,7 @@ target_link_libraries(dt_accuracy PRIVATE drumseg_dem)
 find_package(Threads REQUIRED)
 add_executable(cores cores.cpp)
 target_link_libraries(cores PRIVATE Threads::Threads)
+
+# The oscillation test's detection probability at run C's noise (bench/results/README.md says how to run it).
+add_executable(oscillation_power oscillation_power.cpp ${CMAKE_SOURCE_DIR}/apps/figures.cpp)
+target_link_libraries(oscillation_power PRIVATE drumseg_fields PkgConfig::PLPLOT)

@@ -18,6 +18,7 @@ add_library(drumseg_fields
   run_analysis.cpp
   xdmf.cpp
   slice_noise.cpp
+  oscillation_power.cpp
 )
 target_include_directories(drumseg_fields PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(drumseg_fields PUBLIC HDF5::HDF5 PkgConfig::FFTW3)

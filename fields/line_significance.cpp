@@ -22,7 +22,9 @@ Significance line_significance(const Spectrum2D& data, const Line& line, const S
                                const std::function<void(int, int)>& progress) {
   if (options.surrogates < 1) throw std::invalid_argument("line_significance: need at least one surrogate");
   const std::size_t n_t = data.n_t, n_z = data.n_z, n_k = data.n_k;
-  const auto background = smoothed_power(data.power, n_t, n_k, options.smoothing_half_width);
+  // The null's continuum is a running median over 2 half_width + 1 rows: a running mean would lend
+  // every surrogate a share of a strong line's power, and the test's power could never reach 1.
+  const auto background = median_smoothed_power(data.power, n_t, n_k, options.smoothing_half_width);
   RealFft2D fft(n_t, n_z);
   std::mt19937_64 rng(options.seed);
   std::normal_distribution<double> gauss;
@@ -41,7 +43,9 @@ Significance line_significance(const Spectrum2D& data, const Line& line, const S
     std::copy(fft.real(), fft.real() + n_t * n_z, field.begin());
     const Line strongest = strongest_line(power_of(fft, tapered(field, n_t, n_z), n_t, n_z), n_t, n_k, options.line);
     if (strongest.ratio >= line.ratio) ++s.exceeded;
+    s.drawn = k + 1;
     if (progress) progress(k + 1, options.surrogates);
+    if (options.stop_after > 0 && s.exceeded >= options.stop_after) break;
   }
   s.p_value = (1.0 + s.exceeded) / (1.0 + s.surrogates);
   return s;

@@ -108,6 +108,22 @@ std::vector<double> smoothed_power(const std::vector<double>& power, std::size_t
   return out;
 }
 
+std::vector<double> median_smoothed_power(const std::vector<double>& power, std::size_t n_t, std::size_t n_k,
+                                          std::size_t half_width) {
+  const std::size_t span = std::min(2 * half_width + 1, n_t);
+  // E[median of span exponentials of mean 1] = sum_{i = (span + 1) / 2}^{span} 1 / i (span odd).
+  double expected_median = 0;
+  for (std::size_t i = (span + 1) / 2; i <= span; ++i) expected_median += 1.0 / static_cast<double>(i);
+  std::vector<double> out(power.size(), 0.0), window(span);
+  for (std::size_t j = 0; j < n_k; ++j)
+    for (std::size_t i = 0; i < n_t; ++i) {
+      for (std::size_t d = 0; d < span; ++d) window[d] = power[((i + n_t + d - span / 2) % n_t) * n_k + j];
+      std::nth_element(window.begin(), window.begin() + span / 2, window.end());
+      out[i * n_k + j] = window[span / 2] / expected_median;
+    }
+  return out;
+}
+
 Line strongest_line(const std::vector<double>& power, std::size_t n_t, std::size_t n_k, const LineOptions& options) {
   std::vector<double> rows(n_t, 0.0), window;
   for (std::size_t i = 0; i < n_t; ++i)

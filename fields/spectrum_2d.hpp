@@ -76,6 +76,13 @@ Spectrum2D power_spectrum_2d(const SpaceTimeField& c);
 // (circular); same layout as power.
 std::vector<double> smoothed_power(const std::vector<double>& power, std::size_t n_t, std::size_t n_k,
                                    std::size_t half_width);
+// Per bin, a continuum estimate that a line does not raise: the median of the same column over
+// rows i - half_width .. i + half_width (circular), divided by the expected median of that many
+// exponential variables (a periodogram bin's law), so that it estimates the mean. A line and its
+// leakage fill 3 rows, fewer than half of 2 half_width + 1 >= 7; a monotone (red) continuum keeps
+// its slope, the median of a monotone run being its middle value.
+std::vector<double> median_smoothed_power(const std::vector<double>& power, std::size_t n_t, std::size_t n_k,
+                                          std::size_t half_width);
 // The searched row with the largest row power / background; ratio 0 if none can be searched.
 Line strongest_line(const std::vector<double>& power, std::size_t n_t, std::size_t n_k, const LineOptions& options);
 Line strongest_line(const Spectrum2D& s, const LineOptions& options);

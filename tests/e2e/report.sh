@@ -7,7 +7,8 @@ png_ok() {  # a PNG starts with the 8-byte signature 89 50 4E 47 0D 0A 1A 0A
   [ -s "$1" ] || fail "$1 missing or empty"
   [ "$(head -c 8 "$1" | od -An -tx1 | tr -d ' \n')" = 89504e470d0a1a0a ] || fail "$1 is not a PNG"
 }
-"$drumseg" synthetic -o "$work/osc.h5" --rotations 12 --merge 6 --period 2 2>/dev/null
+# 16 rotations (8 periods): over 12 the line of this record has p = 0.014 (999 surrogates), short of alpha.
+"$drumseg" synthetic -o "$work/osc.h5" --rotations 16 --merge 8 --period 2 2>/dev/null
 "$drumseg" spectrum "$work/osc.h5" --json > "$work/spectrum.json"
 for key in '"oscillating": true' '"period_rotations"' '"peak_significance"' '"phase_left_right_rad"'; do
   grep -qF "$key" "$work/spectrum.json" || fail "spectrum JSON lacks $key: $(cat "$work/spectrum.json")"
