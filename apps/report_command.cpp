@@ -24,7 +24,7 @@ using Plot = void (*)(const fields::RunAnalysis&, const std::string&);
 
 coupling::LawFit law_of(const fields::h5::File& run, const std::string& g) {
   coupling::LawFit law;
-  law.kind = run.attr_string(g, "law") == "power" ? coupling::LawKind::power : coupling::LawKind::logarithmic;
+  law.kind = coupling::law_kind(run.attr_string(g, "law"));
   law.a = run.attr_double(g, "law_a");
   law.b = run.attr_double(g, "law_b");
   law.rms = run.attr_double(g, "law_rms");

@@ -130,8 +130,9 @@ std::string report_markdown(const std::string& run_path, const fields::RunAnalys
     }
   }
   md << coupling;
-  md << "## ParaView\n\nOpen `" << xdmf_name << "` (Xdmf3 reader): the particle snapshots as a time series of points "
-     << "and the slice fields as a z x rotations grid.\n";
+  md << "## ParaView\n\nOpen `./" << xdmf_name << "` with the reader ParaView picks for it (Xdmf3ReaderS; keep `"
+     << xdmf_name << ".h5` and the run file where they are): each time step holds the snapshot's grains as points "
+     << "(radius, species, label, id, velocity) and the slice fields on a z x rotations grid.\n";
   return md.str();
 }
 
