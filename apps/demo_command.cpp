@@ -29,6 +29,13 @@ namespace drumseg::apps {
 
 namespace {
 
+// Numbers as a reader wants them: a few significant digits, not to_string's six decimals.
+std::string number(double v, const char* format = "%.4g") {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, format, v);
+  return buf;
+}
+
 struct DemoOptions {
   std::string dir = "demo-output";
   std::vector<std::string> overrides;
@@ -86,8 +93,8 @@ std::optional<std::string> select_models(const std::string& run_file) {
   coupling::write_selection(run, s);
   for (const coupling::Candidate& c : s.ranking)
     std::cerr << "drumseg demo:   " << c.model
-              << (c.ok ? ": AIC(c_small) " + std::to_string(c.aic_small) + ", held-out error " +
-                             std::to_string(c.fit.holdout_error)
+              << (c.ok ? ": AIC(c_small) " + number(c.aic_small, "%.7g") + ", held-out error " +
+                             number(c.fit.holdout_error)
                        : ": failed: " + c.error)
               << "\n";
   if (s.chosen.empty()) return std::nullopt;
@@ -174,7 +181,7 @@ void demo(const DemoOptions& opt) {
   }
   if (chosen && *chosen == coupling::kFrozen) no_forecast = "no model with dynamics beats the frozen baseline";
   step(4, forecastable.empty() ? "prediction: none, no fit determines its dynamics"
-                               : "prediction to rotation " + std::to_string(opt.until));
+                               : "prediction to rotation " + number(opt.until));
   for (const std::string& model : forecastable) run_predict(run, model, opt.until);
   step(5, "particle vs continuum");
   const coupling::CompareTable table = run_compare(run, opt.surrogates);
@@ -191,7 +198,7 @@ void demo(const DemoOptions& opt) {
   std::printf("  bands: final count %s; born at rotation %s; mergings at rotations %s; oscillation: %s\n",
               cell(table, "final band count", 0).text.c_str(), cell(table, "band birth", 0).text.c_str(),
               cell(table, "merging", 0).text.c_str(),
-              osc.oscillating ? ("period " + std::to_string(osc.period_rotations) + " rotations").c_str()
+              osc.oscillating ? ("period " + number(osc.period_rotations) + " rotations").c_str()
                               : "no significant line");
   if (chosen && no_forecast.empty()) {
     const auto col = static_cast<std::size_t>(std::find(table.columns.begin(), table.columns.end(), *chosen) - table.columns.begin());

@@ -28,8 +28,15 @@ void write_cross_section(const fields::h5::File& run, const std::string& png_pat
   if (snaps.empty()) throw std::runtime_error(run.path() + ": no snapshots to draw");
   const std::string g = "/snapshots/" + snaps.back();
   const auto x = run.read<double>(g + "/x"), y = run.read<double>(g + "/y"), z = run.read<double>(g + "/z");
-  const auto r = run.read<double>(g + "/radius");
   const auto sp = run.read<std::uint8_t>(g + "/species");
+  // A compact copy keeps no radii: they are the species'.
+  std::vector<double> r;
+  if (run.exists(g + "/radius")) {
+    r = run.read<double>(g + "/radius");
+  } else {
+    const double radii[2] = {run.attr_double("/scene", "grains.small_radius"), run.attr_double("/scene", "grains.large_radius")};
+    for (const std::uint8_t s : sp) r.push_back(radii[s == 0 ? 0 : 1]);
+  }
   const double rd = run.attr_double("/scene", "drum.radius");
   const double cut = 0.5 * run.attr_double("/scene", "drum.length");
   const double rotation = run.attr_double(g, "rotations");
