@@ -181,7 +181,7 @@ void demo(const DemoOptions& opt) {
   }
   if (chosen && *chosen == coupling::kFrozen) no_forecast = "no model with dynamics beats the frozen baseline";
   step(4, forecastable.empty() ? "prediction: none, no fit determines its dynamics"
-                               : "prediction to rotation " + number(opt.until));
+                               : "prediction to rotation " + number(opt.until, "%.6g"));
   for (const std::string& model : forecastable) run_predict(run, model, opt.until);
   step(5, "particle vs continuum");
   const coupling::CompareTable table = run_compare(run, opt.surrogates);
