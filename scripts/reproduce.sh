@@ -255,9 +255,11 @@ finish_one() {
   if [ "$commit_results" = 1 ]; then
     local files=("$results/$id.h5" "$results/$id.md") f
     for f in "$results/$id.spectrum.json" "$results/$id.analyse.json" "$results/summary.md"; do [ -f "$f" ] && files+=("$f"); done
-    git -C "$root" add -- "${files[@]}"
-    git -C "$root" commit -q -m "reproduce/$name: $id finished ($(sed 's/^drumseg run: //' "$d/done"))" -- "${files[@]}" ||
-      echo "reproduce: $id: git commit failed" >&2
+    # A failed commit (another git command holding the index) leaves the files for a later commit;
+    # the campaign goes on.
+    { git -C "$root" add -- "${files[@]}" &&
+        git -C "$root" commit -q -m "reproduce/$name: $id finished ($(sed 's/^drumseg run: //' "$d/done"))" -- "${files[@]}"; } ||
+      echo "reproduce: $id: git commit failed; commit ${files[*]} by hand" >&2
   fi
 }
 
