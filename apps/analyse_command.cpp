@@ -10,6 +10,8 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <tuple>
+#include <utility>
 #include <vector>
 
 namespace drumseg::apps {
@@ -22,6 +24,16 @@ struct AnalyseOptions {
   double from = -INFINITY, to = INFINITY, origin = NAN;
   int surrogates = 199;
 };
+
+// Means over the last tenth of the frames (as coarsening's plateau takes its final value): Delta_seg
+// and, on DEM counts, its random-mixture floor (NaN without one).
+std::pair<double, double> final_means(const fields::RunAnalysis& a) {
+  const auto& s = a.segregation.total;
+  const std::size_t n = s.size(), tail = std::max<std::size_t>(1, n / 10);
+  double delta = 0, floor = 0;
+  for (std::size_t i = n - tail; i < n; ++i) delta += s[i] / tail, floor += a.floor ? a.floor->total[i] / tail : 0;
+  return {delta, a.floor ? floor : NAN};
+}
 
 // JSON numbers: NaN (none) as null, enough digits to compare runs.
 std::string jnum(double v) {
@@ -61,9 +73,8 @@ std::string analysis_json(const fields::RunAnalysis& a) {
   const auto& c = a.coarsening;
   const auto& r = a.fields.small.rotations;
   std::ostringstream js;
-  const std::size_t n = s.total.size(), tail = std::max<std::size_t>(1, n / 10);
-  double final_delta = 0, final_floor = 0;
-  for (std::size_t i = n - tail; i < n; ++i) final_delta += s.total[i] / tail, final_floor += a.floor ? a.floor->total[i] / tail : NAN;
+  const std::size_t n = s.total.size();
+  const auto [final_delta, final_floor] = final_means(a);
   js << "{\n  \"frames\": " << n << ", \"slices\": " << a.fields.small.n_z() << ", \"rotations\": [" << jnum(r.front())
      << ", " << jnum(r.back()) << "],\n"
      << "  \"delta_seg\": {\"first\": " << jnum(s.total.front()) << ", \"last\": " << jnum(s.total.back())
@@ -120,12 +131,7 @@ Row row_of(const std::string& path, const fields::RunAnalysis& a) {
                     r.name.find_first_not_of("0123456789", cut + 2) == std::string::npos
                 ? r.name.substr(0, cut)
                 : r.name;
-  const auto& s = a.segregation;
-  const std::size_t n = s.total.size(), tail = std::max<std::size_t>(1, n / 10);
-  r.delta = 0;
-  double floor = 0;
-  for (std::size_t i = n - tail; i < n; ++i) r.delta += s.total[i] / tail, floor += a.floor ? a.floor->total[i] / tail : 0;
-  if (a.floor) r.floor = floor;
+  std::tie(r.delta, r.floor) = final_means(a);
   r.rotations = a.fields.small.rotations.back();
   const auto& c = a.coarsening;
   r.bands = c.count.back();
