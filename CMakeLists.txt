@@ -18,6 +18,11 @@ option(DRUMSEG_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 add_compile_options(-Wall -Wextra -Wpedantic -fno-math-errno)
 if(DRUMSEG_WERROR)
   add_compile_options(-Werror)
+  # GCC 12 flags the deliberately undefined vectors (_mm256_undefined_pd) inside its own AVX-512
+  # headers, reached through Eigen's products, as uninitialised (GCC PR 105593, fixed in GCC 13).
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+    add_compile_options(-Wno-error=uninitialized -Wno-error=maybe-uninitialized)
+  endif()
 endif()
 if(DRUMSEG_NATIVE)
   add_compile_options(-march=native)

@@ -86,7 +86,9 @@ TEST(FitUncertainty, SelectDoesNotRankAFitThatDidNotConverge) {
   std::printf("%s\n", selection_json(s).c_str());
   bool listed = false;
   for (const Candidate& c : s.ranking) {
-    if (c.model == s.chosen) EXPECT_TRUE(c.fit.converged) << c.model;
+    if (c.model == s.chosen) {
+      EXPECT_TRUE(c.fit.converged) << c.model;
+    }
     if (c.ok && !c.fit.converged) {
       listed = true;
       EXPECT_NE(c.model, s.chosen);
