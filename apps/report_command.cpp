@@ -60,6 +60,7 @@ std::string coupling_sections(const fields::h5::File& run, const fields::RunAnal
     p.law = law_of(run, g);
     p.arrested = run.attr_int(g, "arrested") != 0;
     p.arrest_rotations = run.attr_double(g, "arrest_rotations");
+    p.forecast = !run.has_attr(g, "forecast") || run.attr_int(g, "forecast") != 0;
     predictions.push_back(std::move(p));
   }
   Figure prediction_figure{"prediction.png", "Predicted band count N(t) and coarsening law", !predictions.empty(), ""};

@@ -384,6 +384,8 @@ void plot_fit(const coupling::FitRecord& fit, const std::string& png) {
   if (!(big > 0)) big = 1e-9;
   auto pls = page(png, 1500, 640);
   const std::string model_title = "model: " + fit.model;
+  // A second title line over the model: a reader must not take an unconverged or undetermined fit for a result.
+  const char* status = !fit.converged ? "NOT converged" : !fit.dynamics_determined() ? "dynamics not determined" : "";
   const struct {
     double x0, x1;
     const std::vector<double>* v;
@@ -402,7 +404,8 @@ void plot_fit(const coupling::FitRecord& fit, const std::string& png) {
     pls->box("bcnst", 0, 0, "bcnstv", 0, 0);
     pls->mtex("b", 3.0, 0.5, 0.5, "z [cm]");
     if (k == 0) pls->mtex("l", 3.5, 0.5, 0.5, "t [rotations]");
-    pls->mtex("t", 1.0, 0.5, 0.5, panels[k].title);
+    pls->mtex("t", k == 1 && *status ? 2.2 : 1.0, 0.5, 0.5, panels[k].title);
+    if (k == 1 && *status) pls->mtex("t", 1.0, 0.5, 0.5, status);
     if (k == 1) {
       grey_map(*pls);
       colour_bar(*pls, 0.535, 0.55, lo, hi, "c#ds#u", 3.6);
@@ -429,8 +432,9 @@ void plot_prediction(const fields::RunAnalysis& a, const std::vector<PredictedCo
   for (std::size_t k = 0; k < predictions.size(); ++k) {
     const auto& p = predictions[k];
     const int colour = series(static_cast<int>(k) + 1);
-    legend.push_back({p.model + ": N(t); dashed: " + p.law.formula(), colour});
-    legend.push_back({p.model + ": " + (p.arrested ? "arrest at " + fixed(p.arrest_rotations, 0) + " rot (vertical line)"
+    const std::string name = p.forecast ? p.model : p.model + " (NOT a forecast)";
+    legend.push_back({name + ": N(t); dashed: " + p.law.formula(), colour});
+    legend.push_back({name + ": " + (p.arrested ? "arrest at " + fixed(p.arrest_rotations, 0) + " rot (vertical line)"
                                                    : std::string("no arrest by the end")),
                       colour});
   }

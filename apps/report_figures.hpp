@@ -31,6 +31,7 @@ struct PredictedCount {
   coupling::LawFit law;
   double arrest_rotations = 0;
   bool arrested = false;
+  bool forecast = true;  // false: integrated from a fit that did not determine its dynamics (--force)
 };
 void plot_prediction(const fields::RunAnalysis& a, const std::vector<PredictedCount>& predictions, const std::string& png);
 

@@ -162,16 +162,22 @@ std::string coupling_markdown(const std::vector<FitSection>& fits, const Choice&
   if (!fits.empty()) {
     std::vector<const coupling::FitRecord*> order;
     for (const FitSection& s : fits) order.push_back(&s.fit);
-    std::stable_sort(order.begin(), order.end(), [](const auto* x, const auto* y) { return x->aic < y->aic; });
+    // Converged fits ranked by AIC; the others after them, unranked, as `select` treats them.
+    std::stable_sort(order.begin(), order.end(), [](const auto* x, const auto* y) {
+      return x->converged != y->converged ? x->converged : x->aic < y->aic;
+    });
     md << "## Ranking of the fitted models\n\nBy AIC of the small-grain field on the fit window (lowest first; the same "
-       << "observations for every model); the held-out error is the rms "
+       << "observations for every model), converged fits only; the held-out error is the rms "
        << "residual on the later window the fit did not see.\n\n| rank | model | AIC | BIC | rms misfit | held-out rms | "
-       << "parameters fitted |\n|---|---|---|---|---|---|---|\n";
-    for (std::size_t k = 0; k < order.size(); ++k)
-      md << "| " << k + 1 << " | " << order[k]->model << (k == 0 ? " (lowest AIC)" : "")
-         << (order[k]->model == choice.model ? " (chosen)" : "") << " | " << num(order[k]->aic, "%.5g")
-         << " | " << num(order[k]->bic, "%.5g") << " | " << num(order[k]->misfit) << " | " << num(order[k]->holdout_error)
-         << " | " << order[k]->fitted.size() << " |\n";
+       << "parameters fitted | dynamics |\n|---|---|---|---|---|---|---|---|\n";
+    for (std::size_t k = 0; k < order.size(); ++k) {
+      const coupling::FitRecord& f = *order[k];
+      md << "| " << (f.converged ? std::to_string(k + 1) : "-") << " | " << f.model
+         << (k == 0 && f.converged ? " (lowest AIC)" : "") << (f.model == choice.model ? " (chosen)" : "")
+         << (f.converged ? "" : " (NOT converged: not ranked)") << " | " << num(f.aic, "%.5g") << " | " << num(f.bic, "%.5g")
+         << " | " << num(f.misfit) << " | " << num(f.holdout_error) << " | " << f.fitted.size() << " | "
+         << (f.dynamics_determined() ? "determined" : "not determined") << " |\n";
+    }
     md << "\n";
     if (!choice.model.empty())
       md << "`drumseg select` chose **" << choice.model << "**: " << choice.reason
@@ -181,7 +187,7 @@ std::string coupling_markdown(const std::vector<FitSection>& fits, const Choice&
     md << "## " << prediction_figure.title << "\n\n![" << prediction_figure.title << "](" << prediction_figure.file
        << ")\n\n";
     for (const PredictedCount& p : predictions)
-      md << "  - " << p.model << ": rotations " << num(p.rotations.front(), "%.6g") << " to " << num(p.rotations.back(), "%.6g") << ", N from "
+      md << "  - " << p.model << (p.forecast ? "" : " (NOT a forecast: its fit did not determine the dynamics)") << ": rotations " << num(p.rotations.front(), "%.6g") << " to " << num(p.rotations.back(), "%.6g") << ", N from "
          << num(p.count.front()) << " to " << num(p.count.back()) << "; law " << p.law.formula() << " ("
          << coupling::law_name(p.law.kind) << ", rms " << num(p.law.rms) << " bands); "
          << (p.arrested ? "arrest at rotation " + num(p.arrest_rotations, "%.6g") : std::string("no arrest within the prediction"))

@@ -29,6 +29,10 @@ grep -qF "NOT A FORECAST (--force): the data do not determine" "$work/forced.txt
 h5dump -a /predictions/cahn_hilliard/forecast "$work/open.h5" | grep -q "(0): 0" || fail "forced prediction not marked forecast = 0"
 "$drumseg" compare "$work/open.h5" --surrogates 19 --json > "$work/open_compare.json"
 grep -qF '"cahn_hilliard (not a forecast)"' "$work/open_compare.json" || fail "compare column of a forced prediction not labelled"
+"$drumseg" report "$work/open.h5" -o "$work/open_rep" --surrogates 19 2>/dev/null
+for text in "cahn_hilliard (NOT a forecast: its fit did not determine the dynamics)" "| not determined |"; do
+  grep -qF "$text" "$work/open_rep/report.md" || fail "report of an undetermined fit lacks '$text'"
+done
 "$drumseg" predict "$work/ch.h5" --model cahn_hilliard --until 5000 --json > "$work/predict.json"
 for key in '"model": "cahn_hilliard"' '"until_rotations": 5000' '"law": "' '"final_band_count": ' '"arrested": '; do
   grep -qF "$key" "$work/predict.json" || fail "predict JSON lacks $key: $(cat "$work/predict.json")"
