@@ -4,7 +4,7 @@ configure_file(demo_scene.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/demo_scene.hpp @ONL
 
 # Every apps/*_command.cpp registers its subcommand itself (apps/commands.hpp).
 file(GLOB DRUMSEG_COMMANDS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_command.cpp)
-add_executable(drumseg main.cpp commands.cpp figures.cpp report_figures.cpp report_text.cpp ${DRUMSEG_COMMANDS})
+add_executable(drumseg main.cpp commands.cpp figures.cpp plot_kit.cpp report_figures.cpp report_text.cpp ${DRUMSEG_COMMANDS})
 target_include_directories(drumseg PRIVATE ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR})
 target_link_libraries(drumseg PRIVATE drumseg_dem drumseg_fields drumseg_continuum drumseg_coupling CLI11::CLI11 PkgConfig::PLPLOT)
 target_compile_definitions(drumseg PRIVATE DRUMSEG_GIT_COMMIT="${DRUMSEG_GIT_COMMIT}"

@@ -195,11 +195,12 @@ void demo(const DemoOptions& opt) {
 
   std::printf("\ndrumseg demo: what it found\n");
   std::printf("  radial core: %s\n", radial.c_str());
-  std::printf("  bands: final count %s; born at rotation %s; mergings at rotations %s; oscillation: %s\n",
-              cell(table, "final band count", 0).text.c_str(), cell(table, "band birth", 0).text.c_str(),
-              cell(table, "merging", 0).text.c_str(),
-              osc.oscillating ? ("period " + number(osc.period_rotations) + " rotations").c_str()
-                              : "no significant line");
+  const coupling::Cell& birth = cell(table, "band birth", 0);
+  const std::string bands = birth.available ? "final count " + cell(table, "final band count", 0).text + "; born at rotation " +
+                                                  birth.text + "; mergings at rotations " + cell(table, "merging", 0).text
+                                            : std::string("none stands out from the counting noise of this short drum's slices");
+  std::printf("  bands: %s; oscillation: %s\n", bands.c_str(),
+              osc.oscillating ? ("period " + number(osc.period_rotations) + " rotations").c_str() : "no significant line");
   if (chosen && no_forecast.empty()) {
     const auto col = static_cast<std::size_t>(std::find(table.columns.begin(), table.columns.end(), *chosen) - table.columns.begin());
     std::printf("  chosen model: %s (drumseg select: the simplest model the data support); its fit determines:", chosen->c_str());

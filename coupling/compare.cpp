@@ -53,6 +53,8 @@ struct Picture {
   std::string core_absent;  // why there is no core field
 };
 
+const char* const kNoBand = "no band stands out from the counting noise";
+
 std::vector<Cell> column(const Picture& p) {
   std::vector<Cell> cells;
   const auto& r_late = p.late_fields ? p.late_fields->small.rotations : std::vector<double>{};
@@ -71,9 +73,13 @@ std::vector<Cell> column(const Picture& p) {
     cells.push_back(span.empty() ? missing(p.no_late) : Cell{true, span, text});
   }
   if (p.early) {
-    const std::size_t b = birth_frame(p.early->segregation);
-    cells.push_back(value(p.early_fields->small.rotations[b]));
-    cells.push_back(value(p.early->coarsening.count[b]));
+    if (const auto b = birth_frame(*p.early)) {
+      cells.push_back(value(p.early_fields->small.rotations[*b]));
+      cells.push_back(value(p.early->coarsening.count[*b]));
+    } else {
+      cells.push_back(missing(kNoBand));
+      cells.push_back(missing(kNoBand));
+    }
   } else {
     cells.push_back(missing(p.no_early));
     cells.push_back(missing(p.no_early));
@@ -91,7 +97,9 @@ std::vector<Cell> column(const Picture& p) {
     return cells;
   }
   const auto& c = p.late->coarsening;
-  if (c.arrested)
+  if (std::all_of(c.count.begin(), c.count.end(), [](int n) { return n == 0; }))
+    cells.push_back(missing(kNoBand));
+  else if (c.arrested)
     cells.push_back(value(c.arrest_rotations));
   else
     cells.push_back(missing("still coarsening at rotation " + num(r_late.back()) +
@@ -138,10 +146,14 @@ fields::RunFields fitted_fields(const FitRecord& fit, double mixed_small_fractio
 
 }  // namespace
 
-std::size_t birth_frame(const fields::SegregationSeries& s) {
-  const double half = 0.5 * s.total.back();
+std::optional<std::size_t> birth_frame(const FieldAnalysis& a) {
+  const auto& s = a.segregation.total;
+  const auto& n = a.coarsening.count;
+  const double half = 0.5 * s.back();
   std::size_t frame = 0;
-  while (frame + 1 < s.total.size() && s.total[frame] < half) ++frame;
+  while (frame + 1 < s.size() && s[frame] < half) ++frame;
+  while (frame < n.size() && n[frame] == 0) ++frame;
+  if (frame == n.size()) return std::nullopt;
   return frame;
 }
 

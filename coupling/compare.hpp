@@ -44,8 +44,9 @@ struct FieldAnalysis {
 FieldAnalysis analyse_field(const fields::RunFields& f, const CompareOptions& options, std::size_t oscillation_frames = 0);
 
 // Bands are born when Delta_seg first reaches half its final value over the field (before that
-// the bands of a frame are the noise of a mixed bed; the rule that picks the tracking origin).
-std::size_t birth_frame(const fields::SegregationSeries& s);
+// the bands of a frame are the noise of a mixed bed; the rule that picks the tracking origin) and
+// some band stands out from the counting noise; none when no frame has a band.
+std::optional<std::size_t> birth_frame(const FieldAnalysis& a);
 
 struct Cell {
   bool available = false;

@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <optional>
 #include <string>
 
 #include <unistd.h>
@@ -75,6 +76,19 @@ TEST_F(Compare, TheParticleColumnGivesTheSyntheticRunsKnownValues) {
   ASSERT_TRUE(arrest.available) << arrest.text;
   EXPECT_GE(arrest.numbers[0], merge.numbers[0]);
   EXPECT_LE(arrest.numbers[0], 15.0 + 0.1);
+}
+
+// Birth needs both: Delta_seg at half its final value (frame 2 here) and a band standing out from
+// the noise (from frame 4); a bed in which no band ever stands out has no birth.
+TEST(BandBirth, WaitsForABandThatStandsOutAndIsNoneWithout) {
+  FieldAnalysis a;
+  a.segregation.total = {0.1, 0.2, 0.3, 0.4, 0.5, 0.6};
+  a.coarsening.count = {0, 0, 0, 0, 3, 3};
+  EXPECT_EQ(birth_frame(a), std::optional<std::size_t>(4));
+  a.coarsening.count = {3, 3, 3, 3, 3, 3};
+  EXPECT_EQ(birth_frame(a), std::optional<std::size_t>(2));
+  a.coarsening.count.assign(6, 0);
+  EXPECT_FALSE(birth_frame(a).has_value());
 }
 
 TEST_F(Compare, AContinuumColumnPerPredictionWithReasonsForWhatItLacks) {

@@ -6,7 +6,9 @@ source "$(dirname "$0")/common.sh"
   --set grains.n_large=53 --until 100 --surrogates 19 --threads 2 > "$work/out.txt" 2> "$work/err.txt" ||
   fail "demo failed: $(tail -5 "$work/err.txt")"
 for k in 1 2 3 4 5 6; do grep -qF "[$k/6]" "$work/err.txt" || fail "no progress line for step $k"; done
-for text in "what it found" "radial core: core" "bands: final count" "chosen model: " "report: $work/demo/report.md"; do
+grep -qE "bands: (final count|none stands out from the counting noise)" "$work/out.txt" ||
+  fail "the summary says nothing of the bands: $(cat "$work/out.txt")"
+for text in "what it found" "radial core: core" "chosen model: " "report: $work/demo/report.md"; do
   grep -qF "$text" "$work/out.txt" || fail "the summary lacks '$text': $(cat "$work/out.txt")"
 done
 [ -s "$work/demo/report.md" ] || fail "no report.md"
