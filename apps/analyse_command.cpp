@@ -1,4 +1,5 @@
 #include "apps/commands.hpp"
+#include "apps/run_group.hpp"
 
 #include "fields/run_analysis.hpp"
 
@@ -125,12 +126,9 @@ struct Row {
 
 Row row_of(const std::string& path, const fields::RunAnalysis& a) {
   Row r;
-  r.name = std::filesystem::path(path).stem().string();
-  const auto cut = r.name.rfind("_s");
-  r.group = cut != std::string::npos && cut + 2 < r.name.size() &&
-                    r.name.find_first_not_of("0123456789", cut + 2) == std::string::npos
-                ? r.name.substr(0, cut)
-                : r.name;
+  const RunName n = run_name(path);
+  r.name = n.name;
+  r.group = n.group;
   std::tie(r.delta, r.floor) = final_means(a);
   r.rotations = a.fields.small.rotations.back();
   const auto& c = a.coarsening;

@@ -90,7 +90,10 @@ void plot_power_spectrum(const fields::RunAnalysis& a, const std::string& png) {
     }
   lo = hi - 6;  // six decades below the strongest bin
   std::vector<const PLFLT*> rows;
-  for (auto& c : columns) rows.push_back(c.data());
+  for (auto& c : columns) {
+    for (PLFLT& v : c) v = std::max(v, lo);  // PLplot leaves values below the range blank
+    rows.push_back(c.data());
+  }
   const double df = s.frequency[1], dk = s.wavenumber.size() > 1 ? s.wavenumber[1] : 1;
   const double f0 = s.frequency[order.front()] - df / 2, f1 = s.frequency[order.back()] + df / 2;
   const double k1 = s.wavenumber.back() + dk / 2;
@@ -110,8 +113,8 @@ void plot_power_spectrum(const fields::RunAnalysis& a, const std::string& png) {
   pls->width(3);
   pls->arc(o.line.wavenumber, o.line.frequency, 1.5 * dk, 3 * df, 0, 360, 0, false);
   pls->width(1);
-  std::string title = "strongest line: period " + fixed(o.period_rotations, 2) + " rot, p = " +
-                      fixed(o.significance.p_value, 3) + (o.oscillating ? " (significant)" : " (not significant)");
+  std::string title = "strongest line: period " + fixed(o.period_rotations, 1) + " rot, p = " +
+                      fixed(o.significance.p_value, 3) + (o.oscillating ? ", significant" : ", not significant");
   pls->col0(ink);
   pls->mtex("t", 1.0, 0.5, 0.5, title.c_str());
   grey_bar(*pls, lo, hi, "log#d10#u power");
