@@ -120,6 +120,7 @@ struct Row {
   std::string name, group;
   double rotations = 0, delta = 0, floor = NAN, bands = 0, small = 0, large = 0, last_change = NAN, loss = NAN;
   double p = NAN, period = NAN, kept = NAN;  // kept: the least, over origin L-bands, of the most of it one band holds
+  double events = 0, events_per_rotation = 0;  // band births, deaths, mergings and splittings
   char left = '?', right = '?';
   bool arrested = false, oscillating = false, any_core = false, any_whole = false;
 };
@@ -131,6 +132,9 @@ Row row_of(const std::string& path, const fields::RunAnalysis& a) {
   r.group = n.group;
   std::tie(r.delta, r.floor) = final_means(a);
   r.rotations = a.fields.small.rotations.back();
+  r.events = static_cast<double>(a.history.events.size());
+  const double span = r.rotations - a.fields.small.rotations.front();
+  r.events_per_rotation = span > 0 ? r.events / span : NAN;
   const auto& c = a.coarsening;
   r.bands = c.count.back();
   r.small = c.count_small.back();
@@ -175,33 +179,35 @@ std::string spread(const std::vector<double>& v) {
 std::string table(const std::vector<Row>& rows) {
   std::ostringstream md;
   md << "| run | rotations | Delta_seg (floor) | bands (S + L) | walls | last change of N | arrested | L-band core "
-        "(loss) | oscillation p (period) | largest share of an origin L-band kept together |\n"
-     << "|---|---|---|---|---|---|---|---|---|---|\n";
+        "(loss) | oscillation p (period) | largest share of an origin L-band kept together | band events (per rotation) |\n"
+     << "|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const Row& r : rows)
     md << "| " << r.name << " | " << fmt(r.rotations, "%.1f") << " | " << fmt(r.delta) << " (" << fmt(r.floor) << ") | "
        << fmt(r.bands, "%.0f") << " (" << fmt(r.small, "%.0f") << " + " << fmt(r.large, "%.0f") << ") | " << r.left << " "
        << r.right << " | " << fmt(r.last_change, "%.1f") << " | " << (r.arrested ? "yes" : "no") << " | "
        << (!r.any_core ? "none" : !r.any_whole ? "never whole" : "lost at " + fmt(r.loss, "%.1f")) << " | " << fmt(r.p)
-       << " (" << fmt(r.period) << ") | " << fmt(r.kept) << " |\n";
-  md << "\n| scenes | seeds | Delta_seg | floor | bands | S-bands | L-bands | arrested | oscillating (p <= 0.01) |\n"
-     << "|---|---|---|---|---|---|---|---|---|\n";
+       << " (" << fmt(r.period) << ") | " << fmt(r.kept) << " | " << fmt(r.events, "%.0f") << " ("
+       << fmt(r.events_per_rotation, "%.2g") << ") |\n";
+  md << "\n| scenes | seeds | Delta_seg | floor | bands | S-bands | L-bands | arrested | oscillating (p <= 0.01) | band events "
+        "per rotation |\n"
+     << "|---|---|---|---|---|---|---|---|---|---|\n";
   std::vector<std::string> groups;
   for (const Row& r : rows)
     if (std::find(groups.begin(), groups.end(), r.group) == groups.end()) groups.push_back(r.group);
   for (const std::string& g : groups) {
-    std::vector<double> delta, floor, bands, small, large;
+    std::vector<double> delta, floor, bands, small, large, rate;
     int seeds = 0, arrested = 0, oscillating = 0;
     for (const Row& r : rows) {
       if (r.group != g) continue;
       ++seeds;
       delta.push_back(r.delta), floor.push_back(r.floor), bands.push_back(r.bands), small.push_back(r.small),
-          large.push_back(r.large);
+          large.push_back(r.large), rate.push_back(r.events_per_rotation);
       arrested += r.arrested;
       oscillating += r.oscillating;
     }
     md << "| " << g << " | " << seeds << " | " << spread(delta) << " | " << spread(floor) << " | " << spread(bands) << " | "
        << spread(small) << " | " << spread(large) << " | " << arrested << " of " << seeds << " | " << oscillating << " of "
-       << seeds << " |\n";
+       << seeds << " | " << spread(rate) << " |\n";
   }
   return md.str();
 }

@@ -22,6 +22,10 @@ if h5ls "$work/ra/tiny_s1.h5/snapshots/00000" | grep -q '^x '; then fail "tiny_s
 if h5ls "$work/ra/tiny_rest_s3.h5" | grep -q snapshots; then fail "tiny_rest_s3: snapshots kept without +keep"; fi
 grep -q 'campaign: nothing left to run' "$work/a.log" || fail "no closing status"
 grep -q '^| tiny | 2 |' "$work/ra/summary.md" || fail "summary.md has no row for tiny's two seeds: $(cat "$work/ra/summary.md")"
+# The table's band events are the run's analysed events.
+events=$(grep -c '"type": "' "$work/ra/tiny_s1.analyse.json" || true)
+grep '^| tiny_s1 |' "$work/ra/summary.md" | grep -qE "\| $events \([^)]*\) \|\$" ||
+  fail "summary.md's band events for tiny_s1 are not its $events events: $(grep '^| tiny_s1 |' "$work/ra/summary.md")"
 
 # Stopped while its first run rotates, then run again: every run file as the straight campaign's.
 bash "$driver" "$campaign" --threads 1 --dir "$work/b" --results "$work/rb" > "$work/b.log" 2>&1 &
