@@ -385,6 +385,10 @@ void settle_phase(Engine& engine, const Scene& scene, h5::File& file, const RunO
   const auto t0 = clock::now();
   auto t_shown = t0;
   const SettleReport rep = settle(engine, scene, [&](double t) {
+    // The checkpoint holds the poured state, and settling from it is deterministic: a stop here
+    // loses nothing but the settling done so far.
+    if (stop_requested.load())
+      throw RunError(opt.output + ": interrupted while settling; continue with --resume", exit_interrupted);
     const auto now = clock::now();
     if (std::chrono::duration<double>(now - t_shown).count() < (opt.progress_on_terminal ? 0.5 : 10.0)) return;
     t_shown = now;
@@ -546,7 +550,6 @@ RunSummary run(const RunOptions& opt, std::ostream& log) {
   const double rebuild_wall_before = engine->rebuild_time().wall;
   const auto t_start = clock::now();
   auto t_report = t_start;
-  stop_requested = false;
   std::string failure;
   while (engine->step_count() < sched.total) {
     // Up to the next sample (every output falls on one), in stretches short enough that a stop
