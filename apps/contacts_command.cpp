@@ -35,10 +35,12 @@ void print_contacts(const ContactsOptions& o) {
       std::printf("    \"%s\": {\"r_eff\": %.10g, \"m_eff\": %.10g, \"k\": %.10g, \"gamma\": %.10g, \"mu\": %.10g, "
                   "\"gamma_t\": %.10g, \"gamma_t_applied\": %.10g, \"t_c\": %.10g, \"t_c_simulated\": %.10g, "
                   "\"e_analytic\": %.10g, \"e_simulated\": %.10g, \"dt_limit\": %.10g, "
-                  "\"tangential_stiffness\": %.10g}%s\n",
+                  "\"tangential_stiffness\": %.10g",
                   p.name.c_str(), p.r_eff, p.m_eff, p.c.k, p.c.gamma, p.c.mu, p.gamma_t_printed, p.c.gamma_t,
-                  p.t_contact, sim[k].duration, p.e_analytic, sim[k].restitution, p.dt_limit, p.tangential_stiffness,
-                  k < 4 ? "," : "");
+                  p.t_contact, sim[k].duration, p.e_analytic, sim[k].restitution, p.dt_limit, p.tangential_stiffness);
+      // The spring law's own keys, under it alone (its gamma_t_applied is its dashpot gamma_t^s).
+      if (t.spring) std::printf(", \"k_t\": %.10g, \"t_tangential\": %.10g", p.c.k_t, p.t_tangential);
+      std::printf("}%s\n", k < 4 ? "," : "");
     }
     // What a run of this scene costs (scripts/reproduce.sh sizes its campaigns and fingerprints by it).
     const dem::GrainCounts n = dem::grain_counts(scene);
@@ -63,10 +65,18 @@ void print_contacts(const ContactsOptions& o) {
   }
   std::printf("dt = %.6g s = t_c,min (%.6g s) x %.6g;  dt_limit = %.6g s;  dt / dt_limit = %.4f\n", t.dt,
               t.t_contact_min, scene.time.dt_fraction, t.dt_limit, t.dt / t.dt_limit);
-  std::printf("tangential: gamma_t = %.4g kg/s; applied on S-S contacts as %.4g kg/s (%s)\n", scene.contact.gamma_t,
-              t.summary[0].c.gamma_t,
-              scene.contact.tangential == dem::Tangential::implicit ? "backward Euler on the sliding mode"
-                                                                     : "explicit, as printed");
+  if (!t.spring) {
+    std::printf("tangential: gamma_t = %.4g kg/s; applied on S-S contacts as %.4g kg/s (%s)\n", scene.contact.gamma_t,
+                t.summary[0].c.gamma_t,
+                scene.contact.tangential == dem::Tangential::implicit ? "backward Euler on the sliding mode"
+                                                                       : "explicit, as printed");
+    return;
+  }
+  std::printf("tangential: spring with Coulomb cap, k_t = %.4g k, gamma_t^s = %.4g gamma (contact.gamma_t unused)\n",
+              scene.contact.spring_stiffness_ratio, scene.contact.spring_damping_ratio);
+  std::printf("pair  k_t[N/m]  gamma_t^s[kg/s]  T_t[ms] (stuck tangential period 2 pi sqrt(m_t / k_t), m_t = 2/7 m_eff)\n");
+  for (const dem::PairSummary& p : t.summary)
+    std::printf("%-4s  %8.3f  %15.4e  %7.4f\n", p.name.c_str(), p.c.k_t, p.c.gamma_t, p.t_tangential * 1e3);
 }
 
 }  // namespace

@@ -24,7 +24,7 @@ drum2e5=(--set drum.axis=periodic --set grains.n_small=177776 --set grains.n_lar
   --set fill.max_settle_time=0.2)
 # /scene's attributes less the run's provenance, one per line.
 scene_attrs() {
-  h5dump -A -g /scene "$1" | awk 'NR == 1 { next } /^   ATTRIBUTE "(date|git_commit|machine|threads)"/ { skip = 1 }
+  h5dump -A -g /scene "$1" | awk 'NR == 1 { next } /^   ATTRIBUTE "(date|git_commit|machine|threads|resumed_by)"/ { skip = 1 }
     skip && /^   }$/ { skip = 0; next } !skip'
 }
 same() {

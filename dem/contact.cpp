@@ -111,10 +111,20 @@ ContactTable make_contact_table(const Scene& scene) {
   }
   t.dt = t.t_contact_min * scene.time.dt_fraction;
 
+  t.spring = cs.tangential == Tangential::spring;
   for (PairSummary& s : t.summary) {
     const double m_t = sliding_mass_factor * s.m_eff;
     s.tangential_stiffness = cs.gamma_t * t.dt / m_t;
     if (cs.tangential == Tangential::implicit) s.c.gamma_t = cs.gamma_t / (1 + s.tangential_stiffness);
+    if (t.spring) {
+      // The stuck contact is an oscillator of mass m_t on k_t, damped by gamma_t^s: its Verlet limit
+      // bounds dt too.
+      s.c.k_t = cs.spring_stiffness_ratio * s.c.k;
+      s.c.gamma_t = cs.spring_damping_ratio * s.c.gamma;
+      s.t_tangential = 2 * std::numbers::pi * std::sqrt(m_t / s.c.k_t);
+      s.dt_limit = std::min(s.dt_limit, verlet_limit(s.c.k_t, s.c.gamma_t, m_t));
+      t.dt_limit = std::min(t.dt_limit, s.dt_limit);
+    }
   }
 
   const auto& ss = t.summary;

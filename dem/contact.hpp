@@ -22,7 +22,8 @@ struct PairCoefficients {
   double k = 0;        // N/m
   double gamma = 0;    // kg/s, normal dashpot
   double mu = 0;       // Coulomb friction
-  double gamma_t = 0;  // kg/s, tangential regularisation as applied (after Tangential)
+  double gamma_t = 0;  // kg/s, tangential regularisation as applied (after Tangential); the spring law's dashpot
+  double k_t = 0;      // N/m, the spring law's tangential stiffness (0 under the paper's law)
 };
 
 // What a user is shown per pair by `drumseg contacts` (all derived from the table).
@@ -35,6 +36,7 @@ struct PairSummary {
   double e_analytic = 0;          // restitution of the damped oscillator
   double dt_limit = 0;            // s, velocity-Verlet stability limit of this pair alone
   double tangential_stiffness = 0;  // gamma_t dt / m_t with the printed gamma_t
+  double t_tangential = 0;          // s, the spring law's stuck tangential period 2 pi sqrt(m_t / k_t) (0: none)
 };
 
 struct ContactTable {
@@ -45,6 +47,7 @@ struct ContactTable {
   double dt = 0;        // s, the run's time step
   double dt_limit = 0;  // s, the smallest pair stability limit
   double t_contact_min = 0;
+  bool spring = false;  // the spring law (Tangential::spring): per-contact history
 };
 
 // Radius and mass of one species.
@@ -85,6 +88,16 @@ inline ContactForce contact_force(const PairCoefficients& c, double delta, doubl
   const Sliding<double> s = normal_and_sliding(LawCoefficients<double>{c.k, c.gamma, c.mu, c.gamma_t}, delta, nx, ny,
                                                nz, vx, vy, vz);
   const LawForce<double> f = tangential_and_total(s, nx, ny, nz);
+  return {f.fx, f.fy, f.fz, f.tx, f.ty, f.tz, s.fn};
+}
+
+// The spring law's force on i from one contact (spring_tangential_and_total), updating its spring xi
+// over a step dt.
+inline ContactForce spring_contact_force(const PairCoefficients& c, double delta, double nx, double ny, double nz,
+                                         double vx, double vy, double vz, double dt, Spring& xi) {
+  const Sliding<double> s = normal_and_sliding(LawCoefficients<double>{c.k, c.gamma, c.mu, c.gamma_t}, delta, nx, ny,
+                                               nz, vx, vy, vz);
+  const LawForce<double> f = spring_tangential_and_total(s, nx, ny, nz, c.k_t, dt, xi);
   return {f.fx, f.fy, f.fz, f.tx, f.ty, f.tz, s.fn};
 }
 

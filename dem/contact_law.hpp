@@ -66,4 +66,42 @@ inline LawForce<L> tangential_and_total(const Sliding<L>& s, L nx, L ny, L nz) {
   return {nfn * nx + ftx, nfn * ny + fty, nfn * nz + ftz, ny * ftz - nz * fty, nz * ftx - nx * ftz, nx * fty - ny * ftx};
 }
 
+// The second law: a tangential spring with a Coulomb cap (Cundall and Strack 1979), the history
+// carried per contact, in the form of Luding, Granular Matter 10, 235 (2008), eqs. 17-18, which LAMMPS's
+// pair granular `tangential linear_history` also evaluates. The normal force and v_s are stage one's
+// above; its gamma_t is the tangential dashpot gamma_t^s of this law. The stored spring xi (the
+// tangential displacement of i's contact point from the other body's since the contact began) is, at
+// each step, turned into the current tangent plane keeping its length, then stretched by v_s dt:
+//   xi <- |xi| P(xi) / |P(xi)| + v_s dt,   P(xi) = xi - (xi . n) n,
+//   F_t* = -k_t xi - gamma_t^s v_s,
+// and where |F_t*| exceeds mu max(F_n, 0) the force is capped and the spring shortened to match:
+//   F_t = mu max(F_n, 0) F_t* / |F_t*|,   xi = -(F_t + gamma_t^s v_s) / k_t.
+// Scalar only: it reads and writes a contact's own state, so the pair loop runs it pair by pair.
+struct Spring {
+  double x = 0, y = 0, z = 0;
+};
+
+// The force on i and n x F_t, as tangential_and_total; `xi` is the contact's spring, updated.
+inline LawForce<double> spring_tangential_and_total(const Sliding<double>& s, double nx, double ny, double nz,
+                                                     double k_t, double dt, Spring& xi) {
+  using std::sqrt;
+  const double along = xi.x * nx + xi.y * ny + xi.z * nz;
+  const double px = xi.x - along * nx, py = xi.y - along * ny, pz = xi.z - along * nz;
+  const double before = xi.x * xi.x + xi.y * xi.y + xi.z * xi.z, after = px * px + py * py + pz * pz;
+  const double keep = after > 0 ? sqrt(before / after) : 0.0;
+  xi = {keep * px + s.vtx * dt, keep * py + s.vty * dt, keep * pz + s.vtz * dt};
+  double ftx = -k_t * xi.x - s.gamma_t * s.vtx, fty = -k_t * xi.y - s.gamma_t * s.vty,
+         ftz = -k_t * xi.z - s.gamma_t * s.vtz;
+  const double trial = sqrt(ftx * ftx + fty * fty + ftz * ftz);
+  if (trial > s.coulomb) {
+    const double cap = s.coulomb / trial;
+    ftx *= cap;
+    fty *= cap;
+    ftz *= cap;
+    xi = {-(ftx + s.gamma_t * s.vtx) / k_t, -(fty + s.gamma_t * s.vty) / k_t, -(ftz + s.gamma_t * s.vtz) / k_t};
+  }
+  const double nfn = -s.fn;
+  return {nfn * nx + ftx, nfn * ny + fty, nfn * nz + ftz, ny * ftz - nz * fty, nz * ftx - nx * ftz, nx * fty - ny * ftx};
+}
+
 }  // namespace drumseg::dem

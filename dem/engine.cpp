@@ -67,7 +67,8 @@ Engine::Engine(EngineConfig config) : cfg_(std::move(config)) {
 int Engine::threads() const { return omp_get_max_threads(); }
 
 bool Engine::parallel() const {
-  return static_cast<std::int64_t>(p_.size()) >= parallel_threshold && layer_.count >= parallel_layers;
+  return !cfg_.table.spring && static_cast<std::int64_t>(p_.size()) >= parallel_threshold &&
+         layer_.count >= parallel_layers;
 }
 
 void Engine::add(Species s, double x, double y, double z, std::int64_t id) {
@@ -91,6 +92,7 @@ void Engine::rebuild_from_records() { rebuild(false); }
 void Engine::rebuild(bool columns) {
   const auto t0 = std::chrono::steady_clock::now();
   const double c0 = process_cpu_seconds();
+  if (cfg_.table.spring) history_.resize(p_.size());
   in_team([&](const Team& team) {
     sort_by_cell(team, columns);
     if (columns) pack_all(team);
@@ -114,6 +116,9 @@ bool Engine::restore(Particles p, std::vector<double> ref_x, std::vector<double>
   if (ref_x.size() != n || ref_y.size() != n || ref_z.size() != n)
     throw std::invalid_argument("checkpoint: reference positions do not match the particle count");
   p_ = std::move(p);
+  if (cfg_.table.spring && history_.size() != n)
+    throw std::invalid_argument("checkpoint: contact history for " + std::to_string(history_.size()) +
+                                " grains, not " + std::to_string(n));
   ref_x_ = std::move(ref_x);
   ref_y_ = std::move(ref_y);
   ref_z_ = std::move(ref_z);

@@ -12,6 +12,7 @@
 #pragma once
 
 #include "dem/contact.hpp"
+#include "dem/contact_history.hpp"
 #include "dem/pair_kernel.hpp"
 
 #include <cmath>
@@ -113,6 +114,10 @@ public:
   const std::vector<double>& reference_x() const { return ref_x_; }
   const std::vector<double>& reference_y() const { return ref_y_; }
   const std::vector<double>& reference_z() const { return ref_z_; }
+  // The spring law's per-contact state (empty under the other laws), in the grains' order. A
+  // checkpoint's is set before restore(), in the order of the checkpoint's grains.
+  const ContactHistory& history() const { return history_; }
+  void set_history(ContactHistory h) { history_ = std::move(h); }
 
   Energy energy() const;
   // The contact with the largest overlap, in words (a cold path, for error messages).
@@ -129,7 +134,7 @@ public:
   // Blocks of the pair list whose buffer was a ring in the last pass (EngineConfig::ring_slots).
   int ring_blocks() const { return ring_blocks_; }
   // Whether the passes run on all threads (else on one): drums of 1,024 grains or more and at
-  // least 5 cell layers.
+  // least 5 cell layers, under a law without per-contact state.
   bool parallel() const;
   // Whether the grains are sorted in the transverse order (EngineConfig::GridOrder).
   bool transverse() const { return transverse_; }
@@ -180,9 +185,10 @@ private:
   // One block of the pair list; `reach(g)` before each chunk of its near pairs, with g past the
   // last grain that its pairs and the next chunk's read, and `chunk_done(i)` after each chunk but the
   // last, with i the first grain of the rest (none below it is read or added to by the rest).
+  // `spring`: the spring law's state for the pass (nullptr under the other laws).
   template <bool Periodic, class Reach, class ChunkDone>
-  void block_forces(int block, const SlotMap& map, const kernel::PairLaw& law, bool refresh_near, Reach&& reach,
-                    ChunkDone&& chunk_done);
+  void block_forces(int block, const SlotMap& map, const kernel::PairLaw& law, const SpringStep* spring,
+                    bool refresh_near, Reach&& reach, ChunkDone&& chunk_done);
   kernel::PairLaw pair_law() const;
   // The opening half kick and drift of a step not preceded by one, which sets the run's max_d2 (the
   // largest squared displacement since the last build, measured) and travel bounds.
@@ -250,6 +256,10 @@ private:
 
   EngineConfig cfg_;
   Particles p_;
+  // The spring law's springs (dem/contact_history.hpp), sized at each rebuild, sorted with the grains.
+  // Under that law the passes run on one thread: the springs a grain owns are written by its pairs,
+  // which the threads' blocks share.
+  ContactHistory history_;
   double omega_ = 0;
   std::int64_t step_ = 0;
   bool force_rebuild_ = true;

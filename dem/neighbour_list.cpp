@@ -182,6 +182,7 @@ void Engine::sort_by_cell(const Team& team, bool columns) {
     p_.species.swap(species_scratch_);
     p_.id.swap(id_scratch_);
     p_.label.swap(label_scratch_);
+    if (cfg_.table.spring) history_.permute(order);
     if (!columns) {
       pos_.swap(pos_scratch_);
       mot_.swap(mot_scratch_);

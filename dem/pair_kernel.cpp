@@ -1,6 +1,7 @@
 #include "dem/pair_kernel.hpp"
 
 #include "dem/contact.hpp"
+#include "dem/contact_history.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -105,6 +106,49 @@ std::size_t append_within_portable(std::int32_t i, double x, double y, double z,
 
 // A chunk's forces in phase 1, vectorised over the pairs, into per-pair arrays that stay in the L1
 // cache for phase 2's scatter, which runs in list order (the order fixes the sums).
+// A pair's geometry: the overlap, the unit normal from i to j and the velocity of i's contact point
+// relative to j's, v_i - v_j + (R_i w_i + R_j w_j) x n.
+struct PairGeometry {
+  double delta, nx, ny, nz, rvx, rvy, rvz;
+};
+
+template <bool Periodic>
+[[gnu::always_inline]] inline PairGeometry pair_geometry(const Position& a, const Position& b, const Motion& u,
+                                                         const Motion& v, double l) {
+  const double dx = b.x - a.x, dy = b.y - a.y;
+  double dz = b.z - a.z;
+  if constexpr (Periodic) dz = axial_image(dz, l);
+  const double ri = a.r, rj = b.r;
+  const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
+  const double inv_r = 1.0 / r;
+  const double nx = dx * inv_r, ny = dy * inv_r, nz = dz * inv_r;
+  const double ax = ri * u.wx + rj * v.wx, ay = ri * u.wy + rj * v.wy, az = ri * u.wz + rj * v.wz;
+  return {ri + rj - r, nx, ny, nz, u.vx - v.vx + (ay * nz - az * ny), u.vy - v.vy + (az * nx - ax * nz),
+          u.vz - v.vz + (ax * ny - ay * nx)};
+}
+
+[[gnu::always_inline]] inline PairCoefficients pair_coefficients(const PairLaw& law, const Motion& u, const Motion& v) {
+  const int kind = (u.species > 0) + (v.species > 0);
+  return {law.k[kind], law.gamma[kind], law.mu[kind], law.gamma_t[kind], law.k_t[kind]};
+}
+
+// One pair's force and torque arms into its grains' slots: +F and R_i n x F_t on i, -F and R_j n x F_t on j.
+[[gnu::always_inline]] inline void scatter(Slot& si, Slot& sj, double ri, double rj, double fx, double fy, double fz,
+                                           double tx, double ty, double tz) {
+  si.fx += fx;
+  si.fy += fy;
+  si.fz += fz;
+  sj.fx -= fx;
+  sj.fy -= fy;
+  sj.fz -= fz;
+  si.tx += ri * tx;
+  si.ty += ri * ty;
+  si.tz += ri * tz;
+  sj.tx += rj * tx;
+  sj.ty += rj * ty;
+  sj.tz += rj * tz;
+}
+
 template <bool Periodic>
 double pair_forces_portable(const PairLaw& law, const Position* pos, const Motion* mot, const std::int32_t* ti,
                             const std::int32_t* tj, std::size_t n, Slot* slots, std::ptrdiff_t oi,
@@ -121,47 +165,20 @@ double pair_forces_portable(const PairLaw& law, const Position* pos, const Motio
     for (std::size_t m = 0; m < cn; ++m) {
       const Position a = pos[ci[m]], b = pos[cj[m]];
       const Motion u = mot[ci[m]], v = mot[cj[m]];
-      const double dx = b.x - a.x, dy = b.y - a.y;
-      double dz = b.z - a.z;
-      if constexpr (Periodic) dz = axial_image(dz, l);
-      const double ri = a.r, rj = b.r;
-      const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
-      const double delta = ri + rj - r;
-      const double inv_r = 1.0 / r;
-      const double nx = dx * inv_r, ny = dy * inv_r, nz = dz * inv_r;
-      // Velocity of i's contact point relative to j's: v_i - v_j + (R_i w_i + R_j w_j) x n.
-      const double ax = ri * u.wx + rj * v.wx, ay = ri * u.wy + rj * v.wy, az = ri * u.wz + rj * v.wz;
-      const double rvx = u.vx - v.vx + (ay * nz - az * ny);
-      const double rvy = u.vy - v.vy + (az * nx - ax * nz);
-      const double rvz = u.vz - v.vz + (ax * ny - ay * nx);
-      const int kind = (u.species > 0) + (v.species > 0);
-      const PairCoefficients c{law.k[kind], law.gamma[kind], law.mu[kind], law.gamma_t[kind]};
-      const ContactForce f = contact_force(c, delta, nx, ny, nz, rvx, rvy, rvz);
+      const PairGeometry g = pair_geometry<Periodic>(a, b, u, v, l);
+      const PairCoefficients c{pair_coefficients(law, u, v)};
+      const ContactForce f = contact_force(c, g.delta, g.nx, g.ny, g.nz, g.rvx, g.rvy, g.rvz);
       tfx[m] = f.fx;
       tfy[m] = f.fy;
       tfz[m] = f.fz;
       ttx[m] = f.tx;
       tty[m] = f.ty;
       ttz[m] = f.tz;
-      max_overlap = std::max(max_overlap, delta / std::min(ri, rj));
+      max_overlap = std::max(max_overlap, g.delta / std::min(a.r, b.r));
     }
-    for (std::size_t m = 0; m < cn; ++m) {
-      Slot& si = slots[(ci[m] + oi) & mask];
-      Slot& sj = slots[(cj[m] + oj) & mask];
-      const double ri = pos[ci[m]].r, rj = pos[cj[m]].r;
-      si.fx += tfx[m];
-      si.fy += tfy[m];
-      si.fz += tfz[m];
-      sj.fx -= tfx[m];
-      sj.fy -= tfy[m];
-      sj.fz -= tfz[m];
-      si.tx += ri * ttx[m];
-      si.ty += ri * tty[m];
-      si.tz += ri * ttz[m];
-      sj.tx += rj * ttx[m];
-      sj.ty += rj * tty[m];
-      sj.tz += rj * ttz[m];
-    }
+    for (std::size_t m = 0; m < cn; ++m)
+      scatter(slots[(ci[m] + oi) & mask], slots[(cj[m] + oj) & mask], pos[ci[m]].r, pos[cj[m]].r, tfx[m], tfy[m],
+              tfz[m], ttx[m], tty[m], ttz[m]);
   }
   return max_overlap;
 }
@@ -986,5 +1003,51 @@ template std::size_t append_within<Isa::avx2, true>(std::int32_t, double, double
                                                       std::int32_t*, std::int32_t*, std::size_t);
 template void drain<Isa::avx2>(const SumColumns&, Slot*, std::int64_t, bool);
 #endif
+
+
+// The spring of pair (i, j) is its grain of the smaller id's (ContactHistory), as that grain's
+// contact point's displacement from the other's: i's is that or its opposite.
+template <bool Periodic>
+double pair_forces_spring(const PairLaw& law, const SpringStep& spring, const Position* pos, const Motion* mot,
+                          const std::int32_t* ti, const std::int32_t* tj, std::size_t n, Slot* slots, std::ptrdiff_t oi,
+                          std::ptrdiff_t oj, std::ptrdiff_t mask) {
+  double max_overlap = 0;
+  ContactHistory& h = *spring.history;
+  for (std::size_t m = 0; m < n; ++m) {
+    const std::int32_t i = ti[m], j = tj[m];
+    const Position a = pos[i], b = pos[j];
+    const Motion u = mot[i], v = mot[j];
+    const PairGeometry g = pair_geometry<Periodic>(a, b, u, v, law.length);
+    const bool i_owns = spring.id[i] < spring.id[j];
+    const std::int32_t owner = i_owns ? i : j;
+    const std::int64_t partner = spring.id[i_owns ? j : i];
+    ContactHistory::Entry* entry = nullptr;
+    Spring stored;
+    if (spring.commit) {
+      entry = h.claim(owner, partner, spring.step);
+      if (entry) stored = entry->xi;
+    } else if (const Spring* live = h.find(owner, partner, spring.step)) {
+      stored = *live;
+    }
+    const double sign = i_owns ? 1.0 : -1.0;
+    Spring xi{sign * stored.x, sign * stored.y, sign * stored.z};
+    const ContactForce f = spring_contact_force(pair_coefficients(law, u, v), g.delta, g.nx, g.ny, g.nz, g.rvx, g.rvy,
+                                                g.rvz, spring.dt, xi);
+    if (entry) {
+      entry->xi = {sign * xi.x, sign * xi.y, sign * xi.z};
+      entry->step = spring.step;
+    }
+    scatter(slots[(i + oi) & mask], slots[(j + oj) & mask], a.r, b.r, f.fx, f.fy, f.fz, f.tx, f.ty, f.tz);
+    max_overlap = std::max(max_overlap, g.delta / std::min(a.r, b.r));
+  }
+  return max_overlap;
+}
+
+template double pair_forces_spring<false>(const PairLaw&, const SpringStep&, const Position*, const Motion*,
+                                          const std::int32_t*, const std::int32_t*, std::size_t, Slot*, std::ptrdiff_t,
+                                          std::ptrdiff_t, std::ptrdiff_t);
+template double pair_forces_spring<true>(const PairLaw&, const SpringStep&, const Position*, const Motion*,
+                                         const std::int32_t*, const std::int32_t*, std::size_t, Slot*, std::ptrdiff_t,
+                                         std::ptrdiff_t, std::ptrdiff_t);
 
 }  // namespace drumseg::dem::kernel

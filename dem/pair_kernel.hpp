@@ -18,6 +18,10 @@
 #include <cstddef>
 #include <cstdint>
 
+namespace drumseg::dem {
+struct SpringStep;
+}
+
 namespace drumseg::dem::kernel {
 
 struct alignas(32) Position {
@@ -37,6 +41,7 @@ struct alignas(64) Slot {
 // grains' species (Motion::species).
 struct PairLaw {
   double k[3], gamma[3], mu[3], gamma_t[3];
+  double k_t[3];  // the spring law's tangential stiffness (unread by the other laws' kernels)
   double length = 0;  // of the periodic axis
 };
 
@@ -97,6 +102,13 @@ template <Isa isa, bool Periodic>
 double pair_forces(const PairLaw& law, const Position* pos, const Motion* mot, const std::int32_t* ti,
                    const std::int32_t* tj, std::size_t n, Slot* slots, std::ptrdiff_t oi, std::ptrdiff_t oj,
                    std::ptrdiff_t mask);
+
+// pair_forces under the spring law (Tangential::spring): pair by pair in list order, each reading and
+// updating its contact's spring (dem/contact_history.hpp), scalar on any machine.
+template <bool Periodic>
+double pair_forces_spring(const PairLaw& law, const SpringStep& spring, const Position* pos, const Motion* mot,
+                          const std::int32_t* ti, const std::int32_t* tj, std::size_t n, Slot* slots, std::ptrdiff_t oi,
+                          std::ptrdiff_t oj, std::ptrdiff_t mask);
 
 // A list build's gathered neighbourhood of one cell: the candidates' positions, reaches (radius)
 // and indices, and a byte per candidate for the portable kernel's flags.

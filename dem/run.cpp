@@ -218,6 +218,79 @@ void keep_safe_copy(h5::File& run) {
   std::filesystem::rename(safe + ".tmp", safe);
 }
 
+// The spring law's contact history in a checkpoint (/state/spring_*, under that law alone, so the
+// other laws' checkpoints are as before): the live pair springs, one row each (the owner by its index
+// in /state's order, the partner's id, the step that last used it, the spring), and every grain's
+// springs against the cylinder and the two caps, nine values a grain.
+void write_history(h5::File& f, const Engine& e) {
+  const std::vector<ContactHistory::Row> rows = e.history().rows(e.step_count());
+  std::vector<std::int64_t> owner, partner, step;
+  std::vector<double> xi;
+  for (const ContactHistory::Row& r : rows) {
+    owner.push_back(r.owner);
+    partner.push_back(r.partner);
+    step.push_back(r.step);
+    xi.insert(xi.end(), {r.xi.x, r.xi.y, r.xi.z});
+  }
+  std::vector<double> walls;
+  for (std::size_t g = 0; g < e.particles().size(); ++g) {
+    const ContactHistory::WallSprings& w = e.history().walls(g);
+    for (const Spring& s : {w.cylinder, w.low, w.high}) walls.insert(walls.end(), {s.x, s.y, s.z});
+  }
+  f.set_attr("/state", "spring_rows", static_cast<std::int64_t>(rows.size()));
+  if (!rows.empty()) {
+    f.write("/state/spring_owner", owner);
+    f.write("/state/spring_partner", partner);
+    f.write("/state/spring_step", step);
+    f.write("/state/spring_xi", xi);
+  }
+  f.write("/state/wall_springs", walls);
+}
+
+// A checkpoint's contact history for n grains (write_history), set in the engine before its restore.
+void read_history(const h5::File& f, Engine& e, std::size_t n) {
+  if (!f.has_attr("/state", "spring_rows"))
+    throw RunError(f.path() + ": the checkpoint holds no contact history, which contact.tangential = \"spring\" needs",
+                   exit_bad_input);
+  const std::size_t count = static_cast<std::size_t>(f.attr_int("/state", "spring_rows"));
+  std::vector<std::int64_t> owner, partner, step;
+  std::vector<double> xi;
+  if (count > 0) {
+    owner = f.read<std::int64_t>("/state/spring_owner");
+    partner = f.read<std::int64_t>("/state/spring_partner");
+    step = f.read<std::int64_t>("/state/spring_step");
+    xi = f.read<double>("/state/spring_xi");
+  }
+  const std::vector<double> walls = f.read<double>("/state/wall_springs");
+  if (owner.size() != count || partner.size() != count || step.size() != count || xi.size() != 3 * count ||
+      walls.size() != 9 * n)
+    throw RunError(f.path() + ": /state/spring_* and /state/wall_springs do not match their counts", exit_bad_input);
+  std::vector<ContactHistory::Row> rows(count);
+  for (std::size_t k = 0; k < count; ++k) rows[k] = {owner[k], partner[k], step[k], {xi[3 * k], xi[3 * k + 1], xi[3 * k + 2]}};
+  std::vector<ContactHistory::WallSprings> held(n);
+  for (std::size_t g = 0; g < n; ++g) {
+    const double* w = walls.data() + 9 * g;
+    held[g] = {{w[0], w[1], w[2]}, {w[3], w[4], w[5]}, {w[6], w[7], w[8]}};
+  }
+  ContactHistory h;
+  try {
+    h.assign(n, rows, std::move(held));
+  } catch (const std::invalid_argument& err) {
+    throw RunError(f.path() + ": " + err.what(), exit_bad_input);
+  }
+  e.set_history(std::move(h));
+}
+
+Particles load_particles(const h5::File& f, const Engine& engine);
+
+// The engine restored from a checkpoint's state; false as Engine::restore.
+bool restore_engine(const h5::File& c, Engine& engine) {
+  Particles p = load_particles(c, engine);
+  if (engine.config().table.spring) read_history(c, engine, p.size());
+  return engine.restore(std::move(p), c.read<double>("/state/ref_x"), c.read<double>("/state/ref_y"),
+                        c.read<double>("/state/ref_z"), c.attr_int("/state", "step"));
+}
+
 void write_checkpoint(h5::File& run, const Engine& e, const Scene& scene, const Progress& pr) {
   keep_safe_copy(run);
   const std::string run_file = run.path();
@@ -235,6 +308,7 @@ void write_checkpoint(h5::File& run, const Engine& e, const Scene& scene, const 
     f.write("/state/species", p.species);
     f.write("/state/id", p.id);
     f.write("/state/label", p.label);
+    if (e.config().table.spring) write_history(f, e);
     f.set_attr("/state", "format", checkpoint_format);
     f.set_attr("/state", "step", e.step_count());
     f.set_attr("/state", "frames", pr.frames);
@@ -362,8 +436,7 @@ h5::File resume_run_file(const std::string& run_file, const Scene& scene, Engine
   pr.snapshots = c.attr_int("/state", "snapshots");
   pr.labelled = c.attr_int("/state", "labelled") != 0;
   pr.settling = c.attr_int("/state", "settling") != 0;
-  if (!engine.restore(load_particles(c, engine), c.read<double>("/state/ref_x"), c.read<double>("/state/ref_y"),
-                      c.read<double>("/state/ref_z"), c.attr_int("/state", "step")))
+  if (!restore_engine(c, engine))
     log << "drumseg run: " << ck
         << ": its grains are not in this version's list order (another version wrote it): sorted again, the run "
            "goes on, but not bitwise as if never stopped\n";
@@ -441,8 +514,7 @@ Restored restore_checkpoint(const std::string& checkpoint_file) {
     throw RunError(checkpoint_file + ": unknown checkpoint format", exit_bad_input);
   Restored r{parse_scene(c.read_string("/state/scene"), {}, checkpoint_file), nullptr};
   r.engine = std::make_unique<Engine>(engine_config(r.scene));
-  r.engine->restore(load_particles(c, *r.engine), c.read<double>("/state/ref_x"), c.read<double>("/state/ref_y"),
-                    c.read<double>("/state/ref_z"), c.attr_int("/state", "step"));
+  restore_engine(c, *r.engine);
   r.engine->set_omega(2 * std::numbers::pi * r.scene.drum.rotation_rate);
   return r;
 }

@@ -27,6 +27,9 @@ struct Field {
   std::string_view section;  // empty for top-level keys
   std::string_view key;
   Ref (*ref)(Scene&);
+  // Keys of the spring law alone: absent from a scene's text and attributes under the other laws,
+  // whose run files are as before the law existed.
+  bool spring_only = false;
 };
 
 #define DRUMSEG_FIELD(sec, member) \
@@ -54,6 +57,8 @@ const Field kFields[] = {
     DRUMSEG_FIELD(contact, gamma_t),
     DRUMSEG_FIELD(contact, restitution),
     DRUMSEG_FIELD(contact, tangential),
+    Field{"contact", "spring_stiffness_ratio", [](Scene& s) -> Ref { return &s.contact.spring_stiffness_ratio; }, true},
+    Field{"contact", "spring_damping_ratio", [](Scene& s) -> Ref { return &s.contact.spring_damping_ratio; }, true},
     DRUMSEG_FIELD(friction, SS),
     DRUMSEG_FIELD(friction, LL),
     DRUMSEG_FIELD(friction, SL),
@@ -88,6 +93,14 @@ constexpr std::string_view kSections[] = {"drum", "grains", "contact",   "fricti
 
 std::string path_of(const Field& f) {
   return f.section.empty() ? std::string(f.key) : std::string(f.section) + "." + std::string(f.key);
+}
+
+// The keys a scene shows (to_toml, scene_keys): the spring law's only under it.
+std::vector<const Field*> shown_fields(const Scene& scene) {
+  std::vector<const Field*> out;
+  for (const Field& f : kFields)
+    if (!f.spring_only || scene.contact.tangential == Tangential::spring) out.push_back(&f);
+  return out;
 }
 
 const Field* find_field(std::string_view section, std::string_view key) {
@@ -144,7 +157,7 @@ struct EnumNames<Scaling> {
 };
 template <>
 struct EnumNames<Tangential> {
-  static constexpr Tangential values[] = {Tangential::implicit, Tangential::explicit_};
+  static constexpr Tangential values[] = {Tangential::implicit, Tangential::explicit_, Tangential::spring};
 };
 template <>
 struct EnumNames<Axis> {
@@ -353,6 +366,17 @@ void validate(const Scene& s, const Reporter& rep) {
   require(c.gamma_t >= 0, rep, "contact.gamma_t", ">= 0", c.gamma_t);
   require(c.restitution > 0 && c.restitution <= 1, rep, "contact.restitution", "> 0 and <= 1",
           c.restitution);
+  require(c.spring_stiffness_ratio > 0 && c.spring_stiffness_ratio <= 10, rep, "contact.spring_stiffness_ratio",
+          "> 0 and <= 10", c.spring_stiffness_ratio);
+  require(c.spring_damping_ratio >= 0 && c.spring_damping_ratio <= 10, rep, "contact.spring_damping_ratio",
+          ">= 0 and <= 10", c.spring_damping_ratio);
+  const ContactSpec defaults;
+  if (c.tangential != Tangential::spring) {
+    if (c.spring_stiffness_ratio != defaults.spring_stiffness_ratio)
+      rep.fail("contact.spring_stiffness_ratio", "applies only with contact.tangential = \"spring\"");
+    if (c.spring_damping_ratio != defaults.spring_damping_ratio)
+      rep.fail("contact.spring_damping_ratio", "applies only with contact.tangential = \"spring\"");
+  }
 
   const std::pair<const char*, double> mus[] = {{"friction.SS", f.SS}, {"friction.LL", f.LL},
                                                 {"friction.SL", f.SL}, {"friction.SW", f.SW},
@@ -458,16 +482,17 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
 std::vector<std::pair<std::string, std::string>> scene_keys(const Scene& scene) {
   Scene copy = scene;  // Field::ref hands out mutable pointers; read them from a copy
   std::vector<std::pair<std::string, std::string>> keys;
-  for (const Field& f : kFields) keys.emplace_back(path_of(f), literal(f.ref(copy)));
+  for (const Field* f : shown_fields(scene)) keys.emplace_back(path_of(*f), literal(f->ref(copy)));
   return keys;
 }
 
 std::string to_toml(const Scene& scene) {
   std::string out;
   std::string_view section;
+  const auto fields = shown_fields(scene);
   auto keys = scene_keys(scene);
   for (std::size_t i = 0; i < keys.size(); ++i) {
-    const Field& f = kFields[i];
+    const Field& f = *fields[i];
     if (f.section != section) {
       section = f.section;
       out += "\n[" + std::string(section) + "]\n";
@@ -490,6 +515,7 @@ const char* name(Tangential t) {
   switch (t) {
     case Tangential::implicit: return "implicit";
     case Tangential::explicit_: return "explicit";
+    case Tangential::spring: return "spring";
   }
   return "?";
 }

@@ -27,6 +27,7 @@ enum class Scaling {
 enum class Tangential {
   implicit,  // backward Euler on the pair's sliding mode: gamma_t / (1 + gamma_t dt / m_t)
   explicit_, // the printed law evaluated explicitly (chatters when gamma_t dt / m_t > 2)
+  spring,    // not the paper's law: a tangential spring with a Coulomb cap and per-contact history
 };
 
 enum class Axis { caps, periodic };
@@ -58,6 +59,10 @@ struct ContactSpec {
   double gamma_t = 6.0;       // kg/s
   double restitution = 0.9;   // exact_restitution only
   Tangential tangential = Tangential::implicit;
+  // tangential = spring only (docs/physics.md): k_t / k and gamma_t^s / gamma per pair. 2/7 gives the
+  // stuck contact's tangential mode (mass 2/7 m_eff) the normal mode's frequency and damping ratio.
+  double spring_stiffness_ratio = 2.0 / 7.0;
+  double spring_damping_ratio = 2.0 / 7.0;
 };
 
 struct FrictionSpec {

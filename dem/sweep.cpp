@@ -11,6 +11,8 @@
 #include <atomic>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
+#include <string>
 #include <type_traits>
 #include <vector>
 
@@ -305,8 +307,8 @@ Travel kick_drift_range(const GrainArrays a, double* __restrict x, double* __res
 
 // One block of the pair list.
 template <bool Periodic, class Reach, class ChunkDone>
-void Engine::block_forces(int b, const SlotMap& map, const kernel::PairLaw& law, bool refresh_near, Reach&& reach,
-                          ChunkDone&& chunk_done) {
+void Engine::block_forces(int b, const SlotMap& map, const kernel::PairLaw& law, const SpringStep* spring,
+                          bool refresh_near, Reach&& reach, ChunkDone&& chunk_done) {
   constexpr kernel::Isa isa = kernel::native;
   const kernel::Position* pos = pos_.data();
   const kernel::Motion* mot = mot_.data();
@@ -370,8 +372,10 @@ void Engine::block_forces(int b, const SlotMap& map, const kernel::PairLaw& law,
     reach(blk.split ? static_cast<std::int32_t>(p_.size()) : near_i[std::min(m, c0 + cn + chunk) - 1] + blk.ahead + 1);
     const std::size_t k = kernel::close_pairs<isa, Periodic>(near_i + c0, near_j + c0, cn, 0.0, pos, law.length, ti, tj);
     n += k;
-    max_overlap =
-        std::max(max_overlap, kernel::pair_forces<isa, Periodic>(law, pos, mot, ti, tj, k, slots, oi, oj, mask));
+    max_overlap = std::max(max_overlap, spring ? kernel::pair_forces_spring<Periodic>(law, *spring, pos, mot, ti, tj, k,
+                                                                                      slots, oi, oj, mask)
+                                               : kernel::pair_forces<isa, Periodic>(law, pos, mot, ti, tj, k, slots, oi,
+                                                                                    oj, mask));
     if (!blk.split && c0 + cn < m) chunk_done(near_i[c0 + cn] - blk.behind);
   }
   block_contacts_[b] = static_cast<std::int64_t>(n);
@@ -387,6 +391,7 @@ kernel::PairLaw Engine::pair_law() const {
     law.gamma[kind] = by_kind[kind].gamma;
     law.mu[kind] = by_kind[kind].mu;
     law.gamma_t[kind] = by_kind[kind].gamma_t;
+    law.k_t[kind] = by_kind[kind].k_t;
   }
   law.length = cfg_.drum_length;
   return law;
@@ -473,6 +478,10 @@ private:
   // the pass is done.
   void sweep_blocks();
   bool between_steps(std::int64_t parity);
+  // The spring law's state for this step's evaluation (nullptr under the other laws): a step's
+  // (its stamp the step it closes) or, in a pass of forces alone, the current state's.
+  const SpringStep* spring_step();
+  WallTally spring_walls(std::int64_t i0, std::int64_t count);
 
   Engine& e_;
   Pass& pass_;
@@ -548,6 +557,7 @@ private:
   // (write_back), they are copied here while that thread's first block reads them too (fetched
   // while they are still modified there, they would move away from it).
   std::size_t ahead_clear_ = 0;  // the next run of `clears` to fetch
+  SpringStep spring_{};
 };
 
 template <bool Periodic>
@@ -709,7 +719,9 @@ void Engine::Sweep<Periodic>::close_piece_of(std::int64_t i0, std::int64_t i1) {
   const auto rim_lo = std::lower_bound(e_.rim_.begin(), e_.rim_.end(), i0);
   const auto rim_hi = std::lower_bound(rim_lo, e_.rim_.end(), i1);
   const WallTally c =
-      add_cylinder(columns_, sums_, pass_.w, e_.rim_.data() + (rim_lo - e_.rim_.begin()), rim_hi - rim_lo, i0, rim_);
+      spring_step() ? spring_walls(i0, count)
+                    : add_cylinder(columns_, sums_, pass_.w, e_.rim_.data() + (rim_lo - e_.rim_.begin()),
+                                   rim_hi - rim_lo, i0, rim_);
   contacts_ += c.contacts;
   max_overlap_ = std::max(max_overlap_, c.max_overlap);
   const GrainArrays& a = pass_.a;
@@ -742,6 +754,11 @@ void Engine::Sweep<Periodic>::closing(const PieceGrains& g, std::int64_t i0, std
 template <bool Periodic>
 template <bool K, bool D>
 void Engine::Sweep<Periodic>::by_layers(const PieceGrains& g, std::int64_t i0, std::int64_t i1) {
+  // The spring law's walls, caps included, are in the sums already (spring_walls).
+  if (spring_step()) {
+    closing<K, D, false>(g, i0, i0, i1);
+    return;
+  }
   closing<K, D, true>(g, i0, i0, std::min(i1, pass_.cap_lo));
   closing<K, D, false>(g, i0, std::max(i0, pass_.cap_lo), std::min(i1, pass_.cap_hi));
   closing<K, D, true>(g, i0, std::max(i0, pass_.cap_hi), i1);
@@ -824,7 +841,7 @@ void Engine::Sweep<Periodic>::sweep_blocks() {
     lag_ = map_[b].quarter > 0 ? std::min<std::int64_t>(settle_grains, map_[b].quarter) : settle_grains;
     ahead_clear_ = 0;
     while (ahead_clear_ < clears_.size() && clears_[ahead_clear_].block != b) ++ahead_clear_;
-    e_.block_forces<Periodic>(b, map_[b], pass_.law, refresh_, [&](std::int32_t up) { reach(up); },
+    e_.block_forces<Periodic>(b, map_[b], pass_.law, spring_step(), refresh_, [&](std::int32_t up) { reach(up); },
                               [&](std::int32_t up) { chunk_done(up); });
     if (exported_[b]) pass_.stamps[b].step.store(seq_, std::memory_order_release);
     ran_[b] = true;
@@ -850,6 +867,47 @@ void Engine::Sweep<Periodic>::sweep_blocks() {
       contacts_ += e_.block_contacts_[b];
       max_overlap_ = std::max(max_overlap_, e_.block_overlap_[b]);
     }
+}
+
+template <bool Periodic>
+const SpringStep* Engine::Sweep<Periodic>::spring_step() {
+  if (!e_.cfg_.table.spring) return nullptr;
+  const bool commit = now_ != Close::none;
+  spring_ = {&e_.history_, e_.p_.id.data(), e_.step_ + taken_ + (commit ? 1 : 0), commit ? e_.dt() : 0.0, commit};
+  return &spring_;
+}
+
+// The spring law's walls for grains [i0, i0 + count) of the piece: the cylinder's and the caps' forces
+// with each grain's springs against them (ContactHistory::WallSprings), added into the sums.
+template <bool Periodic>
+WallTally Engine::Sweep<Periodic>::spring_walls(std::int64_t i0, std::int64_t count) {
+  const SpringStep& st = *spring_step();
+  const Walls& w = pass_.w;
+  const Piece& c = columns_;
+  WallTally t;
+  for (std::int64_t k = 0; k < count; ++k) {
+    ContactHistory::WallSprings& held = st.history->walls(static_cast<std::size_t>(i0 + k));
+    const bool large = c.s[k] > 0;
+    const double r = c.r[k];
+    const auto add = [&](const WallContact& at, const PairCoefficients& coefficients, Spring& xi) {
+      Spring s = xi;
+      const WallForce f = spring_wall_force(coefficients, at, r, c.vx[k], c.vy[k], c.vz[k], c.wx[k], c.wy[k], c.wz[k],
+                                            st.dt, s);
+      if (st.commit) xi = s;
+      sums_.fx[k] += f.fx;
+      sums_.fy[k] += f.fy;
+      sums_.fz[k] += f.fz;
+      sums_.tx[k] += f.tx;
+      sums_.ty[k] += f.ty;
+      sums_.tz[k] += f.tz;
+      t.contacts += at.delta > 0;
+      t.max_overlap = std::max(t.max_overlap, at.delta / r);
+    };
+    add(w.cylinder.contact(c.x[k], c.y[k], c.z[k], r), w.cylinder.coefficients(large), held.cylinder);
+    add(w.low.contact(c.x[k], c.y[k], c.z[k], r), w.low.coefficients(large), held.low);
+    add(w.high.contact(c.x[k], c.y[k], c.z[k], r), w.high.coefficients(large), held.high);
+  }
+  return t;
 }
 
 // The step's sums from every thread (one barrier), and what advance() does between two steps, alike
@@ -972,6 +1030,9 @@ void Engine::forces_and_close(Close close, Run& run) {
 #pragma omp master
     sweep.publish(run);
   }
+  if (cfg_.table.spring && history_.overflowed())
+    throw std::runtime_error("contact history: a grain touches more than " + std::to_string(ContactHistory::capacity) +
+                             " grains of greater id at once (dem/contact_history.hpp's capacity)");
 }
 
 void Engine::kick_and_drift(Run& run) {

@@ -31,7 +31,7 @@ struct WallCoefficients {
   PairCoefficients of[species_count];
   [[gnu::always_inline]] PairCoefficients coefficients(bool large) const {
     return {large ? of[1].k : of[0].k, large ? of[1].gamma : of[0].gamma, large ? of[1].mu : of[0].mu,
-            large ? of[1].gamma_t : of[0].gamma_t};
+            large ? of[1].gamma_t : of[0].gamma_t, large ? of[1].k_t : of[0].k_t};
   }
 };
 
@@ -72,14 +72,32 @@ struct WallForce {
 // The force of a wall on a grain of radius r with velocity v and spin w, from their contact k and
 // the coefficients c: zero where it does not touch (delta <= 0). Always inlined: a call inside the
 // per-grain loops stops them vectorising.
+// The velocity of the grain's contact point relative to the wall's surface: v + r w x n - u.
+[[gnu::always_inline]] inline Vec3 contact_velocity(const WallContact& k, double r, double vx, double vy, double vz,
+                                                    double wx, double wy, double wz) {
+  return {vx + r * (wy * k.nz - wz * k.ny) - k.ux, vy + r * (wz * k.nx - wx * k.nz) - k.uy,
+          vz + r * (wx * k.ny - wy * k.nx)};
+}
+
 [[gnu::always_inline]] inline WallForce wall_force(const PairCoefficients& c, const WallContact& k, double r, double vx,
                                                    double vy, double vz, double wx, double wy, double wz) {
-  const double rvx = vx + r * (wy * k.nz - wz * k.ny) - k.ux;
-  const double rvy = vy + r * (wz * k.nx - wx * k.nz) - k.uy;
-  const double rvz = vz + r * (wx * k.ny - wy * k.nx);
-  const ContactForce f = contact_force(c, k.delta, k.nx, k.ny, k.nz, rvx, rvy, rvz);
+  const Vec3 rv = contact_velocity(k, r, vx, vy, vz, wx, wy, wz);
+  const ContactForce f = contact_force(c, k.delta, k.nx, k.ny, k.nz, rv.x, rv.y, rv.z);
   const double on = k.delta > 0 ? 1.0 : 0.0;
   return {on * f.fx, on * f.fy, on * f.fz, on * r * f.tx, on * r * f.ty, on * r * f.tz};
+}
+
+// The spring law's wall force (spring_contact_force), with the grain's spring against this wall xi,
+// stretched over dt: where the grain does not touch, no force, and the spring is begun again (zero).
+inline WallForce spring_wall_force(const PairCoefficients& c, const WallContact& k, double r, double vx, double vy,
+                                   double vz, double wx, double wy, double wz, double dt, Spring& xi) {
+  if (!(k.delta > 0)) {
+    xi = {};
+    return {0, 0, 0, 0, 0, 0};
+  }
+  const Vec3 rv = contact_velocity(k, r, vx, vy, vz, wx, wy, wz);
+  const ContactForce f = spring_contact_force(c, k.delta, k.nx, k.ny, k.nz, rv.x, rv.y, rv.z, dt, xi);
+  return {f.fx, f.fy, f.fz, r * f.tx, r * f.ty, r * f.tz};
 }
 
 }  // namespace drumseg::dem

@@ -9,7 +9,10 @@
 
 #include <omp.h>
 
+#include <array>
 #include <cmath>
+#include <map>
+#include <vector>
 #include <limits>
 #include <numbers>
 
@@ -85,7 +88,8 @@ TEST_P(Plane, InclineRollsBelowTheFrictionAngleAndSlipsAbove) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(BothTangentialModes, Plane, ::testing::Values(Tangential::implicit, Tangential::explicit_));
+INSTANTIATE_TEST_SUITE_P(TangentialLaws, Plane,
+                         ::testing::Values(Tangential::implicit, Tangential::explicit_, Tangential::spring));
 
 // The small closed drum of the energy tests: 270 grains.
 Scene settled_scene() {
@@ -211,6 +215,147 @@ TEST(Energy, ErrorConvergesAtSecondOrder) {
   const double slope = (n * sxy - sx * sy) / (n * sxx - sx * sx);
   EXPECT_GT(slope, 1.6);
   EXPECT_LT(slope, 2.4);
+}
+
+// The sphere-wall contact's sliding mode: mass m_t = (2/7) m (a wall's m_eff is the grain's mass),
+// on the spring law's k_t and gamma_t^s.
+struct SlidingMode {
+  double m_t, k_t, gamma_t, omega, zeta;
+};
+SlidingMode sliding_mode(const PlaneSetup& p) {
+  const PairCoefficients& c = p.engine.config().table.cap[small];
+  const double m_t = 2.0 / 7.0 * p.mass;
+  return {m_t, c.k_t, c.gamma_t, std::sqrt(c.k_t / m_t), c.gamma_t / (2 * std::sqrt(c.k_t * m_t))};
+}
+
+TEST(Spring, ARollingSpheresContactSticksWhereTheHistoryFreeLawCreeps) {
+  // A sphere rolling down a 30 degree incline needs the friction F = (2/7) m g sin(theta), below
+  // mu m g cos(theta): the contact point should be at rest. The spring holds F at k_t xi = F with
+  // the sliding velocity v_s = v_x - R w_y zero; the history-free law can only make F from
+  // gamma_t' v_s, so its contact creeps at v_s = F / gamma_t'.
+  const double theta = 30.0 * std::numbers::pi / 180, mu = 0.5;
+  const std::int64_t steps = 4000;
+  PlaneSetup spring = grain_on_plane(Tangential::spring, mu, theta);
+  PlaneSetup paper = grain_on_plane(Tangential::implicit, mu, theta);
+  for (std::int64_t s = 0; s < steps; ++s) {
+    spring.engine.step();
+    paper.engine.step();
+  }
+  const double drive = 2.0 / 7.0 * spring.mass * g * std::sin(theta);
+  const auto slip = [](const PlaneSetup& p) {
+    const Particles& q = p.engine.particles();
+    return q.vx[0] - p.radius * q.wy[0];
+  };
+  // The history-free law: the creep is F / gamma_t' to the rounding of the steady state (1e-9).
+  const double gamma_applied = paper.engine.config().table.cap[small].gamma_t;
+  EXPECT_NEAR(slip(paper), drive / gamma_applied, 1e-9 * drive / gamma_applied);
+  // The spring: the contact began at rest with the spring unstretched, so the tangential mode rings
+  // with a slip amplitude of at most omega F / k_t, decaying as exp(-zeta omega t) (zeta = 0.034 at
+  // the default damping ratio): after 4,000 steps (~65 periods) that bound is 1e-6 of it; the test
+  // allows that bound, 4 orders of magnitude below the creep.
+  const SlidingMode mode = sliding_mode(spring);
+  const double ring = mode.omega * drive / mode.k_t * std::exp(-mode.zeta * mode.omega * steps * spring.dt);
+  EXPECT_LT(std::abs(slip(spring)), ring);
+  EXPECT_LT(ring, 1e-3 * drive / gamma_applied);
+  // The spring balances the drive: k_t |xi| = F (to the ring's share of the force, and the dashpot's).
+  const Spring xi = spring.engine.history().walls(0).low;
+  EXPECT_NEAR(mode.k_t * std::hypot(xi.x, xi.y, xi.z), drive, 1e-4 * drive);
+}
+
+TEST(Spring, AStuckContactOscillatesAtTheTangentialSpringsFrequency) {
+  // A sphere at rest on a flat wall, given a small sideways speed v0: its contact point, held by the
+  // spring (k_t v0 / omega stays far below mu m g), oscillates as the sliding mode m_t on k_t damped by
+  // gamma_t^s: v_s(t) ~ exp(-zeta omega t) cos(omega_d t), omega_d = omega sqrt(1 - zeta^2). The period
+  // from the zero crossings of v_s over 10 periods, each located by linear interpolation. Velocity
+  // Verlet's phase error at omega dt (~0.1 here) is (omega dt)^2 / 24 ~ 5e-4 of the period; the
+  // interpolation's error over the 10 periods is smaller; 2e-3 allows both.
+  const double mu = 0.5, v0 = 2e-4;
+  PlaneSetup p = grain_on_plane(Tangential::spring, mu, 0.0);
+  const SlidingMode mode = sliding_mode(p);
+  ASSERT_LT(v0 * std::sqrt(mode.k_t * mode.m_t), 0.1 * mu * p.mass * g);
+  Particles& q = p.engine.particles();
+  q.vx[0] = v0;
+  std::vector<double> crossings;
+  double before = v0;
+  for (std::int64_t s = 1; crossings.size() < 21; ++s) {
+    p.engine.step();
+    const double now = q.vx[0] - p.radius * q.wy[0];
+    if ((before > 0) != (now > 0)) crossings.push_back((s - 1 + before / (before - now)) * p.dt);
+    before = now;
+    ASSERT_LT(s, 100000) << "no oscillation";
+  }
+  const double period = (crossings[20] - crossings[0]) / 10;
+  const double expected = 2 * std::numbers::pi / (mode.omega * std::sqrt(1 - mode.zeta * mode.zeta));
+  EXPECT_NEAR(period, expected, 2e-3 * expected);
+}
+
+// A spring drum: settled_scene's 270 grains under the spring law, poured and run for `steps`.
+Engine spring_drum(std::int64_t steps) {
+  omp_set_num_threads(1);
+  Scene s = settled_scene();
+  s.contact.tangential = Tangential::spring;
+  Engine e(engine_config(s));
+  insert_grains(e, s);
+  e.advance(steps);
+  return e;
+}
+
+// The live pair springs by (owner id, partner id).
+std::map<std::pair<std::int64_t, std::int64_t>, std::array<double, 3>> springs_by_id(const Engine& e) {
+  std::map<std::pair<std::int64_t, std::int64_t>, std::array<double, 3>> out;
+  for (const ContactHistory::Row& r : e.history().rows(e.step_count()))
+    out[{e.particles().id[static_cast<std::size_t>(r.owner)], r.partner}] = {r.xi.x, r.xi.y, r.xi.z};
+  return out;
+}
+
+TEST(Spring, TheSpringsFollowTheGrainsThroughAListRebuild) {
+  // A rebuild re-sorts the grains by cell: each spring must stay with its two grains (by id), bitwise.
+  Engine e = spring_drum(3000);
+  const auto before = springs_by_id(e);
+  const std::vector<std::int64_t> order = e.particles().id;
+  std::vector<std::array<double, 3>> walls;
+  for (std::size_t g = 0; g < order.size(); ++g) {
+    const ContactHistory::WallSprings& w = e.history().walls(g);
+    walls.push_back({w.cylinder.x, w.cylinder.y, w.low.z});
+  }
+  e.rebuild();
+  ASSERT_NE(e.particles().id, order) << "the rebuild did not reorder the grains: no test of the history's sort";
+  ASSERT_GT(before.size(), 100u);
+  EXPECT_EQ(springs_by_id(e), before);
+  std::map<std::int64_t, std::array<double, 3>> walls_by_id;
+  for (std::size_t g = 0; g < order.size(); ++g) walls_by_id[order[g]] = walls[g];
+  for (std::size_t g = 0; g < order.size(); ++g) {
+    const ContactHistory::WallSprings& w = e.history().walls(g);
+    EXPECT_EQ(walls_by_id[e.particles().id[g]], (std::array<double, 3>{w.cylinder.x, w.cylinder.y, w.low.z})) << g;
+  }
+}
+
+TEST(Spring, ARestoredStateWithItsHistoryGoesOnBitwise) {
+  // A state taken as a checkpoint takes it (the particles, the build's positions, the live springs as
+  // rows and the wall springs) and restored in a new engine runs on bitwise as the first one; the same
+  // restore with the history dropped does not.
+  Engine a = spring_drum(2000);
+  const auto copy = [&](bool with_history) {
+    Engine b(a.config());
+    ContactHistory h;
+    std::vector<ContactHistory::WallSprings> walls(a.particles().size());
+    if (with_history)
+      for (std::size_t g = 0; g < walls.size(); ++g) walls[g] = a.history().walls(g);
+    const std::size_t n = walls.size();
+    h.assign(n, with_history ? a.history().rows(a.step_count()) : std::vector<ContactHistory::Row>{},
+             std::move(walls));
+    b.set_history(std::move(h));
+    EXPECT_TRUE(b.restore(a.particles(), a.reference_x(), a.reference_y(), a.reference_z(), a.step_count()));
+    return b;
+  };
+  Engine b = copy(true), c = copy(false);
+  a.advance(500);
+  b.advance(500);
+  c.advance(500);
+  EXPECT_EQ(a.particles().x, b.particles().x);
+  EXPECT_EQ(a.particles().vy, b.particles().vy);
+  EXPECT_EQ(a.particles().wz, b.particles().wz);
+  EXPECT_NE(a.particles().vy, c.particles().vy);
 }
 
 }  // namespace

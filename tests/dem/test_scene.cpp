@@ -230,6 +230,12 @@ const BadScene kBadScenes[] = {
     {"sample_interval", "[output]\nsample_interval = 0\n", "output.sample_interval: must be > 0"},
     {"gravity_negative", "[drum]\ngravity = -9.81\n", "drum.gravity: must be >= 0"},
     {"nested_unknown", "[drum.extra]\nx = 1\n", "drum.extra: unknown key"},
+    {"spring_stiffness_zero", "[contact]\ntangential = \"spring\"\nspring_stiffness_ratio = 0\n",
+     "contact.spring_stiffness_ratio: must be > 0 and <= 10"},
+    {"spring_damping_negative", "[contact]\ntangential = \"spring\"\nspring_damping_ratio = -0.1\n",
+     "contact.spring_damping_ratio: must be >= 0 and <= 10"},
+    {"spring_key_without_spring", "[contact]\nspring_stiffness_ratio = 0.5\n",
+     "contact.spring_stiffness_ratio: applies only with contact.tangential = \"spring\""},
 };
 
 INSTANTIATE_TEST_SUITE_P(Cases, BadSceneTest, ::testing::ValuesIn(kBadScenes),
@@ -238,6 +244,17 @@ INSTANTIATE_TEST_SUITE_P(Cases, BadSceneTest, ::testing::ValuesIn(kBadScenes),
 TEST(Scene, SyntaxErrorGivesLineAndColumn) {
   std::string e = error_of("seed = 1\n\n[drum]\nradius = 0.1 0.2\n", {}, "x.toml");
   EXPECT_EQ(e.rfind("x.toml:4:", 0), 0u) << e;
+}
+
+TEST(Scene, TheSpringLawsKeysShowUnderItAlone) {
+  // Under the other laws a scene's text and keys are as before the spring law existed (their run
+  // files stay bitwise the same); under it, its two keys round-trip.
+  const auto has = [](const std::string& toml) { return toml.find("spring_stiffness_ratio") != std::string::npos; };
+  EXPECT_FALSE(has(to_toml(parse_scene("", {}, "a.toml"))));
+  const Scene spring = parse_scene("[contact]\ntangential = \"spring\"\nspring_stiffness_ratio = 0.5\n", {}, "b.toml");
+  EXPECT_TRUE(has(to_toml(spring)));
+  EXPECT_EQ(parse_scene(to_toml(spring), {}, "c.toml").contact.spring_stiffness_ratio, 0.5);
+  EXPECT_EQ(spring.contact.spring_damping_ratio, 2.0 / 7.0);
 }
 
 }  // namespace

@@ -14,6 +14,7 @@ expect_error 2 "drum.radius" "$drumseg" run "$work/typed.toml" -o "$work/x.h5"
 printf '[drum\nradius = 1\n' > "$work/syntax.toml"
 expect_error 2 "syntax.toml" "$drumseg" run "$work/syntax.toml" -o "$work/x.h5"
 expect_error 2 "friction.SS" "$drumseg" contacts "$tiny" --set friction.SS=-0.1
+expect_error 2 "contact.spring_stiffness_ratio" "$drumseg" run "$tiny" -o "$work/x.h5" --set contact.tangential=spring --set contact.spring_stiffness_ratio=-1
 # Resuming with a changed physical key is refused with the key named.
 "$drumseg" run "$tiny" -o "$work/ok.h5" --set time.rotations=0.05 2>/dev/null
 expect_error 2 "friction.SS" "$drumseg" run "$tiny" -o "$work/ok.h5" --set friction.SS=0.9 --resume
