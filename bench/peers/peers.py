@@ -32,21 +32,28 @@ def coeffs(contacts, state, outdir):
     # The scene as input variables: the inputs take nothing else from the scene.
     common = "".join(f"variable {k} string {v!r}\n" for k, v in (
         ("dt", st["dt"]), ("R", R), ("L", L), ("omega", omega), ("g", sc["gravity"]), ("skin", sc["skin"])))
-    if c["tangential"] != "explicit":
+    if c["tangential"] not in ("explicit", "spring"):
         sys.exit("peers.py: the peers' laws have no implicit tangential treatment; use contact.tangential = explicit")
     p = c["pairs"]
+
+    # LAMMPS's tangential damping is x times the normal dashpot: x = gamma_t / gamma (for the spring
+    # law, gamma_t^s / gamma, its contact.spring_damping_ratio); the spring law is linear_history k_t x mu.
+    def tangential(q):
+        x = q['gamma_t_applied'] / q['gamma']
+        if c["tangential"] == "spring":
+            return f"tangential linear_history {q['k_t']!r} {x!r} {q['mu']!r}"
+        return f"tangential linear_nohistory {x!r} {q['mu']!r}"
+
     with open(os.path.join(outdir, "coeffs_lammps.in"), "w") as f:
         f.write("# drumseg pair table (drumseg contacts --json); LAMMPS granular, types 1 = small, 2 = large\n")
         f.write(common)
-        # LAMMPS's tangential damping is x times the normal dashpot: x = gamma_t / gamma.
         for (i, j, name) in ((1, 1, "SS"), (1, 2, "SL"), (2, 2, "LL")):
             q = p[name]
-            f.write(f"pair_coeff {i} {j} hooke {q['k']!r} {q['gamma']!r} tangential linear_nohistory "
-                    f"{q['gamma_t_applied'] / q['gamma']!r} {q['mu']!r} damping velocity\n")
+            f.write(f"pair_coeff {i} {j} hooke {q['k']!r} {q['gamma']!r} {tangential(q)} damping velocity\n")
         for (name, var) in (("SW", "wall_small"), ("LW", "wall_large")):
             q = p[name]
-            f.write(f"variable {var} string \"granular hooke {q['k']!r} {q['gamma']!r} tangential linear_nohistory "
-                    f"{q['gamma_t_applied'] / q['gamma']!r} {q['mu']!r} damping velocity\"\n")
+            f.write(f"variable {var} string \"granular hooke {q['k']!r} {q['gamma']!r} {tangential(q)} "
+                    f"damping velocity\"\n")
     with open(os.path.join(outdir, "coeffs_liggghts.in"), "w") as f:
         f.write("# drumseg pair table (drumseg contacts --json); LIGGGHTS, types 1 = small, 2 = large, 3 = wall\n")
         order = [["SS", "SL", "SW"], ["SL", "LL", "LW"], ["SW", "LW", "SW"]]  # (3,3) is never used

@@ -4,7 +4,9 @@
 # LAMMPS's hooke + linear_nohistory evaluates), both codes rotate NSTEPS steps (default 3,000);
 # the total translational kinetic energy every 100 steps goes to bench/results/trajectory.csv,
 # with its relative difference, and a PNG of both curves and the difference. drumseg pours, settles and spins the drum up for
-# SPIN rotations (default 0.5) first.
+# SPIN rotations (default 0.5) first. LAW=spring: the spring law instead (contact.tangential = "spring",
+# LAMMPS's hooke + linear_history, walls alike), both codes from the state with no springs stretched;
+# its results go to bench/results/trajectory_spring.csv and .png.
 # The chaos floor: PERTURBED (default 4) more drumseg runs start from the same state with one grain
 # (atoms 1, 2, ...) moved by 1 nm in x. How far they end from the unmoved run is how close two
 # trajectories of one law can stay over NSTEPS steps; the CSV has their range beside LAMMPS's.
@@ -18,7 +20,7 @@ plot_trajectory() {
 set terminal pngcairo size 900,600 font ",10" noenhanced
 set output "$2"
 set datafile separator ","
-set multiplot layout 2,1 title "drumseg vs LAMMPS, explicit tangential law, from one spun-up state\n$(head -n 1 "$1" | cut -c3- | sed "s/; commit/\\\\ncommit/")" font ",9"
+set multiplot layout 2,1 title "drumseg vs LAMMPS, ${LAW:-explicit} tangential law, from one spun-up state\n$(head -n 1 "$1" | cut -c3- | sed "s/; commit/\\\\ncommit/")" font ",9"
 set ylabel "translational KE (J)"
 set key top left
 plot "$1" using 2:3 with lines lw 2 title "drumseg", "" using 2:4 with points pt 7 ps 0.6 title "LAMMPS"
@@ -38,7 +40,8 @@ every=100
 work=$(mktemp -d /tmp/peers-trajectory.XXXXXX)
 trap 'rm -rf "$work"' EXIT
 scene=${SCENE:-$root/examples/run_c.toml}
-law=(--set contact.tangential=explicit)
+law=(--set contact.tangential="${LAW:-explicit}")
+case ${LAW:-explicit} in explicit | spring) ;; *) echo "trajectory.sh: LAW must be explicit or spring" >&2; exit 2 ;; esac
 quiet=(--set output.snapshot_interval=1000 --set output.checkpoint_interval=1000)
 spin_up "$work/spun.h5" "$scene" "$spin" "${law[@]}"
 prepare "$work" "$scene" "$work/spun.h5" "${law[@]}"
@@ -60,10 +63,10 @@ for c in $(seq "$perturbed"); do
 done
 run_lammps "$work" 1 "$nsteps" "$every" "$work/lammps.log"
 python3 "$peers/peers.py" thermo "$work/lammps.log" > "$work/ke_lammps"
-name=trajectory${SCENE:+_$(basename "$SCENE" .toml)}
+name=trajectory${SCENE:+_$(basename "$SCENE" .toml)}${LAW:+_$LAW}
 out=$root/bench/results/$name.csv
 {
-  echo "# SCENE=$(basename "$scene") PERTURBED=$perturbed bench/peers/trajectory.sh $nsteps $spin; $grains grains; $(date -u +%FT%TZ); commit $commit; $machine; lammps $v_lammps"
+  echo "# SCENE=$(basename "$scene") LAW=${LAW:-explicit} PERTURBED=$perturbed bench/peers/trajectory.sh $nsteps $spin; $grains grains; $(date -u +%FT%TZ); commit $commit; $machine; lammps $v_lammps"
   echo "step,time_s,ke_drumseg_J,ke_lammps_J,rel_diff,perturbed_min_rel,perturbed_max_rel"
   # rel_diff: LAMMPS against drumseg; perturbed_*: the moved-grain runs against the unmoved one.
   python3 - "$(python3 "$peers/peers.py" scene "$work/state.json" dt)" "$work/ke_drumseg" "$work/ke_lammps" \
