@@ -19,3 +19,7 @@ target_link_libraries(cores PRIVATE Threads::Threads)
 # The oscillation test's detection probability at run C's noise (bench/results/README.md says how to run it).
 add_executable(oscillation_power oscillation_power.cpp ${CMAKE_SOURCE_DIR}/apps/figures.cpp)
 target_link_libraries(oscillation_power PRIVATE drumseg_fields PkgConfig::PLPLOT)
+
+# Wall time of a Cahn-Hilliard fit with standard errors and profile intervals (bench/fit_speed.sh runs it).
+add_executable(fit_speed fit_speed.cpp)
+target_link_libraries(fit_speed PRIVATE drumseg_coupling)

@@ -652,12 +652,18 @@ FitRecord fit(const Observations& obs, const FitOptions& options) {
     for (std::size_t b = 0; b < k; ++b) rec.correlation[a * k + b] = cov[a * k + b] / std::sqrt(cov[a * k + a] * cov[b * k + b]);
   }
   // 2-sigma intervals: Delta chi^2 = 4 in units of s^2, by the profile or the curvature.
+  const auto profiled = [&](const std::string& name) {
+    return options.profile && (options.profiled.empty() ||
+                               std::find(options.profiled.begin(), options.profiled.end(), name) != options.profiled.end());
+  };
   rec.interval_method = options.profile ? "profile" : "curvature";
+  for (std::size_t a = 0; a < k; ++a)
+    if (options.profile && !profiled(problem.fitted()[a].name)) rec.interval_method = "profile and curvature";
   for (std::size_t a = 0; a < k; ++a) {
     const FittedParameter& q = problem.fitted()[a];
     const double x_hat = lm.x[a], reach = q.reach(x_hat);
     double lo, hi;
-    if (options.profile && std::isfinite(sigma_x[a])) {
+    if (profiled(q.name) && std::isfinite(sigma_x[a])) {
       // (A direction the curvature finds exactly flat is not profiled: undetermined.)
       lo = profile_bound(problem, lm, a, -1, sigma_x[a], 4 * s2, options);
       hi = profile_bound(problem, lm, a, +1, sigma_x[a], 4 * s2, options);

@@ -30,6 +30,9 @@ struct FitOptions {
   Plateau plateau = Plateau::automatic;
   // Profile-likelihood intervals of every fitted parameter (else from the curvature alone).
   bool profile = true;
+  // With `profile`, the parameters given profile intervals (empty: every fitted one); the others
+  // get the curvature's.
+  std::vector<std::string> profiled;
   std::optional<double> from, to, holdout_to;              // rotations; defaults in resolve_window
   JacobianMethod jacobian = JacobianMethod::sensitivities;
   std::vector<std::pair<std::string, double>> start;       // start (or held) values of parameters
