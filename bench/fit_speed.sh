@@ -10,7 +10,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 run_c=${1:-}
 limit=${2:-600}
-drumseg=$PWD/build/apps/drumseg
+build=${FIT_SPEED_BUILD:-$PWD/build}  # a copy of another build can be timed beside this one
+drumseg=$build/apps/drumseg
 out=bench/results/fit_speed.csv
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
@@ -29,7 +30,7 @@ timed() {
 }
 what() { [ "$rc" -eq 0 ] && echo "$1" || echo "stopped after $limit s (exit $rc)"; }
 
-build/bench/fit_speed 200 100 D0 | while IFS=, read -r name wall cpu detail; do
+"$build/bench/fit_speed" 200 100 D0 | while IFS=, read -r name wall cpu detail; do
   row "$name" "$wall" "$cpu" "$detail" "build/bench/fit_speed 200 100 D0"
 done
 
