@@ -54,6 +54,9 @@ Statistics run_cvode(Model& model, const std::vector<double>& y0, double t0, con
   if (s.analytic_jacobian) ok(CVodeSetJacFn(cv.mem, jacobian_callback), "CVodeSetJacFn");
 
   const int ns = static_cast<int>(sens.size());
+  // The sensitivity arrays (clones of y) then take each step's vector operations in one pass over
+  // all of them rather than one call per vector.
+  if (ns > 0) ok(N_VEnableFusedOps_Serial(y, SUNTRUE), "N_VEnableFusedOps_Serial");
   const SensitivityVectors owned{ns > 0 ? N_VCloneVectorArray(ns, y) : nullptr, ns};
   if (ns > 0 && !owned.v) throw SolveError("N_VCloneVectorArray failed", exit_failed);
   std::vector<double> pbar;
@@ -67,7 +70,11 @@ Statistics run_cvode(Model& model, const std::vector<double>& y0, double t0, con
     }
     ok(CVodeSensInit1(cv.mem, ns, CV_STAGGERED, nullptr, ys), "CVodeSensInit1");
     ok(CVodeSensEEtolerances(cv.mem), "CVodeSensEEtolerances");
-    ok(CVodeSetSensErrCon(cv.mem, SUNTRUE), "CVodeSetSensErrCon");
+    // The steps are chosen by the state's error test alone: the sensitivities follow the state's
+    // linearised dynamics and converge in each step's corrector, and with the step sequence
+    // independent of them, the sensitivities of a parameter do not depend on which others are
+    // solved alongside.
+    ok(CVodeSetSensErrCon(cv.mem, SUNFALSE), "CVodeSetSensErrCon");
     // pbar scales the difference-quotient perturbations and the sensitivity tolerances, one per
     // sensitivity: the parameter's own magnitude, or 1 for a parameter that is zero.
     for (int index : sens) {

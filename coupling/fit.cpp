@@ -14,6 +14,7 @@
 #include <limits>
 #include <sstream>
 #include <stdexcept>
+#include <thread>
 
 namespace drumseg::coupling {
 
@@ -198,6 +199,7 @@ Window resolve_window(const Observations& obs, const FitOptions& opt) {
 FitProblem::FitProblem(const Observations& obs, const FitOptions& options)
     : obs_(obs), options_(options), window_(resolve_window(obs, options)) {
   model_ = continuum::make_model(options.model, continuum::Grid{obs.cells, obs.length});
+  helper_ = continuum::make_model(options.model, continuum::Grid{obs.cells, obs.length});
   default_start(*model_, obs, window_);
   for (const auto& [name, value] : options.start) {
     if (model_->parameter_index(name) < 0)
@@ -305,9 +307,10 @@ double FitProblem::small_log_sigma() const {
   return s;
 }
 
-bool FitProblem::reweight(const std::vector<double>& x) {
+bool FitProblem::reweight(const std::vector<double>& x, LeastSquaresEvaluation* at_x) {
   const double ratio = obs_.small.volume_ratio;
   if (obs_.small.volume.empty() || !(ratio > 0)) return false;
+  const std::vector<Entry> before = entries_;
   const continuum::Trajectory tr = trajectory(x, false);
   std::vector<double> c(obs_.cells);
   std::size_t m = 0;
@@ -322,6 +325,19 @@ bool FitProblem::reweight(const std::vector<double>& x) {
       if (e.volume > 0) e.sigma = std::sqrt(fields::volume_fraction_variance(cm, e.volume, 1, ratio));
     }
   }
+  if (at_x) {
+    // The whitening is linear in the raw residuals: undone with the old weights, redone with the new.
+    const auto rewhiten = [&](std::vector<double>& r) {
+      for (std::size_t i = 0; i < r.size(); ++i) {
+        const Entry& b = before[i];
+        if (b.previous >= 0 && b.rho > 0) r[i] = r[i] * std::sqrt(1 - b.rho * b.rho) + b.rho * r[static_cast<std::size_t>(b.previous)];
+      }
+      for (std::size_t i = 0; i < r.size(); ++i) r[i] *= before[i].sigma;
+      whiten(r);
+    };
+    rewhiten(at_x->residual);
+    for (std::vector<double>& col : at_x->jacobian) rewhiten(col);
+  }
   return true;
 }
 
@@ -332,6 +348,45 @@ void FitProblem::whiten(std::vector<double>& r) const {
     const Entry& e = entries_[m];
     if (e.previous >= 0 && e.rho > 0) r[m] = (r[m] - e.rho * r[static_cast<std::size_t>(e.previous)]) / std::sqrt(1 - e.rho * e.rho);
   }
+}
+
+continuum::Trajectory FitProblem::sensitivity_solve(const std::vector<double>& times, const std::vector<std::string>& names,
+                                                    const std::vector<std::vector<double>>& dy0) {
+  // Two halves of the sensitivities, each integrated with its own copy of the state by the same
+  // steps (the state's error test alone chooses them), so the result does not depend on whether
+  // the halves run on two cores or one after the other.
+  const std::size_t half = names.size() >= kSplitSensitivities ? names.size() / 2 : names.size();
+  const auto part = [&](Model& m, std::size_t from, std::size_t to) {
+    const auto b = static_cast<std::ptrdiff_t>(from), e = static_cast<std::ptrdiff_t>(to);
+    return continuum::solve(m, y0_, t0(), times, options_.solver, {names.begin() + b, names.begin() + e},
+                            {dy0.begin() + b, dy0.begin() + e});
+  };
+  if (half == names.size()) return part(*model_, 0, half);
+  std::copy_n(model_->parameter_values(), model_->parameter_list().size(), helper_->parameter_values());
+  continuum::Trajectory second;
+  std::exception_ptr failure;
+  const auto run_second = [&] {
+    try {
+      second = part(*helper_, half, names.size());
+    } catch (...) {
+      failure = std::current_exception();
+    }
+  };
+  std::thread worker;
+  if (std::thread::hardware_concurrency() > 1) worker = std::thread(run_second);
+  continuum::Trajectory first;
+  try {
+    first = part(*model_, 0, half);
+  } catch (...) {
+    if (worker.joinable()) worker.join();
+    throw;
+  }
+  if (worker.joinable()) worker.join();
+  else run_second();
+  if (failure) std::rethrow_exception(failure);
+  first.parameters.insert(first.parameters.end(), second.parameters.begin(), second.parameters.end());
+  for (auto& d : second.dy_dp) first.dy_dp.push_back(std::move(d));
+  return first;
 }
 
 LeastSquaresEvaluation FitProblem::evaluate(const std::vector<double>& x, bool with_jacobian, JacobianMethod method) {
@@ -392,11 +447,11 @@ LeastSquaresEvaluation FitProblem::evaluate(const std::vector<double>& x, bool w
   for (int f : window_.frames) times.push_back(obs_.rotations[f]);
   continuum::Trajectory tr;
   try {
-    tr = continuum::solve(*model_, y0_, t0(), times, options_.solver, names, dy0);
+    tr = sensitivity_solve(times, names, dy0);
   } catch (const continuum::SolveError& error) {
     fallback_reason_ = error.what();
-    // The sensitivities enter CVODES' error test and can fail it at parameters where the state
-    // alone integrates (extreme values far from the data); difference quotients still work there.
+    // The sensitivities' corrector can fail at parameters where the state alone integrates
+    // (extreme values far from the data); difference quotients still work there.
     ++sensitivity_fallbacks_;
     return evaluate(x, true, JacobianMethod::differences);
   }
@@ -623,7 +678,8 @@ FitRecord fit(const Observations& obs, const FitOptions& options) {
   LevenbergResult lm = levenberg_marquardt(lsq, problem.start_x(), levenberg);
   // Iteratively reweighted: the counting sigma at the fitted model's c, then the fit again from
   // there (twice: the second pass moves the estimate by a small fraction of its error).
-  for (int pass = 0; pass < 2 && problem.reweight(lm.x); ++pass) lm = levenberg_marquardt(lsq, lm.x, levenberg);
+  for (int pass = 0; pass < 2 && problem.reweight(lm.x, &lm.at_x); ++pass)
+    lm = levenberg_marquardt(lsq, lm.x, levenberg, &lm.at_x);
   const Window& w = problem.window();
   // k model parameters, and the start profile's cells as nuisance parameters.
   const std::size_t k = problem.fitted().size(), nx = lm.x.size(), n = lm.at_x.residual.size();

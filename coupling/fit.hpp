@@ -100,8 +100,9 @@ public:
   const std::vector<int>& frames() const { return frames_; }
   // Where the run has counts: each c_small entry's sigma recomputed at the model's c at x (the
   // random mixture at the slice's solid volume), so that the weights do not follow the noise.
-  // Returns false (and changes nothing) where the run has none.
-  bool reweight(const std::vector<double>& x);
+  // Returns false (and changes nothing) where the run has none. `at_x`, the evaluation at x with
+  // the weights before, is whitened anew with the new ones (residual and Jacobian alike).
+  bool reweight(const std::vector<double>& x, LeastSquaresEvaluation* at_x = nullptr);
   std::size_t small_residuals() const { return small_residuals_; }
   // Sum of ln sigma over the c_small residuals: the Gaussian likelihood's normalisation, which
   // differs between models where sigma follows each model's c (reweight).
@@ -116,6 +117,11 @@ public:
 
 private:
   void set(const std::vector<double>& x);
+  // The trajectory at the current x with dy/dx for the CVODES parameters `names` from dy0/dx.
+  continuum::Trajectory sensitivity_solve(const std::vector<double>& times, const std::vector<std::string>& names,
+                                          const std::vector<std::vector<double>>& dy0);
+  // From this many sensitivities on, they are integrated in two halves on two threads.
+  static constexpr std::size_t kSplitSensitivities = 16;
   std::vector<double> residuals(const continuum::Trajectory& tr) const;
   // Noise correlated from frame to frame as AR(1): r'_t = (r_t - rho r_t-1) / sqrt(1 - rho^2) along
   // each cell's frames (Prais-Winsten), so that the whitened residuals are independent.
@@ -132,6 +138,7 @@ private:
   FitOptions options_;
   Window window_;
   std::unique_ptr<continuum::Model> model_;
+  std::unique_ptr<continuum::Model> helper_;  // the second half's copy (CVODES perturbs a model's parameters)
   std::vector<FittedParameter> fitted_;
   std::vector<double> start_values_;
   std::vector<std::string> field_names_;

@@ -1,5 +1,11 @@
 #include "coupling/levenberg.hpp"
 
+// GCC 12 reports Eigen's AVX-512 reductions as (maybe) uninitialized (a false positive inside the
+// compiler's own intrinsics header) wherever they are inlined.
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#pragma GCC diagnostic ignored "-Wuninitialized"
+#include <Eigen/Dense>
+
 #include <algorithm>
 #include <cmath>
 #include <exception>
@@ -18,15 +24,13 @@ double squared_norm(const std::vector<double>& r) {
 }
 
 Matrix normal_matrix(const std::vector<std::vector<double>>& j) {
-  const std::size_t n = j.size();
-  Matrix a(n * n, 0.0);
+  const std::size_t n = j.size(), m = n ? j[0].size() : 0;
+  Eigen::MatrixXd jm(static_cast<Eigen::Index>(m), static_cast<Eigen::Index>(n));
   for (std::size_t p = 0; p < n; ++p)
-    for (std::size_t q = p; q < n; ++q) {
-      double s = 0;
-      for (std::size_t k = 0; k < j[p].size(); ++k) s += j[p][k] * j[q][k];
-      a[p * n + q] = a[q * n + p] = s;
-    }
-  return a;
+    jm.col(static_cast<Eigen::Index>(p)) = Eigen::Map<const Eigen::VectorXd>(j[p].data(), static_cast<Eigen::Index>(m));
+  // Column-major n x n: symmetric, so the same numbers as the row-major layout the solver reads.
+  const Eigen::MatrixXd a = jm.transpose() * jm;
+  return {a.data(), a.data() + n * n};
 }
 
 // Cholesky factor L (lower, row-major) of a; false if a is not positive definite.
@@ -61,10 +65,10 @@ std::vector<double> cholesky_solve(const Matrix& l, std::size_t n, std::vector<d
 }  // namespace
 
 LevenbergResult levenberg_marquardt(const LeastSquaresProblem& problem, std::vector<double> x0,
-                                    const LevenbergOptions& opt) {
+                                    const LevenbergOptions& opt, const LeastSquaresEvaluation* at_x0) {
   LevenbergResult res;
   res.x = std::move(x0);
-  res.at_x = problem(res.x, true);
+  res.at_x = at_x0 ? *at_x0 : problem(res.x, true);
   res.cost = squared_norm(res.at_x.residual);
   const std::size_t n = res.x.size();
   double lambda = opt.lambda0;

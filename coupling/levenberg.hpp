@@ -46,7 +46,8 @@ struct LevenbergResult {
   bool converged = false;
 };
 
+// `at_x0`: the residual and Jacobian at x0 where the caller has them (else evaluated here).
 LevenbergResult levenberg_marquardt(const LeastSquaresProblem& problem, std::vector<double> x0,
-                                    const LevenbergOptions& options = {});
+                                    const LevenbergOptions& options = {}, const LeastSquaresEvaluation* at_x0 = nullptr);
 
 }  // namespace drumseg::coupling
