@@ -70,11 +70,10 @@ Statistics run_cvode(Model& model, const std::vector<double>& y0, double t0, con
     }
     ok(CVodeSensInit1(cv.mem, ns, CV_STAGGERED, nullptr, ys), "CVodeSensInit1");
     ok(CVodeSensEEtolerances(cv.mem), "CVodeSensEEtolerances");
-    // The steps are chosen by the state's error test alone: the sensitivities follow the state's
-    // linearised dynamics and converge in each step's corrector, and with the step sequence
-    // independent of them, the sensitivities of a parameter do not depend on which others are
-    // solved alongside.
-    ok(CVodeSetSensErrCon(cv.mem, SUNFALSE), "CVodeSetSensErrCon");
+    // The sensitivities stay in the error test: with the steps chosen for the state alone, the
+    // oscillating aranson_tsimring fit of select_test no longer converged (the sensitivities to
+    // an oscillation's period grow with time).
+    ok(CVodeSetSensErrCon(cv.mem, SUNTRUE), "CVodeSetSensErrCon");
     // pbar scales the difference-quotient perturbations and the sensitivity tolerances, one per
     // sensitivity: the parameter's own magnitude, or 1 for a parameter that is zero.
     for (int index : sens) {

@@ -352,9 +352,9 @@ void FitProblem::whiten(std::vector<double>& r) const {
 
 continuum::Trajectory FitProblem::sensitivity_solve(const std::vector<double>& times, const std::vector<std::string>& names,
                                                     const std::vector<std::vector<double>>& dy0) {
-  // Two halves of the sensitivities, each integrated with its own copy of the state by the same
-  // steps (the state's error test alone chooses them), so the result does not depend on whether
-  // the halves run on two cores or one after the other.
+  // Always the same two halves of the sensitivities, each integrated with its own copy of the
+  // state (and its own steps), so the result does not depend on whether the halves run on two
+  // cores or one after the other.
   const std::size_t half = names.size() >= kSplitSensitivities ? names.size() / 2 : names.size();
   const auto part = [&](Model& m, std::size_t from, std::size_t to) {
     const auto b = static_cast<std::ptrdiff_t>(from), e = static_cast<std::ptrdiff_t>(to);
