@@ -55,6 +55,10 @@ struct Grid {
 
 Grid grid_of(std::size_t n) { return {n, std::min<std::size_t>(n, 2)}; }
 
+std::unique_ptr<plstream> grid_page(const std::string& png, const Grid& grid) {
+  return page(png, static_cast<int>(560 * grid.columns), static_cast<int>(380 * grid.rows() + 60));
+}
+
 void title(plstream& pls, const std::string& text) {
   pls.vpor(0, 1, 0.92, 1);
   pls.wind(0, 1, 0, 1);
@@ -94,6 +98,17 @@ void seed_key(plstream& pls, const Group& g) {
   pls.col0(ink);
 }
 
+// Panel k's frame: its viewport, window, box and axis labels.
+void panel(plstream& pls, const Grid& grid, std::size_t k, double x1, double y0, double y1, const char* xl,
+           const char* yl) {
+  grid.select(pls, k);
+  pls.wind(0, x1, y0, y1);
+  pls.col0(ink);
+  pls.box("bcnst", 0, 0, "bcnstv", 0, 0);
+  pls.mtex("b", 2.6, 0.5, 0.5, xl);
+  pls.mtex("l", 3.6, 0.5, 0.5, yl);
+}
+
 void spacetime(const std::vector<Group>& groups, const std::string& png) {
   std::size_t columns = 1;
   for (const Group& g : groups) columns = std::max(columns, g.members.size());
@@ -124,15 +139,10 @@ void spacetime(const std::vector<Group>& groups, const std::string& png) {
 
 void segregation(const std::vector<Group>& groups, const std::string& png) {
   const Grid grid = grid_of(groups.size());
-  auto pls = page(png, static_cast<int>(560 * grid.columns), static_cast<int>(380 * grid.rows() + 60));
+  auto pls = grid_page(png, grid);
   for (std::size_t k = 0; k < groups.size(); ++k) {
     const Group& g = groups[k];
-    grid.select(*pls, k);
-    pls->wind(0, last_rotation(g), 0, 1);
-    pls->col0(ink);
-    pls->box("bcnst", 0, 0, "bcnstv", 0, 0);
-    pls->mtex("b", 2.6, 0.5, 0.5, "t [rotations]");
-    pls->mtex("l", 3.6, 0.5, 0.5, "#gD#dseg#u");
+    panel(*pls, grid, k, last_rotation(g), 0, 1, "t [rotations]", "#gD#dseg#u");
     for (const Member* m : g.members) {
       plot_series(*pls, m->a.fields.small.rotations, m->a.segregation.total, seed_colour(g, m));
       if (!m->a.floor) continue;
@@ -151,15 +161,10 @@ void band_count(const std::vector<Group>& groups, const std::string& png) {
   for (const Group& g : groups)
     for (const Member* m : g.members)
       for (int n : m->a.coarsening.count) top = std::max(top, n);
-  auto pls = page(png, static_cast<int>(560 * grid.columns), static_cast<int>(380 * grid.rows() + 60));
+  auto pls = grid_page(png, grid);
   for (std::size_t k = 0; k < groups.size(); ++k) {
     const Group& g = groups[k];
-    grid.select(*pls, k);
-    pls->wind(0, last_rotation(g), 0, top + 1);
-    pls->col0(ink);
-    pls->box("bcnst", 0, 0, "bcnstv", 0, 0);
-    pls->mtex("b", 2.6, 0.5, 0.5, "t [rotations]");
-    pls->mtex("l", 3.6, 0.5, 0.5, "bands N");
+    panel(*pls, grid, k, last_rotation(g), 0, top + 1, "t [rotations]", "bands N");
     // Offset a little per seed, so that equal counts do not hide one another.
     for (std::size_t s = 0; s < g.members.size(); ++s) {
       const Member* m = g.members[s];
@@ -203,15 +208,10 @@ void plot_gapped(plstream& pls, const std::vector<double>& x, const std::vector<
 
 void core(const std::vector<Group>& groups, const std::string& png) {
   const Grid grid = grid_of(groups.size());
-  auto pls = page(png, static_cast<int>(560 * grid.columns), static_cast<int>(380 * grid.rows() + 60));
+  auto pls = grid_page(png, grid);
   for (std::size_t k = 0; k < groups.size(); ++k) {
     const Group& g = groups[k];
-    grid.select(*pls, k);
-    pls->wind(0, last_rotation(g), 0, 1);
-    pls->col0(ink);
-    pls->box("bcnst", 0, 0, "bcnstv", 0, 0);
-    pls->mtex("b", 2.6, 0.5, 0.5, "t [rotations]");
-    pls->mtex("l", 3.6, 0.5, 0.5, "core's small fraction");
+    panel(*pls, grid, k, last_rotation(g), 0, 1, "t [rotations]", "core's small fraction");
     for (const Member* m : g.members) {
       plot_gapped(*pls, m->a.fields.small.rotations, strongest_core(m->a), seed_colour(g, m));
       if (!m->a.core) continue;
@@ -229,7 +229,7 @@ void core(const std::vector<Group>& groups, const std::string& png) {
 
 void spectra(const std::vector<Group>& groups, const std::string& png) {
   const Grid grid = grid_of(groups.size());
-  auto pls = page(png, static_cast<int>(560 * grid.columns), static_cast<int>(380 * grid.rows() + 60));
+  auto pls = grid_page(png, grid);
   for (std::size_t k = 0; k < groups.size(); ++k) {
     const Group& g = groups[k];
     double hi = -INFINITY, f1 = 0;
@@ -239,12 +239,7 @@ void spectra(const std::vector<Group>& groups, const std::string& png) {
       if (!s.frequency.empty()) f1 = std::max(f1, std::min(1.0, s.frequency.back()));
     }
     if (!std::isfinite(hi) || f1 <= 0) continue;
-    grid.select(*pls, k);
-    pls->wind(0, f1, hi - 5, hi + 0.3);
-    pls->col0(ink);
-    pls->box("bcnst", 0, 0, "bcnstv", 0, 0);
-    pls->mtex("b", 2.6, 0.5, 0.5, "frequency [1/rotation]");
-    pls->mtex("l", 3.6, 0.5, 0.5, "log#d10#u power of #gD#dleft#u");
+    panel(*pls, grid, k, f1, hi - 5, hi + 0.3, "frequency [1/rotation]", "log#d10#u power of #gD#dleft#u");
     std::string ps = "p:";
     for (const Member* m : g.members) {
       const auto& s = m->a.oscillation.left;
