@@ -22,6 +22,9 @@ if h5ls "$work/ra/tiny_s1.h5/snapshots/00000" | grep -q '^x '; then fail "tiny_s
 if h5ls "$work/ra/tiny_rest_s3.h5" | grep -q snapshots; then fail "tiny_rest_s3: snapshots kept without +keep"; fi
 grep -q 'campaign: nothing left to run' "$work/a.log" || fail "no closing status"
 grep -q '^| tiny | 2 |' "$work/ra/summary.md" || fail "summary.md has no row for tiny's two seeds: $(cat "$work/ra/summary.md")"
+# The tiny runs are too short for a band to stand out of the noise: no bands, so no arrest either.
+grep -q '^| tiny_s1 | .* | 0 (0 + 0) | - - | - | no |' "$work/ra/summary.md" ||
+  fail "tiny_s1: a bed without bands is not reported unarrested: $(grep '^| tiny_s1 |' "$work/ra/summary.md")"
 # The table's band events are the run's analysed events.
 events=$(grep -c '"type": "' "$work/ra/tiny_s1.analyse.json" || true)
 grep '^| tiny_s1 |' "$work/ra/summary.md" | grep -qE "\| $events \([^)]*\) \|\$" ||
