@@ -142,8 +142,7 @@ Row row_of(const std::string& path, const fields::RunAnalysis& a) {
   r.left = c.left_wall;
   r.right = c.right_wall;
   r.last_change = c.last_change_rotations;
-  // Arrest of nothing is no arrest: a bed in which no band ever stood out is not counted.
-  r.arrested = c.arrested && std::any_of(c.count.begin(), c.count.end(), [](int n) { return n > 0; });
+  r.arrested = c.arrested;
   if (a.core) r.any_core = a.core->any_core, r.any_whole = a.core->any_whole, r.loss = a.core->loss_rotations;
   r.p = a.oscillation.significance.p_value;
   r.period = a.oscillation.period_rotations;

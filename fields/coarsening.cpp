@@ -43,7 +43,9 @@ Coarsening coarsening(const std::vector<std::vector<Band>>& frames, const std::v
   const std::size_t arrest = std::max(change, plateau);
   c.arrest_rotations = rotations[arrest];
   const double span = rotations.back() - rotations.front();
-  c.arrested = span > 0 && rotations.back() - c.arrest_rotations >= options.hold_fraction * span;
+  // Arrest of nothing is no arrest: a bed in which no band ever stood out has not coarsened.
+  const bool any_band = std::any_of(c.count.begin(), c.count.end(), [](int k) { return k > 0; });
+  c.arrested = any_band && span > 0 && rotations.back() - c.arrest_rotations >= options.hold_fraction * span;
   return c;
 }
 
