@@ -10,11 +10,14 @@ args=(-DCMAKE_BUILD_TYPE=RelWithDebInfo)
 ctest_args=()
 if [ "${1:-}" = "--sanitize" ]; then
   build=build-asan
-  args+=(-DDRUMSEG_SANITIZE=ON)
+  # The benchmark programs have nothing for the sanitizers to run; the plain build compiles them.
+  args+=(-DDRUMSEG_SANITIZE=ON -DDRUMSEG_BENCH=OFF)
   export LSAN_OPTIONS="suppressions=$(pwd)/tests/lsan.supp"
   # Random SIGKILL timing tests the run file's HDF5 writes, not memory; under the sanitizers'
-  # slowdown its kills land in other phases. It runs in the plain build.
-  ctest_args+=(-E e2e_kill_stress)
+  # slowdown its kills land in other phases. The recoveries at DEM-like noise and the frozen
+  # baseline's selection repeat one fit path over 50 seeds (a third of the sanitizers' test time);
+  # each path runs there once in the Select and FitUncertainty tests. All of them run in the plain build.
+  ctest_args+=(-E 'e2e_kill_stress|FitRecovery\.[A-Za-z]*AtDemLikeNoise|Select\.FieldsWithoutDynamicsKeepTheFrozenBaseline')
 fi
 [ -n "${CI:-}" ] && args+=(-DDRUMSEG_WERROR=ON)
 cmake -S . -B "$build" "${args[@]}" >/dev/null
