@@ -23,6 +23,7 @@ struct AnalyseOptions {
   std::vector<std::string> runs;
   bool table = false;
   double from = -INFINITY, to = INFINITY, origin = NAN;
+  bool before_merging = false;
   int surrogates = 199;
 };
 
@@ -108,7 +109,8 @@ std::string analysis_json(const fields::RunAnalysis& a) {
   const auto& o = a.oscillation;
   js << ",\n  \"oscillation\": {\"p\": " << jnum(o.significance.p_value) << ", \"oscillating\": "
      << (o.oscillating ? "true" : "false") << ", \"period\": " << jnum(o.period_rotations)
-     << ", \"window\": [" << jnum(o.from_rotations) << ", " << jnum(o.to_rotations) << "]}";
+     << ", \"window\": [" << jnum(o.from_rotations) << ", " << jnum(o.to_rotations) << "], \"window_rule\": \""
+     << a.window_rule << "\"}";
   tracking_json(js, "large_tracking", a.tracking);
   tracking_json(js, "small_tracking", a.small_tracking);
   js << "\n}";
@@ -119,7 +121,7 @@ std::string analysis_json(const fields::RunAnalysis& a) {
 struct Row {
   std::string name, group;
   double rotations = 0, delta = 0, floor = NAN, bands = 0, small = 0, large = 0, last_change = NAN, loss = NAN;
-  double p = NAN, period = NAN, kept = NAN;  // kept: the least, over origin L-bands, of the most of it one band holds
+  double p = NAN, period = NAN, window_from = NAN, window_to = NAN, kept = NAN;  // kept: the least, over origin L-bands, of the most of it one band holds
   double events = 0, events_per_rotation = 0;  // band births, deaths, mergings and splittings
   char left = '?', right = '?';
   bool arrested = false, oscillating = false, any_core = false, any_whole = false;
@@ -146,6 +148,8 @@ Row row_of(const std::string& path, const fields::RunAnalysis& a) {
   if (a.core) r.any_core = a.core->any_core, r.any_whole = a.core->any_whole, r.loss = a.core->loss_rotations;
   r.p = a.oscillation.significance.p_value;
   r.period = a.oscillation.period_rotations;
+  r.window_from = a.oscillation.from_rotations;
+  r.window_to = a.oscillation.to_rotations;
   r.oscillating = a.oscillation.oscillating;
   if (a.tracking && !a.tracking->later.empty()) {
     r.kept = 1;
@@ -179,14 +183,15 @@ std::string spread(const std::vector<double>& v) {
 std::string table(const std::vector<Row>& rows) {
   std::ostringstream md;
   md << "| run | rotations | Delta_seg (floor) | bands (S + L) | walls | last change of N | arrested | L-band core "
-        "(loss) | oscillation p (period) | largest share of an origin L-band kept together | band events (per rotation) |\n"
+        "(loss) | oscillation p (period) in the window | largest share of an origin L-band kept together | band events (per rotation) |\n"
      << "|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const Row& r : rows)
     md << "| " << r.name << " | " << fmt(r.rotations, "%.1f") << " | " << fmt(r.delta) << " (" << fmt(r.floor) << ") | "
        << fmt(r.bands, "%.0f") << " (" << fmt(r.small, "%.0f") << " + " << fmt(r.large, "%.0f") << ") | " << r.left << " "
        << r.right << " | " << fmt(r.last_change, "%.1f") << " | " << (r.arrested ? "yes" : "no") << " | "
        << (!r.any_core ? "none" : !r.any_whole ? "never whole" : "lost at " + fmt(r.loss, "%.1f")) << " | " << fmt(r.p)
-       << " (" << fmt(r.period) << ") | " << fmt(r.kept) << " | " << fmt(r.events, "%.0f") << " ("
+       << " (" << fmt(r.period) << ") in " << fmt(r.window_from, "%.1f") << "-" << fmt(r.window_to, "%.1f") << " | "
+       << fmt(r.kept) << " | " << fmt(r.events, "%.0f") << " ("
        << fmt(r.events_per_rotation, "%.2g") << ") |\n";
   md << "\n| scenes | seeds | Delta_seg | floor | bands | S-bands | L-bands | arrested | oscillating (p <= 0.01) | band events "
         "per rotation |\n"
@@ -217,6 +222,7 @@ void analyse(const AnalyseOptions& opt) {
   ao.origin_rotations = opt.origin;
   ao.oscillation.from = opt.from;
   ao.oscillation.to = opt.to;
+  ao.before_merging = opt.before_merging;
   ao.oscillation.significance.surrogates = opt.surrogates;
   if (!opt.table && opt.runs.size() != 1) throw std::runtime_error("analyse: one run file, or several with --table");
   std::vector<Row> rows;
@@ -240,7 +246,11 @@ void add_analyse(CLI::App& app) {
   cmd->add_flag("--table", opt->table,
                 "A markdown table of the runs instead, then their groups (files named NAME_sSEED) over seeds");
   cmd->add_option("--from", opt->from, "First rotation of the spectral window");
-  cmd->add_option("--to", opt->to, "Last rotation of the spectral window");
+  auto* to = cmd->add_option("--to", opt->to, "Last rotation of the spectral window");
+  cmd->add_flag("--before-merging", opt->before_merging,
+                "Spectral window from the first frame with a band to the last before the first merging")
+      ->excludes(to)
+      ->excludes("--from");
   cmd->add_option("--origin", opt->origin, "Rotation of the snapshot whose bands label the grains' origin");
   cmd->add_option("--surrogates", opt->surrogates, "Surrogate fields for the oscillation's significance")
       ->check(CLI::Range(19, 100000));

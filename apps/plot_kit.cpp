@@ -2,6 +2,7 @@
 
 #include "apps/figures.hpp"
 
+#include <algorithm>
 #include <sstream>
 
 namespace drumseg::apps::plot {
@@ -48,7 +49,12 @@ void draw_image(plstream& pls, const fields::SpaceTimeField& f, const std::vecto
     rows.push_back(columns[j].data());
   }
   const double r0 = f.rotations.front(), r1 = f.rotations.back();
-  pls.image(rows.data(), nz, nt, 0, f.length * cm, r0, r1, lo, hi, 0, f.length * cm, r0, r1);
+  // imagefr, not image: image scales the colours to the data's own range whatever lo and hi say,
+  // so that a colour bar drawn from lo to hi would mislabel them. Every datum is drawn (z from the
+  // data's range); values beyond lo and hi take the map's end colours.
+  const auto [least, most] = std::minmax_element(v.begin(), v.end());
+  const double z0 = v.empty() ? lo : std::min(lo, *least), z1 = v.empty() ? hi : std::max(hi, *most);
+  pls.imagefr(rows.data(), nz, nt, 0, f.length * cm, r0, r1, z0, z1, lo, hi, nullptr, nullptr);
 }
 
 void space_time_axes(plstream& pls, const fields::SpaceTimeField& f) {

@@ -23,7 +23,8 @@ int series(int k);
 std::string fixed(double v, int digits);
 // Colour map 1: 0 white to 1 black, as the paper's plots (black = rich in small grains).
 void grey_map(plstream& pls);
-// values[frame][slice] as an image over z (x, cm) and rotations (y), in the current window.
+// values[frame][slice] as an image over z (x, cm) and rotations (y), in the current window, colour
+// map 1 spanning lo to hi (values beyond take its end colours).
 void draw_image(plstream& pls, const fields::SpaceTimeField& f, const std::vector<double>& v, double lo, double hi);
 // The viewport and window of a one-field space-time page.
 void space_time_axes(plstream& pls, const fields::SpaceTimeField& f);

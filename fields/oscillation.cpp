@@ -12,8 +12,6 @@ namespace drumseg::fields {
 
 namespace {
 
-// Fewer frames than this give no frequency resolution beyond the excluded bins near omega = 0.
-constexpr std::size_t min_frames = 16;
 
 std::size_t nearest_bin(double frequency, std::size_t n, double step) {
   return static_cast<std::size_t>(std::lround(std::abs(frequency) * static_cast<double>(n) * step));
@@ -44,9 +42,9 @@ KindOscillation kind_oscillation(const BandHistory& h, BandKind kind, std::size_
 Oscillation analyse_oscillation(const SpaceTimeField& c, const OscillationOptions& options,
                                 const std::function<void(int, int)>& progress) {
   const SpaceTimeField w = frames_between(c, options.from, options.to);
-  if (w.n_t() < min_frames)
+  if (w.n_t() < min_oscillation_frames)
     throw std::invalid_argument("spectrum: " + std::to_string(w.n_t()) + " frames in the window, need at least " +
-                                std::to_string(min_frames));
+                                std::to_string(min_oscillation_frames));
   Oscillation o;
   o.from_rotations = w.rotations.front();
   o.to_rotations = w.rotations.back();

@@ -16,6 +16,9 @@
 
 namespace drumseg::fields {
 
+// Fewer frames than this give no frequency resolution beyond the excluded bins near omega = 0.
+inline constexpr std::size_t min_oscillation_frames = 16;
+
 struct OscillationOptions {
   double from = -std::numeric_limits<double>::infinity();  // rotations
   double to = std::numeric_limits<double>::infinity();

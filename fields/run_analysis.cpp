@@ -19,6 +19,28 @@ std::size_t large_count(const std::vector<Band>& bands) {
       std::count_if(bands.begin(), bands.end(), [](const Band& b) { return b.kind == BandKind::large; }));
 }
 
+// Sets o's window to the frames from the first with a band to the last before the first merging;
+// returns the rule taken. Too short a window (the spectrum's least) leaves the whole run.
+std::string before_merging(const std::vector<std::vector<Band>>& bands, const BandHistory& h,
+                           const std::vector<double>& rotations, OscillationOptions& o) {
+  std::size_t first = 0;
+  while (first < bands.size() && bands[first].empty()) ++first;
+  o.from = -std::numeric_limits<double>::infinity();
+  o.to = std::numeric_limits<double>::infinity();
+  if (first == bands.size()) return "the whole run: no band stands out";
+  std::size_t end = bands.size();
+  for (const BandEvent& e : h.events)
+    if (e.type == EventType::merging && e.frame > first) {
+      end = e.frame;
+      break;
+    }
+  if (end - first < min_oscillation_frames)
+    return "the whole run: " + std::to_string(end - first) + " frames between the first band and the first merging";
+  o.from = rotations[first];
+  o.to = rotations[end - 1];
+  return end == bands.size() ? "from the first band to the end (no merging)" : "from the first band to the first merging";
+}
+
 }  // namespace
 
 RunAnalysis analyse_run(const h5::File& run, const RunAnalysisOptions& options,
@@ -35,7 +57,11 @@ RunAnalysis analyse_run(const h5::File& run, const RunAnalysisOptions& options,
     const double threshold = std::isnan(options.core_threshold) ? a.fields.mixed_small_fraction : options.core_threshold;
     a.core = radial_core(a.bands, a.history, *a.fields.core, threshold);
   }
-  a.oscillation = analyse_oscillation(c, options.oscillation, progress);
+  OscillationOptions oscillation = options.oscillation;
+  if (options.before_merging) {
+    a.window_rule = before_merging(a.bands, a.history, c.rotations, oscillation);
+  }
+  a.oscillation = analyse_oscillation(c, oscillation, progress);
   a.snapshots = read_snapshots(run);
   if (a.snapshots.empty()) return a;
   std::vector<std::vector<Band>> snapshot_bands;

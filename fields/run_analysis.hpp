@@ -25,6 +25,10 @@ struct RunAnalysisOptions {
   double origin_rotations = std::numeric_limits<double>::quiet_NaN();
   // Core threshold; NaN: the mixture's small-grain volume fraction.
   double core_threshold = std::numeric_limits<double>::quiet_NaN();
+  // The spectral window, instead of oscillation.from and .to: from the first frame in which a band
+  // stands out to the last before the first merging (the paper's run C "prior merging", its fig.
+  // 4b), where the bands oscillate about a fixed pattern rather than coarsen.
+  bool before_merging = false;
 };
 
 struct RunAnalysis {
@@ -37,6 +41,9 @@ struct RunAnalysis {
   Coarsening coarsening;
   std::optional<CoreSummary> core;
   Oscillation oscillation;
+  // How the spectral window was chosen: "as asked", "before the first merging", or why the whole
+  // run was taken instead (no band, or too few frames before the merging).
+  std::string window_rule = "as asked";
   std::vector<Snapshot> snapshots;
   std::vector<std::size_t> snapshot_frame;  // the field frame nearest each snapshot
   std::optional<Tracking> tracking;        // large grains by L-band

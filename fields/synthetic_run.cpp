@@ -11,9 +11,8 @@ namespace drumseg::fields {
 
 namespace {
 
-// Grain counts per slice: an S-band slice holds this many small grains; an L-band slice the same
-// volume, mostly large (volume ratio 8 for R_L = 2 R_S).
-constexpr double small_per_slice = 60;
+// An L-band slice holds the S-band slice's volume (SyntheticRun::small_per_slice), mostly large
+// grains (volume ratio 8 for R_L = 2 R_S).
 constexpr double size_ratio_cubed = 8;
 constexpr double small_radius = 2.4e-3, large_radius = 4.8e-3;
 // Small-grain concentration inside an L-band relative to an S-band (a core's worth).
@@ -144,8 +143,8 @@ void write_synthetic_run(const std::string& path, const SyntheticRun& s) {
       const double fraction = ind + (1 - ind) * core_l;  // S-band cores are all small grains
       c.push_back(level);
       core.push_back(fraction);
-      ns.push_back(count(small_per_slice * level));
-      nl.push_back(count(small_per_slice * (1 - level) / size_ratio_cubed));
+      ns.push_back(count(s.small_per_slice * level));
+      nl.push_back(count(s.small_per_slice * (1 - level) / size_ratio_cubed));
       nlc.push_back(static_cast<std::int32_t>(core_large));
       // Small grains that make the core's small volume fraction `fraction` next to core_large large ones.
       nsc.push_back(static_cast<std::int32_t>(std::lround(core_large * size_ratio_cubed * fraction / std::max(1e-3, 1 - fraction))));

@@ -24,6 +24,7 @@ struct SyntheticRun {
   double amplitude = 0.03;            // of the outer S-bands' widths, fraction of l
   double core_start = 0.8, core_end = 0.2;
   double noise = 1.0;                 // standard deviation of the grain counts' noise
+  double small_per_slice = 60;        // small grains in an S-band slice
   bool counts = true;                 // DEM layout (counts, core counts); else /fields/c_small, core_small
   double snapshot_interval = 5;       // rotations; 0 writes no snapshots
   int large_grains = 300, small_grains = 1200;

@@ -1,9 +1,11 @@
 #include "fields/oscillation.hpp"
+#include "fields/run_analysis.hpp"
 #include "fields/run_fields.hpp"
 #include "fields/synthetic_run.hpp"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <numbers>
@@ -56,6 +58,33 @@ TEST(RunFields, SyntheticOscillationIsFoundAndTheStationaryMergingIsNot) {
   write_synthetic_run(path, s);
   const Oscillation q = analyse_oscillation(read_run_fields(h5::File::open(path, h5::File::Mode::read_only)).small, {});
   EXPECT_FALSE(q.oscillating);  // the merging at rotation 15 makes slow change, not a line
+  std::filesystem::remove(path);
+}
+
+// The middle S-band (4 slices wide at rotation 0) narrows linearly to nothing at merge_rotations.
+// At 600 small grains an S-band slice (run B's counts are ~150 grains a slice; at the default 60 the
+// middle band's z-score is under the detection's 5) it stands out until it is narrower than the
+// detection's two slices (at 1/2 of merge_rotations) or its smoothed profile no longer rises above
+// the mean (nothing, at merge_rotations), and the L-bands' merging follows.
+// Bands stand out from the first frame on.
+TEST(RunAnalysis, BeforeMergingTakesTheFramesFromTheFirstBandToTheFirstMerging) {
+  SyntheticRun s;
+  s.snapshot_interval = 0;
+  s.small_per_slice = 600;
+  const std::string path = temp_path("before_merging");
+  write_synthetic_run(path, s);
+  RunAnalysisOptions o;
+  o.before_merging = true;
+  o.oscillation.significance.surrogates = 19;
+  const RunAnalysis a = analyse_run(h5::File::open(path, h5::File::Mode::read_only), o);
+  EXPECT_EQ(a.window_rule, "from the first band to the first merging");
+  EXPECT_DOUBLE_EQ(a.oscillation.from_rotations, 0);
+  EXPECT_GE(a.oscillation.to_rotations, 0.5 * s.merge_rotations - s.sample_interval);
+  EXPECT_LE(a.oscillation.to_rotations, s.merge_rotations);
+  const auto merging = std::find_if(a.history.events.begin(), a.history.events.end(),
+                                    [](const BandEvent& e) { return e.type == EventType::merging; });
+  ASSERT_NE(merging, a.history.events.end());
+  EXPECT_LT(a.oscillation.to_rotations, merging->rotations);
   std::filesystem::remove(path);
 }
 
