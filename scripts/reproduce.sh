@@ -237,8 +237,10 @@ finish_one() {
   rm -f "$d/compact.h5"
   local analyses="" what
   for what in spectrum analyse; do
+    # The oscillation test of analyse runs before the first merging (docs/analysis.md, Spectra);
+    # spectrum's over the whole run.
     local flag=--json
-    [ "$what" = analyse ] && flag=""
+    [ "$what" = analyse ] && flag=--before-merging
     if "$analyser" "$what" "$out" $flag > "$results/$id.$what.json" 2> "$d/$what.log"; then
       analyses+="drumseg $what $id.h5 $flag > $id.$what.json ($("$analyser" --version))"$'\n'
     else
@@ -249,8 +251,8 @@ finish_one() {
   { echo "# $id"; echo; echo "Made by scripts/reproduce.sh from ${campaign#"$root"/}; commands (UTC date, commit):"; echo
     sed 's/^/    /' "$d/commands"; echo; echo "Last progress line: $(cat "$d/done")"; echo; echo "$analyses"; } > "$results/$id.md"
   # The campaign's table so far: every finished run, then each scene over its seeds.
-  { echo "# $name: finished runs"; echo; echo "\`drumseg analyse --table\` of the compact copies ($("$analyser" --version)); docs/analysis.md defines the measures."; echo
-    "$analyser" analyse --table "$results"/*.h5 --surrogates 99; } > "$results/summary.md.tmp" 2> "$d/table.log" &&
+  { echo "# $name: finished runs"; echo; echo "\`drumseg analyse --table --before-merging\` of the compact copies ($("$analyser" --version)); docs/analysis.md defines the measures."; echo
+    "$analyser" analyse --table --before-merging "$results"/*.h5 --surrogates 99; } > "$results/summary.md.tmp" 2> "$d/table.log" &&
     mv "$results/summary.md.tmp" "$results/summary.md" || rm -f "$results/summary.md.tmp"
   if [ "$commit_results" = 1 ]; then
     local files=("$results/$id.h5" "$results/$id.md") f
