@@ -139,7 +139,9 @@ std::string report_radial(const std::string& run_file, const std::string& dir) {
   const auto rsi = f.read<double>("/series/rsi");
   std::printf("\nradial segregation: small grains' share of the solid volume in the core / shell (mixed: 0.50)\n");
   std::printf("  rotation   core    shell   RSI\n");
-  for (double want : {0.0, 2.0, 5.0, 10.0}) {
+  std::vector<double> wanted{0.0, 2.0, 5.0};
+  for (double r = 10; !rot.empty() && r <= rot.back() + 0.5; r += 10) wanted.push_back(r);
+  for (double want : wanted) {
     std::size_t best = 0;
     for (std::size_t k = 0; k < rot.size(); ++k)
       if (std::abs(rot[k] - want) < std::abs(rot[best] - want)) best = k;
@@ -151,6 +153,10 @@ std::string report_radial(const std::string& run_file, const std::string& dir) {
   std::snprintf(line, sizeof line, "core %.2f / shell %.2f small-grain share at rotation %.3g (mixed: 0.50), RSI %+.3f",
                 core.back(), shell.back(), rot.back(), rsi.back());
   return line;
+}
+
+std::string mergings(const coupling::Cell& c) {
+  return c.available && !c.numbers.empty() ? "mergings at rotations " + c.text : std::string("no merging");
 }
 
 const coupling::Cell& cell(const coupling::CompareTable& t, const std::string& prefix, std::size_t column) {
@@ -197,7 +203,7 @@ void demo(const DemoOptions& opt) {
   std::printf("  radial core: %s\n", radial.c_str());
   const coupling::Cell& birth = cell(table, "band birth", 0);
   const std::string bands = birth.available ? "final count " + cell(table, "final band count", 0).text + "; born at rotation " +
-                                                  birth.text + "; mergings at rotations " + cell(table, "merging", 0).text
+                                                  birth.text + "; " + mergings(cell(table, "merging", 0))
                                             : std::string("none stands out from the counting noise of this short drum's slices");
   std::printf("  bands: %s; oscillation: %s\n", bands.c_str(),
               osc.oscillating ? ("period " + number(osc.period_rotations) + " rotations").c_str() : "no significant line");

@@ -16,12 +16,15 @@ std::string num(double v, const char* format = "%.3g") {
   return buf;
 }
 
+std::string tracks(int n) { return std::to_string(n) + (n == 1 ? " track" : " tracks"); }
+
 std::string percent(double share) { return num(100 * share, "%.1f") + " %"; }
 
 // Where each origin band's grains went by the last snapshot, and what each last band is made of.
 void tracking_lines(std::ostringstream& md, const fields::Tracking& t) {
   const char k = fields::letter(t.kind);
-  md << "  - origin: the " << t.origin_bands.size() << " " << k << "-bands at rotation " << num(t.origin_rotations)
+  md << "  - origin: the " << t.origin_bands.size() << " " << k << (t.origin_bands.size() == 1 ? "-band" : "-bands")
+     << " at rotation " << num(t.origin_rotations)
      << " (their " << (t.kind == fields::BandKind::large ? "large" : "small") << " grains)\n";
   if (t.later.empty()) return;
   const auto& last = t.later.back();
@@ -82,9 +85,9 @@ void numbers_for(std::ostringstream& md, const std::string& file, const fields::
   } else if (file == "partial_spectra.png") {
     md << "  - Delta_left / Delta_right: period " << num(o.period_partials_rotations, "%.4g")
        << " rotations, phase left - right " << num(o.phase_left_right_rad, "%.3f") << " rad (pi = out of phase)\n"
-       << "  - S-bands (" << o.small.tracks << " tracks): position amplitude " << num(o.small.position_amplitude * 1e3)
+       << "  - S-bands (" << tracks(o.small.tracks) << "): position amplitude " << num(o.small.position_amplitude * 1e3)
        << " mm, width amplitude " << num(o.small.width_amplitude * 1e3) << " mm; oscillates: " << o.small.oscillates
-       << "\n  - L-bands (" << o.large.tracks << " tracks): position amplitude " << num(o.large.position_amplitude * 1e3)
+       << "\n  - L-bands (" << tracks(o.large.tracks) << "): position amplitude " << num(o.large.position_amplitude * 1e3)
        << " mm, width amplitude " << num(o.large.width_amplitude * 1e3) << " mm; oscillates: " << o.large.oscillates
        << "\n";
   } else if (file == "core_fraction.png" && a.core) {
@@ -95,7 +98,9 @@ void numbers_for(std::ostringstream& md, const std::string& file, const fields::
        << "\n";
     // Bands that flicker for a few frames are noise at the detection threshold; list the lasting ones.
     const std::size_t lasting = std::max<std::size_t>(2, a.fields.small.n_t() / 10);
-    md << "  - L-bands that had a core and lasted at least " << lasting << " frames:\n";
+    const bool any = std::any_of(a.core->bands.begin(), a.core->bands.end(),
+                                 [&](const auto& b) { return b.had_core && b.rotations.size() >= lasting; });
+    md << "  - L-bands that had a core and lasted at least " << lasting << " frames:" << (any ? "" : " none") << "\n";
     for (const auto& b : a.core->bands)
       if (b.had_core && b.rotations.size() >= lasting)
         md << "    - L-band track " << b.track << " (rotations " << num(b.rotations.front()) << " to "

@@ -185,7 +185,7 @@ CompareTable compare_run(const fields::h5::File& run, const CompareOptions& opti
   };
   CompareTable t;
   t.rows = {{"rotations covered", "rotations", {}},
-            {"band birth (Delta_seg at half its final value)", "rotation", {}},
+            {"band birth (Delta_seg at half its final value, a band standing out)", "rotation", {}},
             {"bands at birth", "bands", {}},
             {"merging times", "rotations", {}},
             {"coarsening arrest", "rotation", {}},
