@@ -307,9 +307,11 @@ double FitProblem::small_log_sigma() const {
   return s;
 }
 
+bool FitProblem::weights_follow_model() const { return !obs_.small.volume.empty() && obs_.small.volume_ratio > 0; }
+
 bool FitProblem::reweight(const std::vector<double>& x, LeastSquaresEvaluation* at_x) {
   const double ratio = obs_.small.volume_ratio;
-  if (obs_.small.volume.empty() || !(ratio > 0)) return false;
+  if (!weights_follow_model()) return false;
   const std::vector<Entry> before = entries_;
   const continuum::Trajectory tr = trajectory(x, false);
   std::vector<double> c(obs_.cells);
@@ -337,6 +339,10 @@ bool FitProblem::reweight(const std::vector<double>& x, LeastSquaresEvaluation* 
     };
     rewhiten(at_x->residual);
     for (std::vector<double>& col : at_x->jacobian) rewhiten(col);
+    if (!at_x->jacobian.empty() && !start_columns_.empty())
+      start_columns_.assign(at_x->jacobian.begin() + static_cast<std::ptrdiff_t>(fitted_.size()), at_x->jacobian.end());
+  } else {
+    start_columns_.clear();  // whitened with the weights before
   }
   return true;
 }
@@ -389,11 +395,17 @@ continuum::Trajectory FitProblem::sensitivity_solve(const std::vector<double>& t
   return first;
 }
 
-LeastSquaresEvaluation FitProblem::evaluate(const std::vector<double>& x, bool with_jacobian, JacobianMethod method) {
+LeastSquaresEvaluation FitProblem::evaluate(const std::vector<double>& x, Jacobian need, JacobianMethod method) {
   LeastSquaresEvaluation e;
   e.residual = residuals(trajectory(x, false));
-  if (!with_jacobian) return e;
-  const std::size_t np = fitted_.size(), nx = x.size();
+  if (need == Jacobian::none) return e;
+  const std::size_t np = fitted_.size();
+  // Reused only near the parameters they were integrated at: far from them (the minimisation's
+  // first steps) they would point the steps elsewhere.
+  bool reuse = need == Jacobian::updated && method == JacobianMethod::sensitivities && !start_columns_.empty();
+  for (std::size_t k = 0; k < np && reuse; ++k) reuse = std::abs(x[k] - start_columns_at_[k]) <= kReuseDistance;
+  // The columns integrated: the model parameters' only where the start profile's are reused.
+  const std::size_t nx = reuse ? np : x.size();
   e.jacobian.resize(nx);
   if (method == JacobianMethod::differences) {
     // Central quotients in x: steps h (relative in p for log parameters, absolute in u for the
@@ -453,7 +465,7 @@ LeastSquaresEvaluation FitProblem::evaluate(const std::vector<double>& x, bool w
     // The sensitivities' corrector can fail at parameters where the state alone integrates
     // (extreme values far from the data); difference quotients still work there.
     ++sensitivity_fallbacks_;
-    return evaluate(x, true, JacobianMethod::differences);
+    return evaluate(x, Jacobian::exact, JacobianMethod::differences);
   }
   // d output / dx = (d output / dy) dy/dx + the output map's explicit dependence on a parameter,
   // both by central quotients of the output map alone (exact to round-off for the linear maps of
@@ -495,6 +507,13 @@ LeastSquaresEvaluation FitProblem::evaluate(const std::vector<double>& x, bool w
       }
     }
     whiten(col);
+  }
+  if (reuse) {
+    e.jacobian.insert(e.jacobian.end(), start_columns_.begin(), start_columns_.end());
+    e.approximate = true;
+  } else {
+    start_columns_.assign(e.jacobian.begin() + static_cast<std::ptrdiff_t>(np), e.jacobian.end());
+    start_columns_at_.assign(x.begin(), x.begin() + static_cast<std::ptrdiff_t>(np));
   }
   return e;
 }
@@ -596,6 +615,7 @@ double profile_bound(FitProblem& problem, const LevenbergResult& best, std::size
   LevenbergOptions lm = options.levenberg;
   lm.lower = lower;
   lm.on_iteration = {};
+  lm.updated_jacobians = true;  // each point starts near its minimum (warm starts, below)
   // From a warm start a profile point converges in a few iterations where the parameter matters;
   // where it does not, the minimisation wanders along the flat valley: stop and claim nothing.
   lm.max_iterations = std::min(lm.max_iterations, 15);
@@ -606,11 +626,11 @@ double profile_bound(FitProblem& problem, const LevenbergResult& best, std::size
   double previous_delta = 0;
   const auto rise_at = [&](double delta) {
     const double xa = x_hat + delta;
-    const LeastSquaresProblem sub = [&](const std::vector<double>& y, bool with_jacobian) {
+    const LeastSquaresProblem sub = [&](const std::vector<double>& y, Jacobian need) {
       std::vector<double> x(y);
       x.insert(x.begin() + static_cast<std::ptrdiff_t>(a), xa);
-      LeastSquaresEvaluation e = problem.evaluate(x, with_jacobian, options.jacobian);
-      if (with_jacobian) e.jacobian.erase(e.jacobian.begin() + static_cast<std::ptrdiff_t>(a));
+      LeastSquaresEvaluation e = problem.evaluate(x, need, options.jacobian);
+      if (need != Jacobian::none) e.jacobian.erase(e.jacobian.begin() + static_cast<std::ptrdiff_t>(a));
       return e;
     };
     std::vector<double> plain, moved;
@@ -621,7 +641,7 @@ double profile_bound(FitProblem& problem, const LevenbergResult& best, std::size
       }
     const auto cost_of = [&](const std::vector<double>& y) {
       try {
-        return squared_norm(sub(y, false).residual);
+        return squared_norm(sub(y, Jacobian::none).residual);
       } catch (const std::exception&) {
         return std::numeric_limits<double>::infinity();
       }
@@ -670,8 +690,8 @@ double profile_bound(FitProblem& problem, const LevenbergResult& best, std::size
 
 FitRecord fit(const Observations& obs, const FitOptions& options) {
   FitProblem problem(obs, options);
-  const LeastSquaresProblem lsq = [&](const std::vector<double>& x, bool j) {
-    return problem.evaluate(x, j, options.jacobian);
+  const LeastSquaresProblem lsq = [&](const std::vector<double>& x, Jacobian need) {
+    return problem.evaluate(x, need, options.jacobian);
   };
   LevenbergOptions levenberg = options.levenberg;
   levenberg.lower = problem.lower_bounds();

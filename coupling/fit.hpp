@@ -94,15 +94,19 @@ public:
   std::vector<double> start_x() const;
   std::vector<double> to_parameters(const std::vector<double>& x) const;
   std::vector<double> lower_bounds() const;  // of x, -inf where none
-  LeastSquaresEvaluation evaluate(const std::vector<double>& x, bool with_jacobian, JacobianMethod method);
+  // Jacobian::updated with sensitivities integrates the model parameters' alone and takes the
+  // start profile's columns from the last exact Jacobian (those are most of the cost: one per cell).
+  LeastSquaresEvaluation evaluate(const std::vector<double>& x, Jacobian need, JacobianMethod method);
   // The residuals' layout: the fitted frames (t0 first, the start state's own observation), and
   // how many of the residuals, from the first, are of c_small.
   const std::vector<int>& frames() const { return frames_; }
   // Where the run has counts: each c_small entry's sigma recomputed at the model's c at x (the
   // random mixture at the slice's solid volume), so that the weights do not follow the noise.
   // Returns false (and changes nothing) where the run has none. `at_x`, the evaluation at x with
-  // the weights before, is whitened anew with the new ones (residual and Jacobian alike).
+  // the weights before, is whitened anew with the new ones (residual and Jacobian alike), and its
+  // start-profile columns are those Jacobian::updated reuses.
   bool reweight(const std::vector<double>& x, LeastSquaresEvaluation* at_x = nullptr);
+  bool weights_follow_model() const;  // whether reweight does anything: the run has counts
   std::size_t small_residuals() const { return small_residuals_; }
   // Sum of ln sigma over the c_small residuals: the Gaussian likelihood's normalisation, which
   // differs between models where sigma follows each model's c (reweight).
@@ -144,6 +148,12 @@ private:
   std::vector<std::string> field_names_;
   std::vector<const ObservedField*> observed_;
   std::vector<double> profile_, y0_;
+  // The start profile's Jacobian columns (whitened) of the last exact Jacobian (empty: none yet),
+  // and the fitted parameters (x) they were integrated at; Jacobian::updated reuses them within
+  // kReuseDistance of those in every x (a 5 % change of a log parameter).
+  std::vector<std::vector<double>> start_columns_;
+  std::vector<double> start_columns_at_;
+  static constexpr double kReuseDistance = 0.05;
   std::vector<int> frames_;
   std::vector<Entry> entries_;
   std::size_t small_residuals_ = 0;

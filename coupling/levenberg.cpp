@@ -68,10 +68,19 @@ LevenbergResult levenberg_marquardt(const LeastSquaresProblem& problem, std::vec
                                     const LevenbergOptions& opt, const LeastSquaresEvaluation* at_x0) {
   LevenbergResult res;
   res.x = std::move(x0);
-  res.at_x = at_x0 ? *at_x0 : problem(res.x, true);
+  const Jacobian cheap = opt.updated_jacobians ? Jacobian::updated : Jacobian::exact;
+  res.at_x = at_x0 ? *at_x0 : problem(res.x, cheap);
   res.cost = squared_norm(res.at_x.residual);
   const std::size_t n = res.x.size();
   double lambda = opt.lambda0;
+  bool exact = false;  // steps from exact Jacobians only, once the updated ones have converged
+  // Replaces an approximate Jacobian at x by the exact one; false where it was exact already.
+  const auto make_exact = [&] {
+    if (!res.at_x.approximate) return false;
+    res.at_x = problem(res.x, Jacobian::exact);
+    res.cost = squared_norm(res.at_x.residual);
+    return true;
+  };
   while (res.iterations < opt.max_iterations && !res.converged) {
     ++res.iterations;
     const auto& j = res.at_x.jacobian;
@@ -113,7 +122,7 @@ LevenbergResult levenberg_marquardt(const LeastSquaresProblem& problem, std::vec
       }
       LeastSquaresEvaluation e;
       try {
-        e = problem(trial, false);
+        e = problem(trial, Jacobian::none);
       } catch (const std::exception&) {
         lambda *= 10;  // e.g. the model blew up at these parameters: a shorter step
         continue;
@@ -122,7 +131,7 @@ LevenbergResult levenberg_marquardt(const LeastSquaresProblem& problem, std::vec
       if (cost < res.cost) {
         const double drop = res.cost - cost, decrease = drop / res.cost;
         res.x = trial;
-        res.at_x = problem(res.x, true);
+        res.at_x = problem(res.x, exact ? Jacobian::exact : cheap);
         res.cost = squared_norm(res.at_x.residual);
         lambda = std::max(lambda / 3, 1e-12);
         accepted = true;
@@ -137,13 +146,18 @@ LevenbergResult levenberg_marquardt(const LeastSquaresProblem& problem, std::vec
       }
     }
     if (opt.on_iteration) opt.on_iteration(res.iterations, res.cost);
-    if (!accepted) {
-      // No step lowered the cost even with a damping grown by 4^12: the cost is at a minimum to
-      // the precision the residuals are computed with.
+    // No step lowered the cost even with a damping grown by 4^12: the cost is at a minimum to the
+    // precision the residuals are computed with, or the approximate Jacobian's direction was not
+    // a descent.
+    if (res.converged || !accepted) {
       res.converged = true;
-      break;
+      if (make_exact()) {
+        exact = true;
+        res.converged = false;
+      }
     }
   }
+  make_exact();
   return res;
 }
 

@@ -9,13 +9,19 @@
 
 namespace drumseg::coupling {
 
+// What an evaluation must give: the residual alone; with a Jacobian that may reuse columns the
+// problem computed at an earlier x (cheaper; LeastSquaresEvaluation::approximate says when it did);
+// or with the exact Jacobian at x.
+enum class Jacobian { none, updated, exact };
+
 struct LeastSquaresEvaluation {
   std::vector<double> residual;
   std::vector<std::vector<double>> jacobian;  // [parameter][residual]; empty if not asked for
+  bool approximate = false;                   // some columns are from an earlier x
 };
 
-// Evaluates r(x) and, if `with_jacobian`, dr/dx.
-using LeastSquaresProblem = std::function<LeastSquaresEvaluation(const std::vector<double>& x, bool with_jacobian)>;
+// Evaluates r(x) and, unless Jacobian::none, dr/dx.
+using LeastSquaresProblem = std::function<LeastSquaresEvaluation(const std::vector<double>& x, Jacobian need)>;
 
 struct LevenbergOptions {
   int max_iterations = 40;
@@ -36,11 +42,16 @@ struct LevenbergOptions {
   // still move.
   std::vector<double> lower;
   std::function<void(int iteration, double cost)> on_iteration;  // after each iteration
+  // Steps from updated Jacobians (Jacobian::updated), and once they converge, steps from the exact
+  // one until those converge too: the minimum is the same, the costly columns are computed less
+  // often. For minimisations that start near their minimum (a profile point from its neighbour's):
+  // from far, the updated steps can lead to another minimum or use up max_iterations.
+  bool updated_jacobians = false;
 };
 
 struct LevenbergResult {
   std::vector<double> x;
-  LeastSquaresEvaluation at_x;  // residual and Jacobian at x
+  LeastSquaresEvaluation at_x;  // residual and exact Jacobian at x
   double cost = 0;              // |r|^2
   int iterations = 0;
   bool converged = false;

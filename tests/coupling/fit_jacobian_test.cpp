@@ -29,8 +29,8 @@ void expect_sensitivities_match_differences(const Truth& truth, std::vector<std:
   o.difference_step = 1e-3;
   FitProblem p(obs, o);
   const auto x = p.start_x();
-  const auto cv = p.evaluate(x, true, JacobianMethod::sensitivities);
-  const auto fd = p.evaluate(x, true, JacobianMethod::differences);
+  const auto cv = p.evaluate(x, Jacobian::exact, JacobianMethod::sensitivities);
+  const auto fd = p.evaluate(x, Jacobian::exact, JacobianMethod::differences);
   ASSERT_EQ(p.sensitivity_fallbacks(), 0) << p.fallback_reason();
   ASSERT_EQ(cv.jacobian.size(), fd.jacobian.size());
   ASSERT_EQ(cv.jacobian.size(), p.fitted().size() + static_cast<std::size_t>(obs.cells));
@@ -73,6 +73,47 @@ TEST(FitJacobian, CoreMediatedSensitivitiesMatchDifferences) {
       small("core_mediated", {{"chi", 0.5}, {"core_range", 3.0}, {"exchange_rate", 0.5}, {"core_lifetime", 20.0}}),
       {{"D0", 1.2}, {"xi", 0.9}, {"eta", 0.2}, {"chi", 0.4}, {"core_range", 2.5}, {"exchange_rate", 0.6},
        {"core_lifetime", 25.0}});
+}
+
+// Jacobian::updated integrates the model parameters' sensitivities at the new x and takes the
+// start profile's columns from the last exact Jacobian, bitwise; those depend on D0, so they differ
+// from the exact ones at the new x (else reusing them would be no approximation to test).
+TEST(FitJacobian, AnUpdatedJacobianReusesTheStartColumnsOfTheLastExactOne) {
+  const Observations obs = testing::synthetic(small("cahn_hilliard", {{"eta", 0.3}}), 3);
+  FitOptions o;
+  o.model = "cahn_hilliard";
+  o.from = 0;
+  o.to = 6;
+  FitProblem p(obs, o);
+  std::vector<double> x = p.start_x();
+  const LeastSquaresEvaluation before = p.evaluate(x, Jacobian::exact, JacobianMethod::sensitivities);
+  EXPECT_FALSE(before.approximate);
+  x[0] += 0.04;  // log D0: D0 4 % larger, within the reuse distance
+  const LeastSquaresEvaluation updated = p.evaluate(x, Jacobian::updated, JacobianMethod::sensitivities);
+  const LeastSquaresEvaluation exact = p.evaluate(x, Jacobian::exact, JacobianMethod::sensitivities);
+  ASSERT_TRUE(updated.approximate);
+  ASSERT_EQ(updated.jacobian.size(), exact.jacobian.size());
+  const std::size_t np = p.fitted().size();
+  double start_change = 0, start_norm = 0;
+  for (std::size_t k = 0; k < exact.jacobian.size(); ++k) {
+    double diff = 0, norm = 0;
+    for (std::size_t i = 0; i < exact.jacobian[k].size(); ++i) {
+      diff += std::pow(updated.jacobian[k][i] - exact.jacobian[k][i], 2);
+      norm += std::pow(exact.jacobian[k][i], 2);
+    }
+    if (k < np) {
+      // Integrated alone rather than beside the start profile's columns: other steps, within the
+      // solver's tolerance (rtol 1e-6 of the default settings) of each other.
+      EXPECT_LT(std::sqrt(diff / norm), 1e-4) << p.fitted()[k].name;
+    } else {
+      EXPECT_EQ(updated.jacobian[k], before.jacobian[k]) << "u0[" << k - np << "]";
+      start_change += diff, start_norm += norm;
+    }
+  }
+  EXPECT_GT(std::sqrt(start_change / start_norm), 1e-4);
+  // Beyond the reuse distance an updated Jacobian is the exact one.
+  x[0] += 0.5;
+  EXPECT_FALSE(p.evaluate(x, Jacobian::updated, JacobianMethod::sensitivities).approximate);
 }
 
 }  // namespace
