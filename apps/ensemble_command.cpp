@@ -30,6 +30,7 @@ struct EnsembleOptions {
   std::vector<std::string> runs;
   std::string output;
   int surrogates = 99;
+  bool before_merging = false;  // the spectra before each run's first merging (analyse --before-merging)
 };
 
 struct Member {
@@ -46,7 +47,7 @@ struct Group {
 struct Grid {
   std::size_t count, columns;
   std::size_t rows() const { return (count + columns - 1) / columns; }
-  void select(plstream& pls, std::size_t k, double left = 0.12, double right = 0.03) const {
+  void select(plstream& pls, std::size_t k, double left = 0.16, double right = 0.03) const {
     const double w = 1.0 / static_cast<double>(columns), h = 0.92 / static_cast<double>(rows());
     const double x = static_cast<double>(k % columns) * w, y = 0.92 - static_cast<double>(k / columns + 1) * h;
     pls.vpor(x + left * w * static_cast<double>(columns) / 2, x + w - right, y + 0.16 * h, y + h - 0.14 * h);
@@ -134,7 +135,7 @@ void spacetime(const std::vector<Group>& groups, const std::string& png) {
       pls->mtex("b", 2.6, 0.5, 0.5, "z [cm]");
       if (c == 0) pls->mtex("l", 3.8, 0.5, 0.5, "t [rotations]");
     }
-  title(*pls, "c#ds#u(z, t) / its mean, white 0 to black 2 (black: rich in small grains)");
+  title(*pls, "c#ds#u(z, t) / its mean: white 0, black 2 (rich in small grains)");
 }
 
 void segregation(const std::vector<Group>& groups, const std::string& png) {
@@ -152,7 +153,7 @@ void segregation(const std::vector<Group>& groups, const std::string& png) {
     }
     seed_key(*pls, g);
   }
-  title(*pls, "degree of segregation #gD#dseg#u(t), a colour per seed; dashed: a random mixture's at the run's counts");
+  title(*pls, "#gD#dseg#u(t), a colour per seed; dashed: a random mixture's at the run's counts");
 }
 
 void band_count(const std::vector<Group>& groups, const std::string& png) {
@@ -174,7 +175,7 @@ void band_count(const std::vector<Group>& groups, const std::string& png) {
     }
     seed_key(*pls, g);
   }
-  title(*pls, "bands standing out from the noise, N(t), a colour per seed (offset 0.06 per seed)");
+  title(*pls, "N(t) of the bands standing out from the noise, a colour per seed (offset 0.06 each)");
 }
 
 // Per frame, the strongest L-band core: the largest central minimum over the frame's L-bands. The
@@ -224,7 +225,7 @@ void core(const std::vector<Group>& groups, const std::string& png) {
     }
     seed_key(*pls, g);
   }
-  title(*pls, "strongest L-band core (largest central minimum over the L-bands), a colour per seed; dashed: threshold");
+  title(*pls, "strongest L-band core (largest central minimum), a colour per seed; dashed: threshold");
 }
 
 void spectra(const std::vector<Group>& groups, const std::string& png) {
@@ -252,13 +253,14 @@ void spectra(const std::vector<Group>& groups, const std::string& png) {
     pls->col0(ink);
     pls->mtex("t", -1.5, 0.97, 1.0, ps.c_str());
   }
-  title(*pls, "spectrum of #gD#dleft#u over each run's oscillation window, a colour per seed; p: the 2-D line's significance");
+  title(*pls, "#gD#dleft#u's spectrum in each run's window, a colour per seed; p: the 2-D line's");
 }
 
 void ensemble(const EnsembleOptions& opt) {
   namespace fs = std::filesystem;
   fields::RunAnalysisOptions ao;
   ao.oscillation.significance.surrogates = opt.surrogates;
+  ao.before_merging = opt.before_merging;
   // Every file opened before any is analysed: a bad one is refused at once, alone on stderr.
   std::vector<fields::h5::File> files;
   for (const std::string& path : opt.runs) {
@@ -293,7 +295,8 @@ void ensemble(const EnsembleOptions& opt) {
   for (const std::string& r : opt.runs) md << " " << fs::path(r).filename().string();
   md << "`; groups:";
   for (const Group& g : groups) md << " " << seeds_legend(g) << ";";
-  md << " docs/analysis.md defines the measures.\n\n";
+  md << " docs/analysis.md defines the measures. The spectra's windows: "
+     << (opt.before_merging ? "from each run's first band to its first merging" : "each run whole") << ".\n\n";
   for (const auto& f : figures) {
     std::cerr << "drumseg ensemble: " << f.file << "\n";
     f.draw(groups, (fs::path(opt.output) / f.file).string());
@@ -312,6 +315,8 @@ void add_ensemble(CLI::App& app) {
   cmd->add_option("--surrogates", opt->surrogates, "Surrogate fields for the oscillation's significance")
       ->capture_default_str()
       ->check(CLI::Range(19, 100000));
+  cmd->add_flag("--before-merging", opt->before_merging,
+                "Spectra from each run's first band to the last frame before its first merging");
   cmd->callback([opt]() { guarded("ensemble", [&] { ensemble(*opt); }); });
 }
 

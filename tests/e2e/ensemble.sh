@@ -15,5 +15,10 @@ for f in spacetime delta_seg band_count core spectra; do
   grep -qF "($f.png)" "$work/fig/ensemble.md" || fail "ensemble.md does not show $f.png"
 done
 grep -qF "osc: seeds 1, 2; still;" "$work/fig/ensemble.md" || fail "ensemble.md groups: $(cat "$work/fig/ensemble.md")"
+grep -qF "windows: each run whole" "$work/fig/ensemble.md" || fail "ensemble.md does not name the whole-run window"
+"$drumseg" ensemble "$work/osc_s1.h5" -o "$work/fig2" --surrogates 19 --before-merging >/dev/null 2>&1 ||
+  fail "--before-merging failed"
+grep -qF "windows: from each run's first band to its first merging" "$work/fig2/ensemble.md" ||
+  fail "ensemble.md does not name the pre-merging window"
 passed=$((passed + 1))
 echo "ensemble: $passed passed, 0 failed"
