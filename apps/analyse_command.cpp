@@ -110,7 +110,8 @@ std::string analysis_json(const fields::RunAnalysis& a) {
   js << ",\n  \"oscillation\": {\"p\": " << jnum(o.significance.p_value) << ", \"oscillating\": "
      << (o.oscillating ? "true" : "false") << ", \"period\": " << jnum(o.period_rotations)
      << ", \"window\": [" << jnum(o.from_rotations) << ", " << jnum(o.to_rotations) << "], \"window_rule\": \""
-     << a.window_rule << "\"}";
+     << a.window_rule << "\", \"band\": [" << jnum(o.band_from) << ", " << jnum(o.band_to)
+     << "], \"band_rms_left\": " << jnum(o.band_rms_left) << ", \"band_rms_right\": " << jnum(o.band_rms_right) << "}";
   tracking_json(js, "large_tracking", a.tracking);
   tracking_json(js, "small_tracking", a.small_tracking);
   js << "\n}";
@@ -121,7 +122,7 @@ std::string analysis_json(const fields::RunAnalysis& a) {
 struct Row {
   std::string name, group;
   double rotations = 0, delta = 0, floor = NAN, bands = 0, small = 0, large = 0, last_change = NAN, loss = NAN;
-  double p = NAN, period = NAN, window_from = NAN, window_to = NAN, kept = NAN;  // kept: the least, over origin L-bands, of the most of it one band holds
+  double p = NAN, period = NAN, window_from = NAN, window_to = NAN, band_rms = NAN, kept = NAN;  // kept: the least, over origin L-bands, of the most of it one band holds
   double events = 0, events_per_rotation = 0;  // band births, deaths, mergings and splittings
   char left = '?', right = '?';
   bool arrested = false, oscillating = false, any_core = false, any_whole = false;
@@ -150,6 +151,7 @@ Row row_of(const std::string& path, const fields::RunAnalysis& a) {
   r.period = a.oscillation.period_rotations;
   r.window_from = a.oscillation.from_rotations;
   r.window_to = a.oscillation.to_rotations;
+  r.band_rms = 0.5 * (a.oscillation.band_rms_left + a.oscillation.band_rms_right);
   r.oscillating = a.oscillation.oscillating;
   if (a.tracking && !a.tracking->later.empty()) {
     r.kept = 1;
@@ -183,36 +185,37 @@ std::string spread(const std::vector<double>& v) {
 std::string table(const std::vector<Row>& rows) {
   std::ostringstream md;
   md << "| run | rotations | Delta_seg (floor) | bands (S + L) | walls | last change of N | arrested | L-band core "
-        "(loss) | oscillation p (period) in the window | largest share of an origin L-band kept together | band events (per rotation) |\n"
-     << "|---|---|---|---|---|---|---|---|---|---|---|\n";
+        "(loss) | oscillation p (period) in the window | Delta_l/r rms 0.2-0.7/rot | largest share of an origin L-band kept together | "
+        "band events (per rotation) |\n"
+     << "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const Row& r : rows)
     md << "| " << r.name << " | " << fmt(r.rotations, "%.1f") << " | " << fmt(r.delta) << " (" << fmt(r.floor) << ") | "
        << fmt(r.bands, "%.0f") << " (" << fmt(r.small, "%.0f") << " + " << fmt(r.large, "%.0f") << ") | " << r.left << " "
        << r.right << " | " << fmt(r.last_change, "%.1f") << " | " << (r.arrested ? "yes" : "no") << " | "
        << (!r.any_core ? "none" : !r.any_whole ? "never whole" : "lost at " + fmt(r.loss, "%.1f")) << " | " << fmt(r.p)
        << " (" << fmt(r.period) << ") in " << fmt(r.window_from, "%.1f") << "-" << fmt(r.window_to, "%.1f") << " | "
-       << fmt(r.kept) << " | " << fmt(r.events, "%.0f") << " ("
+       << fmt(r.band_rms) << " | " << fmt(r.kept) << " | " << fmt(r.events, "%.0f") << " ("
        << fmt(r.events_per_rotation, "%.2g") << ") |\n";
-  md << "\n| scenes | seeds | Delta_seg | floor | bands | S-bands | L-bands | arrested | oscillating (p <= 0.01) | band events "
-        "per rotation |\n"
-     << "|---|---|---|---|---|---|---|---|---|---|\n";
+  md << "\n| scenes | seeds | Delta_seg | floor | bands | S-bands | L-bands | arrested | oscillating (p <= 0.01) | "
+        "Delta_l/r rms 0.2-0.7/rot | band events per rotation |\n"
+     << "|---|---|---|---|---|---|---|---|---|---|---|\n";
   std::vector<std::string> groups;
   for (const Row& r : rows)
     if (std::find(groups.begin(), groups.end(), r.group) == groups.end()) groups.push_back(r.group);
   for (const std::string& g : groups) {
-    std::vector<double> delta, floor, bands, small, large, rate;
+    std::vector<double> delta, floor, bands, small, large, rate, band_rms;
     int seeds = 0, arrested = 0, oscillating = 0;
     for (const Row& r : rows) {
       if (r.group != g) continue;
       ++seeds;
       delta.push_back(r.delta), floor.push_back(r.floor), bands.push_back(r.bands), small.push_back(r.small),
-          large.push_back(r.large), rate.push_back(r.events_per_rotation);
+          large.push_back(r.large), rate.push_back(r.events_per_rotation), band_rms.push_back(r.band_rms);
       arrested += r.arrested;
       oscillating += r.oscillating;
     }
     md << "| " << g << " | " << seeds << " | " << spread(delta) << " | " << spread(floor) << " | " << spread(bands) << " | "
        << spread(small) << " | " << spread(large) << " | " << arrested << " of " << seeds << " | " << oscillating << " of "
-       << seeds << " | " << spread(rate) << " |\n";
+       << seeds << " | " << spread(band_rms) << " | " << spread(rate) << " |\n";
   }
   return md.str();
 }

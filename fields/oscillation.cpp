@@ -59,6 +59,10 @@ Oscillation analyse_oscillation(const SpaceTimeField& c, const OscillationOption
   const SegregationSeries seg = segregation_series(w);
   o.left = spectrum_1d(seg.left, o.step_rotations);
   o.right = spectrum_1d(seg.right, o.step_rotations);
+  o.band_from = options.band_from;
+  o.band_to = options.band_to;
+  o.band_rms_left = band_rms(o.left, o.band_from, o.band_to);
+  o.band_rms_right = band_rms(o.right, o.band_from, o.band_to);
   // The 1-D bins of a series of n_t frames are the 2-D rows' |m|; without a line, take the
   // partials' own strongest bin of their summed power.
   if (o.oscillating) {
@@ -113,6 +117,10 @@ void write_spectra(h5::File& run, const Oscillation& o) {
   run.set_attr("/spectra", "surrogates", static_cast<std::int64_t>(o.significance.surrogates));
   run.set_attr("/spectra", "small_band_oscillates", o.small.oscillates);
   run.set_attr("/spectra", "large_band_oscillates", o.large.oscillates);
+  run.set_attr("/spectra", "band_from_per_rotation", o.band_from);
+  run.set_attr("/spectra", "band_to_per_rotation", o.band_to);
+  run.set_attr("/spectra", "band_rms_left", o.band_rms_left);
+  run.set_attr("/spectra", "band_rms_right", o.band_rms_right);
   run.flush();
 }
 
@@ -123,6 +131,7 @@ std::string oscillation_json(const Oscillation& o) {
                 "\"peak_p_value\": %.10g, \"alpha\": %.10g, \"surrogates\": %d, \"phase_left_right_rad\": %.10g, "
                 "\"peak_frequency_per_rotation\": %.10g, \"peak_wavenumber_per_m\": %.10g, \"peak_ratio\": %.10g, "
                 "\"period_partials_rotations\": %.10g, \"from_rotations\": %.10g, \"to_rotations\": %.10g, "
+                "\"band_per_rotation\": [%.10g, %.10g], \"band_rms_left\": %.10g, \"band_rms_right\": %.10g, "
                 "\"small_band\": {\"tracks\": %d, \"position_amplitude_m\": %.10g, \"width_amplitude_m\": %.10g, "
                 "\"oscillates\": \"%s\"}, "
                 "\"large_band\": {\"tracks\": %d, \"position_amplitude_m\": %.10g, \"width_amplitude_m\": %.10g, "
@@ -130,7 +139,7 @@ std::string oscillation_json(const Oscillation& o) {
                 o.oscillating ? "true" : "false", o.period_rotations, o.significance.significance(),
                 o.significance.p_value, o.alpha, o.significance.surrogates, o.phase_left_right_rad, o.line.frequency,
                 o.line.wavenumber, o.line.ratio, o.period_partials_rotations, o.from_rotations, o.to_rotations,
-                o.small.tracks, o.small.position_amplitude, o.small.width_amplitude, o.small.oscillates.c_str(),
+                o.band_from, o.band_to, o.band_rms_left, o.band_rms_right, o.small.tracks, o.small.position_amplitude, o.small.width_amplitude, o.small.oscillates.c_str(),
                 o.large.tracks, o.large.position_amplitude, o.large.width_amplitude, o.large.oscillates.c_str());
   return buf;
 }

@@ -26,6 +26,10 @@ struct OscillationOptions {
   SignificanceOptions significance;
   BandOptions bands;
   double min_track_share = 0.5;  // band tracks shorter than this share of the window are skipped
+  // The band of frequencies (per rotation) whose rms of Delta_left and Delta_right measures the
+  // bands' motion whether or not it makes a line: periods of 1.4 to 5 rotations, where run C seed 1's
+  // partial spectra hold their excess over run B's (docs/analysis.md, Spectra).
+  double band_from = 0.2, band_to = 0.7;
 };
 
 struct KindOscillation {
@@ -47,6 +51,8 @@ struct Oscillation {
   std::size_t partial_bin = 0;  // the bin the phase is read at: the line's, or the partials' own peak
   double period_partials_rotations = 0;
   double phase_left_right_rad = 0;
+  double band_from = 0, band_to = 0;            // per rotation
+  double band_rms_left = 0, band_rms_right = 0;  // of Delta_left and Delta_right in that band
   KindOscillation small, large;
 };
 

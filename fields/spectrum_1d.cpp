@@ -5,6 +5,7 @@
 #include <fftw3.h>
 
 #include <algorithm>
+#include <cmath>
 #include <stdexcept>
 
 namespace drumseg::fields {
@@ -19,7 +20,9 @@ Spectrum1D spectrum_1d(std::span<const double> x, double step) {
   for (std::size_t i = 0; i < n; ++i) {
     in[i] *= w[i];
     s.window_sum += w[i];
+    s.window_power += w[i] * w[i];
   }
+  s.samples = n;
   s.coefficient.resize(half);
   // FFTW_ESTIMATE leaves the arrays untouched while planning; std::complex is layout-compatible.
   fftw_plan plan = fftw_plan_dft_r2c_1d(static_cast<int>(n), in.data(),
@@ -32,6 +35,13 @@ Spectrum1D spectrum_1d(std::span<const double> x, double step) {
     s.power.push_back(std::norm(s.coefficient[m]));
   }
   return s;
+}
+
+double band_rms(const Spectrum1D& s, double f0, double f1) {
+  double sum = 0;
+  for (std::size_t m = 1; m < s.power.size(); ++m)
+    if (2 * m != s.samples && s.frequency[m] >= f0 && s.frequency[m] <= f1) sum += s.power[m];
+  return std::sqrt(2 * sum / (static_cast<double>(s.samples) * s.window_power));
 }
 
 std::size_t dominant_bin(const Spectrum1D& s, std::size_t min_bin) {

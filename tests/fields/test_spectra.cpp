@@ -104,6 +104,24 @@ TEST(Spectra, ParsevalHoldsIn1D) {
   }
 }
 
+// A sinusoid of amplitude a inside the band has rms a / sqrt 2: the Hann taper's main lobe (5 bins)
+// lies within the band, its side lobes hold under 0.1 % of the power. White noise of sd sigma sampled
+// every 0.1 rotation (Nyquist 5 per rotation) has in a band of width 0.5 the rms sigma sqrt(0.5 / 5);
+// over 4,000 samples the band holds 200 bins, each power exponential: the estimate's relative error
+// is about 1 / (2 sqrt 200) = 3.5 %, so 12 % is over three of them.
+TEST(Spectra, BandRmsOfASinusoidAndOfWhiteNoise) {
+  const std::size_t n = 4000;
+  const double step = 0.1, a = 0.1;
+  std::vector<double> x(n);
+  for (std::size_t i = 0; i < n; ++i) x[i] = a * std::sin(2 * pi * 0.4 * static_cast<double>(i) * step + 0.3);
+  EXPECT_NEAR(band_rms(spectrum_1d(x, step), 0.2, 0.7), a / std::sqrt(2.0), 0.005 * a);
+  EXPECT_LT(band_rms(spectrum_1d(x, step), 1.0, 2.0), 0.01 * a);  // far from it: only leakage
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> g(0.0, 0.2);
+  for (double& v : x) v = g(rng);
+  EXPECT_NEAR(band_rms(spectrum_1d(x, step), 0.2, 0.7), 0.2 * std::sqrt(0.5 / 5), 0.12 * 0.2 * std::sqrt(0.1));
+}
+
 TEST(Spectra, TravellingWaveSitsAtNegativeFrequencyAndItsWavenumber) {
   // c = cos(2 pi (3 z / l - 10 t / T)): 3 wavelengths along l, 10 periods in the record, moving
   // toward +z. FFTW's exp(-i ...) puts exp(+2 pi i (k z - f t)) at column k, row -f.
