@@ -1,6 +1,6 @@
 // The block plan: the pair list cut into blocks between neighbours (and the block of pairs that wrap
 // a periodic axis), their windows and buffers, the grains at the rim, and each block's slot map (a
-// buffer as long as its window, or a ring) for a pass's owners (Engine, dem/engine.hpp).
+// buffer as long as its window, or a ring) for a pass's owners (CpuBackend, dem/cpu_backend.hpp).
 #include "dem/engine_parts.hpp"
 
 #include <algorithm>
@@ -9,7 +9,7 @@
 
 namespace drumseg::dem {
 
-void Engine::plan_blocks(const Team& team) {
+void CpuBackend::plan_blocks(const Team& team) {
   team.sync();  // the list, and the reference positions, whole
   const std::size_t np = pair_i_.size();
   if (team.lead()) cut_blocks();
@@ -66,7 +66,7 @@ void Engine::plan_blocks(const Team& team) {
   plan_rim();
 }
 
-void Engine::cut_blocks() {
+void CpuBackend::cut_blocks() {
   // Pairs that wrap around periodic layers touch both ends of the particle order; they go to a last
   // block of their own so the other blocks keep compact buffer ranges. (Pairs that wrap around
   // periodic rows stay in their layer, and in their blocks.)
@@ -136,7 +136,7 @@ void Engine::cut_blocks() {
   }
 }
 
-void Engine::plan_rim() {
+void CpuBackend::plan_rim() {
   // A grain moves less than half a skin before the next build: it cannot reach the cylinder if its
   // distance from the axis at this build, plus that and its radius, is inside it (with a margin for
   // the rounding).
@@ -150,7 +150,7 @@ void Engine::plan_rim() {
   }
 }
 
-int Engine::map_slots(const int* owner, int nt, SlotMap* map) {
+int CpuBackend::map_slots(const int* owner, int nt, SlotMap* map) {
   const int nb = static_cast<int>(blocks_.size());
   const std::int32_t w = cfg_.ring_slots;
   std::vector<std::int32_t> ring_end(2 * static_cast<std::size_t>(nt), std::numeric_limits<std::int32_t>::min());

@@ -1,11 +1,11 @@
 // The engine's internal parts, shared by its source files and by no one else: the spinning barrier,
 // the threads' grain ranges, the schedule's tuning constants, the write-back hint and the rebuild's
-// thread team (Engine::Team, Engine::in_team). engine.cpp is the facade (grains, steps, checkpoints),
+// thread team (CpuBackend::Team, CpuBackend::in_team). cpu_backend.cpp holds the grains, steps and checkpoints,
 // neighbour_list.cpp the cell grid and the pair list, block_plan.cpp the blocks of the list and their
 // buffers, sweep.cpp the per-grain pass and the threads' sweep of a step (docs/ARCHITECTURE.md).
 #pragma once
 
-#include "dem/engine.hpp"
+#include "dem/cpu_backend.hpp"
 
 #include <omp.h>
 
@@ -140,7 +140,7 @@ void write_back([[maybe_unused]] const T* begin, [[maybe_unused]] const T* end) 
 // splits its work by thread, and waits at sync() where the next part reads what other threads wrote.
 // One region with spinning barriers for a rebuild: starting and ending a region, and libgomp's
 // barriers, cost more than a spinning barrier.
-struct Engine::Team {
+struct CpuBackend::Team {
   int t, nt;
   SpinBarrier& barrier;
   bool lead() const { return t == 0; }
@@ -150,7 +150,7 @@ struct Engine::Team {
 };
 
 template <class Phases>
-void Engine::in_team(Phases&& phases) {
+void CpuBackend::in_team(Phases&& phases) {
   SpinBarrier barrier;
 #pragma omp parallel if (parallel())
   {

@@ -1,6 +1,6 @@
 // The cell grid and the pair list: the grains' cells and their sort (counting sort by layer, then
 // row and bin, in parallel; the order that of one serial sort), the transverse layers' direction and
-// place, and the half Verlet list built layer range by layer range (Engine, dem/engine.hpp).
+// place, and the half Verlet list built layer range by layer range (CpuBackend, dem/cpu_backend.hpp).
 #include "dem/engine_parts.hpp"
 
 #include "dem/walls.hpp"
@@ -12,17 +12,17 @@
 
 namespace drumseg::dem {
 
-int Engine::GridAxis::at(double v) const {
+int CpuBackend::GridAxis::at(double v) const {
   const int k = static_cast<int>(std::floor((v - origin) / width));
   return k < 0 ? 0 : (k >= count ? count - 1 : k);
 }
 
-int Engine::cell_of(double x, double y, double z) const {
+int CpuBackend::cell_of(double x, double y, double z) const {
   const GridPoint g = grid_point(x, y, z);
   return (layer_.at(g.layer) * row_.count + row_.at(g.row)) * bin_.count + bin_.at(g.bin);
 }
 
-void Engine::turn_to(const double* x, const double* y) {
+void CpuBackend::turn_to(const double* x, const double* y) {
   if (!transverse_) return;
   // Serial, so that the sums, and the order, are the same for any number of threads.
   double sx = 0, sy = 0;
@@ -35,7 +35,7 @@ void Engine::turn_to(const double* x, const double* y) {
   turn_y_ = norm > 0 ? sx / norm : 0.0;
 }
 
-void Engine::place_layers(const double* x, const double* y) {
+void CpuBackend::place_layers(const double* x, const double* y) {
   if (!transverse_) return;
   // A layer starts where two threads' shares are to meet (plan_blocks cuts the blocks there): each
   // thread closes its own grains, but the second closes the first layer above the cut only once the
@@ -64,7 +64,7 @@ void Engine::place_layers(const double* x, const double* y) {
   layer_.count = std::max(1, before + after);
 }
 
-void Engine::order_by_cell(const Team& team, const double* x, const double* y, const double* z) {
+void CpuBackend::order_by_cell(const Team& team, const double* x, const double* y, const double* z) {
   const std::int64_t n = static_cast<std::int64_t>(p_.size());
   const int nt = team.nt;
   if (team.lead()) {
@@ -118,7 +118,7 @@ void Engine::order_by_cell(const Team& team, const double* x, const double* y, c
   team.sync();
 }
 
-void Engine::sort_by_cell(const Team& team, bool columns) {
+void CpuBackend::sort_by_cell(const Team& team, bool columns) {
   const std::size_t n = p_.size();
   // Inside advance() the records are the state: their positions are copied to the arrays, sorted
   // with them, and the records sorted too, with the axial positions wrapped.
@@ -199,7 +199,7 @@ void Engine::sort_by_cell(const Team& team, bool columns) {
 // at every build instead of 94, in 3.7 runs. Where the rows wrap (transverse, periodic), the last
 // row's row above is the layer's first, whose grains come before it: the only pairs with j < i.
 template <bool Periodic>
-void Engine::layer_pairs(int l0, int l1, const double* px, const double* py, const double* pz,
+void CpuBackend::layer_pairs(int l0, int l1, const double* px, const double* py, const double* pz,
                          PairBuffer& out) const {
   std::size_t n = 0;
   const double* rad = p_.radius.data();
@@ -257,7 +257,7 @@ void Engine::layer_pairs(int l0, int l1, const double* px, const double* py, con
   out.count = n;
 }
 
-void Engine::build_pairs(const Team& team, const double* px, const double* py, const double* pz) {
+void CpuBackend::build_pairs(const Team& team, const double* px, const double* py, const double* pz) {
   // Each thread finds the pairs of a contiguous range of layers that holds about an even share of the
   // grains, and the parts are joined in range order, so the list is the serial one for any number of
   // threads. (Ranges of an even number of layers are uneven where the bed lies to one side.)

@@ -1,6 +1,6 @@
 // The thread schedule of a step: the per-grain pass (gravity, the block buffers, the walls, the
 // Verlet kicks and drift, on a piece of grains in L1), one block of the pair list (block_forces), and
-// the threads' sweep of the steps between two rebuilds (Engine::Pass, Engine::Sweep,
+// the threads' sweep of the steps between two rebuilds (CpuBackend::Pass, CpuBackend::Sweep,
 // forces_and_close), with the opening kick and drift of a run of steps (kick_and_drift).
 #include "dem/engine_parts.hpp"
 
@@ -63,7 +63,7 @@ struct Walls {
   Cap<1> high;
   // A grain's weight, from 1 / (1 / m), the grains' inverse masses, as the force sums always had it.
   Vec3 weight[species_count];
-  // A grain's inverse mass and inertia, the values of Particles (Engine::add): told by its species
+  // A grain's inverse mass and inertia, the values of Particles (CpuBackend::add): told by its species
   // in the steps, they are not a stream from memory (2e5 grains: 16 bytes a grain and step).
   double inv_mass[species_count], inv_inertia[species_count];
 };
@@ -118,7 +118,7 @@ struct Piece {
   kernel::FieldColumns columns() { return {x, y, z, r, vx, vy, vz, wx, wy, wz, s}; }
 };
 
-// A piece's grains at the rim (Engine::plan_rim), gathered: positions, radii and motions in, the
+// A piece's grains at the rim (CpuBackend::plan_rim), gathered: positions, radii and motions in, the
 // cylinder's force and torque out.
 struct Rim {
   alignas(64) double x[close_piece], y[close_piece], r[close_piece], s[close_piece];
@@ -307,7 +307,7 @@ Travel kick_drift_range(const GrainArrays a, double* __restrict x, double* __res
 
 // One block of the pair list.
 template <bool Periodic, class Reach, class ChunkDone>
-void Engine::block_forces(int b, const SlotMap& map, const kernel::PairLaw& law, const SpringStep* spring,
+void CpuBackend::block_forces(int b, const SlotMap& map, const kernel::PairLaw& law, const SpringStep* spring,
                           bool refresh_near, Reach&& reach, ChunkDone&& chunk_done) {
   constexpr kernel::Isa isa = kernel::native;
   const kernel::Position* pos = pos_.data();
@@ -382,7 +382,7 @@ void Engine::block_forces(int b, const SlotMap& map, const kernel::PairLaw& law,
   block_overlap_[b] = max_overlap;
 }
 
-kernel::PairLaw Engine::pair_law() const {
+kernel::PairLaw CpuBackend::pair_law() const {
   kernel::PairLaw law;
   const auto& pair = cfg_.table.pair;
   const PairCoefficients by_kind[3] = {pair[small][small], pair[small][large], pair[large][large]};
@@ -398,7 +398,7 @@ kernel::PairLaw Engine::pair_law() const {
 }
 // What the threads of one forces_and_close pass share: the pass's constants, the threads' sums of a
 // step, the blocks' stamps and the barrier.
-struct Engine::Pass {
+struct CpuBackend::Pass {
   // Each thread's sums of a step, in two sets, a step's and the next's, so that a thread may go on to
   // the next step while another still reads the last one's; a third for displacements measured late.
   struct alignas(64) Tally {
@@ -432,12 +432,12 @@ struct Engine::Pass {
 // closes (its range, those it leaves for the end of a step, the slots it zeroes and fetches for
 // others), the step's sums, and the run's state, which every thread keeps alike. Each thread runs
 // its blocks of the pair list in order, putting the pairs' forces into the block buffers, and closes
-// each grain of its range as soon as no block left to run can read it or add to it (Engine's
+// each grain of its range as soon as no block left to run can read it or add to it (CpuBackend's
 // forces_and_close says why).
 template <bool Periodic>
-class Engine::Sweep {
+class CpuBackend::Sweep {
 public:
-  Sweep(Engine& e, Pass& pass, const Run& run);
+  Sweep(CpuBackend& e, Pass& pass, const Run& run);
   // The steps, until the run ends or the list is due; then the run's state to the engine (one thread).
   void steps();
   void publish(Run& run);
@@ -483,7 +483,7 @@ private:
   const SpringStep* spring_step();
   WallTally spring_walls(std::int64_t i0, std::int64_t count);
 
-  Engine& e_;
+  CpuBackend& e_;
   Pass& pass_;
   const int t_, nt_;
   // The step's own sums, and its kind; and the run's state, which every thread keeps alike.
@@ -561,7 +561,7 @@ private:
 };
 
 template <bool Periodic>
-Engine::Sweep<Periodic>::Sweep(Engine& e, Pass& pass, const Run& run)
+CpuBackend::Sweep<Periodic>::Sweep(CpuBackend& e, Pass& pass, const Run& run)
     : e_(e), pass_(pass), t_(omp_get_thread_num()), nt_(omp_get_num_threads()), now_(pass.close), mine_(run),
       refresh_(e.near_stale_), stale_(e.near_stale_), near_travel_(e.near_travel_) {
   own_blocks();
@@ -570,7 +570,7 @@ Engine::Sweep<Periodic>::Sweep(Engine& e, Pass& pass, const Run& run)
 }
 
 template <bool Periodic>
-std::int64_t Engine::Sweep<Periodic>::first_grain(int u) const {
+std::int64_t CpuBackend::Sweep<Periodic>::first_grain(int u) const {
   if (u == 0) return 0;
   for (int b = 0; b < pass_.nb; ++b)
     if (owner_[b] >= u && !e_.blocks_[b].split && e_.blocks_[b].own.hi > e_.blocks_[b].own.lo)
@@ -579,21 +579,21 @@ std::int64_t Engine::Sweep<Periodic>::first_grain(int u) const {
 }
 
 template <bool Periodic>
-bool Engine::Sweep<Periodic>::reaches_out(int b) const {
+bool CpuBackend::Sweep<Periodic>::reaches_out(int b) const {
   for (int u = 0; u < nt_; ++u)
     if (u != owner_[b] && reaches_thread(b, u)) return true;
   return false;
 }
 
 template <bool Periodic>
-bool Engine::Sweep<Periodic>::takes_in(int u) const {
+bool CpuBackend::Sweep<Periodic>::takes_in(int u) const {
   for (int b = 0; b < pass_.nb; ++b)
     if (owner_[b] != u && owner_[b] >= 0 && reaches_thread(b, u)) return true;
   return false;
 }
 
 template <bool Periodic>
-void Engine::Sweep<Periodic>::parts_of(int b, std::int64_t lo, std::int64_t hi, std::vector<Part>& out) const {
+void CpuBackend::Sweep<Periodic>::parts_of(int b, std::int64_t lo, std::int64_t hi, std::vector<Part>& out) const {
   const auto part = [&](const Window& win) {
     const std::int64_t a = std::max<std::int64_t>(win.lo, lo), z = std::min<std::int64_t>(win.hi, hi);
     if (a < z) out.push_back({b, a, z, static_cast<std::ptrdiff_t>(win.offset) - win.lo, false});
@@ -604,7 +604,7 @@ void Engine::Sweep<Periodic>::parts_of(int b, std::int64_t lo, std::int64_t hi, 
 
 // The blocks' owners, the thread's grains and its blocks' order and slot maps.
 template <bool Periodic>
-void Engine::Sweep<Periodic>::own_blocks() {
+void CpuBackend::Sweep<Periodic>::own_blocks() {
   for (int b = 0; b < pass_.nb; ++b) {
     const std::int64_t middle = static_cast<std::int64_t>(e_.blocks_[b].pair_begin + e_.blocks_[b].pair_end) / 2;
     owner_[b] = -1;
@@ -624,7 +624,7 @@ void Engine::Sweep<Periodic>::own_blocks() {
 
 // Who zeroes which slots, which records are written back, and which are fetched.
 template <bool Periodic>
-void Engine::Sweep<Periodic>::plan_grains() {
+void CpuBackend::Sweep<Periodic>::plan_grains() {
   const int nb = pass_.nb;
   for (int b = 0; b < nb; ++b) owner_clears_[b] = owner_[b] >= 0 && map_[b].quarter == 0 && !takes_in(owner_[b]);
   for (int b = 0; b < nb; ++b)
@@ -640,7 +640,7 @@ void Engine::Sweep<Periodic>::plan_grains() {
 }
 
 template <bool Periodic>
-void Engine::Sweep<Periodic>::find_clears() {
+void CpuBackend::Sweep<Periodic>::find_clears() {
   clears_.clear();
   for (std::size_t k = 0; k < beyond_.size(); ++k) {
     const int b = beyond_[k].block;
@@ -665,7 +665,7 @@ void Engine::Sweep<Periodic>::find_clears() {
 }
 
 template <bool Periodic>
-void Engine::Sweep<Periodic>::fetch_ready() {
+void CpuBackend::Sweep<Periodic>::fetch_ready() {
   for (Part& f : fetches_) {
     if (f.fetched || pass_.stamps[f.block].step.load(std::memory_order_acquire) != seq_) continue;
     f.fetched = true;
@@ -681,7 +681,7 @@ void Engine::Sweep<Periodic>::fetch_ready() {
 // walls, the same order for any number of threads; then, by the step's kind, nothing more, the
 // closing half kick, or that and the next step's opening half kick, drift and records.
 template <bool Periodic>
-void Engine::Sweep<Periodic>::close_piece_of(std::int64_t i0, std::int64_t i1) {
+void CpuBackend::Sweep<Periodic>::close_piece_of(std::int64_t i0, std::int64_t i1) {
   const std::int64_t count = i1 - i0, n = pass_.n;
   // The next piece's reference positions, the pass's only stream from memory that the pair
   // loop has not fetched (on drums whose records outgrow the last-level cache).
@@ -740,7 +740,7 @@ void Engine::Sweep<Periodic>::close_piece_of(std::int64_t i0, std::int64_t i1) {
 
 template <bool Periodic>
 template <bool K, bool D, bool C>
-void Engine::Sweep<Periodic>::closing(const PieceGrains& g, std::int64_t i0, std::int64_t lo, std::int64_t hi) {
+void CpuBackend::Sweep<Periodic>::closing(const PieceGrains& g, std::int64_t i0, std::int64_t lo, std::int64_t hi) {
   if (lo >= hi) return;
   const double dt = e_.dt();
   const Closed cl = measure_ ? close_range<K, D, C, true>(columns_.columns(), sums_, g, pass_.w, pass_.h, dt, lo - i0, hi - i0)
@@ -753,7 +753,7 @@ void Engine::Sweep<Periodic>::closing(const PieceGrains& g, std::int64_t i0, std
 
 template <bool Periodic>
 template <bool K, bool D>
-void Engine::Sweep<Periodic>::by_layers(const PieceGrains& g, std::int64_t i0, std::int64_t i1) {
+void CpuBackend::Sweep<Periodic>::by_layers(const PieceGrains& g, std::int64_t i0, std::int64_t i1) {
   // The spring law's walls, caps included, are in the sums already (spring_walls).
   if (spring_step()) {
     closing<K, D, false>(g, i0, i0, i1);
@@ -766,7 +766,7 @@ void Engine::Sweep<Periodic>::by_layers(const PieceGrains& g, std::int64_t i0, s
 
 // Pieces on a fixed grid, so that the pass's loops run in whole vectors.
 template <bool Periodic>
-void Engine::Sweep<Periodic>::close_grains(std::int64_t i0, std::int64_t i1) {
+void CpuBackend::Sweep<Periodic>::close_grains(std::int64_t i0, std::int64_t i1) {
   for (std::int64_t lo = i0; lo < i1;) {
     const std::int64_t hi = std::min(i1, (lo / close_piece + 1) * close_piece);
     close_piece_of(lo, hi);
@@ -779,7 +779,7 @@ void Engine::Sweep<Periodic>::close_grains(std::int64_t i0, std::int64_t i1) {
 // in the first layer (so that it goes on past them). The block that runs reads no grain below `up`
 // any more.
 template <bool Periodic>
-void Engine::Sweep<Periodic>::settle(std::int64_t up) {
+void CpuBackend::Sweep<Periodic>::settle(std::int64_t up) {
   up = std::min(up, r1_);
   while (cursor_ < up) {
     std::int64_t covered = cursor_, cut = up;
@@ -811,7 +811,7 @@ void Engine::Sweep<Periodic>::settle(std::int64_t up) {
 }
 
 template <bool Periodic>
-void Engine::Sweep<Periodic>::reach(std::int32_t up) {
+void CpuBackend::Sweep<Periodic>::reach(std::int32_t up) {
   for (; ahead_clear_ < clears_.size() && clears_[ahead_clear_].block == running_ && clears_[ahead_clear_].lo < up;
        ++ahead_clear_)
     for (std::int64_t g = clears_[ahead_clear_].lo; g < clears_[ahead_clear_].hi; ++g) {
@@ -821,13 +821,13 @@ void Engine::Sweep<Periodic>::reach(std::int32_t up) {
 }
 
 template <bool Periodic>
-void Engine::Sweep<Periodic>::chunk_done(std::int32_t up) {
+void CpuBackend::Sweep<Periodic>::chunk_done(std::int32_t up) {
   if (!fetches_.empty()) fetch_ready();
   if (up - cursor_ >= lag_) settle(up);
 }
 
 template <bool Periodic>
-void Engine::Sweep<Periodic>::sweep_blocks() {
+void CpuBackend::Sweep<Periodic>::sweep_blocks() {
   const int nb = pass_.nb;
   contacts_ = 0;
   max_overlap_ = max_d2_ = max_v2_ = 0;
@@ -870,7 +870,7 @@ void Engine::Sweep<Periodic>::sweep_blocks() {
 }
 
 template <bool Periodic>
-const SpringStep* Engine::Sweep<Periodic>::spring_step() {
+const SpringStep* CpuBackend::Sweep<Periodic>::spring_step() {
   if (!e_.cfg_.table.spring) return nullptr;
   const bool commit = now_ != Close::none;
   spring_ = {&e_.history_, e_.p_.id.data(), e_.step_ + taken_ + (commit ? 1 : 0), commit ? e_.dt() : 0.0, commit};
@@ -880,7 +880,7 @@ const SpringStep* Engine::Sweep<Periodic>::spring_step() {
 // The spring law's walls for grains [i0, i0 + count) of the piece: the cylinder's and the caps' forces
 // with each grain's springs against them (ContactHistory::WallSprings), added into the sums.
 template <bool Periodic>
-WallTally Engine::Sweep<Periodic>::spring_walls(std::int64_t i0, std::int64_t count) {
+WallTally CpuBackend::Sweep<Periodic>::spring_walls(std::int64_t i0, std::int64_t count) {
   const SpringStep& st = *spring_step();
   const Walls& w = pass_.w;
   const Piece& c = columns_;
@@ -913,7 +913,7 @@ WallTally Engine::Sweep<Periodic>::spring_walls(std::int64_t i0, std::int64_t co
 // The step's sums from every thread (one barrier), and what advance() does between two steps, alike
 // on every thread; false when the pass ends.
 template <bool Periodic>
-bool Engine::Sweep<Periodic>::between_steps(std::int64_t parity) {
+bool CpuBackend::Sweep<Periodic>::between_steps(std::int64_t parity) {
   Pass::Tally* set = pass_.tallies.data() + static_cast<std::size_t>(parity) * pass_.most;
   set[t_] = {contacts_, max_overlap_, max_d2_, max_v2_};
   if (refresh_) find_clears();
@@ -969,7 +969,7 @@ bool Engine::Sweep<Periodic>::between_steps(std::int64_t parity) {
 // and drift), until the run ends or the list is due: one region for them all and one barrier a
 // step, where a region a step had cost libgomp's futex calls to start and end it.
 template <bool Periodic>
-void Engine::Sweep<Periodic>::steps() {
+void CpuBackend::Sweep<Periodic>::steps() {
   for (std::int64_t parity = 0;; ++seq_, parity ^= 1) {
     if (pass_.close != Close::none) now_ = mine_.done + 1 >= mine_.steps ? Close::kick : Close::kick_and_drift;
     measure_ = !e_.within_build(mine_.travel + e_.cfg_.measure_ahead * mine_.last_travel);
@@ -979,7 +979,7 @@ void Engine::Sweep<Periodic>::steps() {
 }
 
 template <bool Periodic>
-void Engine::Sweep<Periodic>::publish(Run& run) {
+void CpuBackend::Sweep<Periodic>::publish(Run& run) {
   e_.ring_blocks_ = rings_;
   mine_.max_d2 = max_d2_;
   run = mine_;
@@ -989,7 +989,7 @@ void Engine::Sweep<Periodic>::publish(Run& run) {
   e_.step_ += taken_;
 }
 
-void Engine::forces_and_close(Close close, Run& run) {
+void CpuBackend::forces_and_close(Close close, Run& run) {
   if (cfg_.periodic)
     forces_and_close<true>(close, run);
   else
@@ -997,7 +997,7 @@ void Engine::forces_and_close(Close close, Run& run) {
 }
 
 template <bool Periodic>
-void Engine::forces_and_close(Close close, Run& run) {
+void CpuBackend::forces_and_close(Close close, Run& run) {
   const std::int64_t n = static_cast<std::int64_t>(p_.size());
   const int nb = static_cast<int>(blocks_.size());
   const std::size_t most = static_cast<std::size_t>(std::max(threads(), 1));
@@ -1035,7 +1035,7 @@ void Engine::forces_and_close(Close close, Run& run) {
                              " grains of greater id at once (dem/contact_history.hpp's capacity)");
 }
 
-void Engine::kick_and_drift(Run& run) {
+void CpuBackend::kick_and_drift(Run& run) {
   const std::int64_t n = static_cast<std::int64_t>(p_.size());
   const GrainArrays a = arrays_of(p_);
   double max_d2 = 0, max_v2 = 0;

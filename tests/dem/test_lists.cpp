@@ -2,6 +2,7 @@
 // forces and torques on every grain and the number of contacts equal a sum over all pairs and
 // every wall, written here from the contact law alone. A pair missing from the neighbour list
 // or the near list, or a grain missing from the wall candidates, shows as a wrong count.
+#include "dem/cpu_backend.hpp"
 #include "dem/engine.hpp"
 #include "dem/fill.hpp"
 
@@ -18,6 +19,9 @@
 using namespace drumseg::dem;
 
 namespace {
+
+// The CPU backend behind a facade, for what is its own (its order, threads and rings).
+const CpuBackend& cpu(const Engine& e) { return dynamic_cast<const CpuBackend&>(e.backend()); }
 
 struct Reference {
   std::vector<double> fx, fy, fz, tx, ty, tz;
@@ -126,7 +130,7 @@ TEST_P(Lists, ForcesAndContactsEqualTheAllPairsSumAtEveryStep) {
   EngineConfig cfg = engine_config(s);
   cfg.order = std::get<1>(GetParam());
   Engine e(cfg);
-  ASSERT_EQ(e.transverse(), cfg.order == Order::transverse);
+  ASSERT_EQ(cpu(e).transverse(), cfg.order == Order::transverse);
   insert_grains(e, s);
   e.set_omega(2 * std::numbers::pi * s.drum.rotation_rate);
   e.compute_forces();
@@ -234,7 +238,7 @@ TEST(List, HoldsEveryPairWithinTheSkinOnce) {
         e.rebuild();
         const std::size_t want = pairs_within_skin(e);
         ASSERT_GT(want, e.particles().size());
-        EXPECT_EQ(e.pair_count(), want) << (periodic ? "periodic" : "caps") << ", transverse " << e.transverse()
+        EXPECT_EQ(e.pair_count(), want) << (periodic ? "periodic" : "caps") << ", transverse " << cpu(e).transverse()
                                         << ", build " << build;
       }
     }
@@ -270,12 +274,12 @@ TEST(List, SumsTheSameForcesInEitherOrderInALargeDrum) {
   };
   const Engine axial = lattice(Order::axial, 1);
   ASSERT_GT(axial.particles().size(), 40000u);
-  ASSERT_FALSE(axial.transverse());
+  ASSERT_FALSE(cpu(axial).transverse());
   std::vector<std::size_t> at(axial.particles().size());
   for (std::size_t k = 0; k < at.size(); ++k) at[static_cast<std::size_t>(axial.particles().id[k])] = k;
   for (const int threads : {1, 2}) {
     const Engine e = lattice(Order::transverse, threads);
-    ASSERT_TRUE(e.transverse());
+    ASSERT_TRUE(cpu(e).transverse());
     EXPECT_EQ(e.contact_stats().contacts, axial.contact_stats().contacts);
     const Particles &p = e.particles(), &q = axial.particles();
     for (std::size_t k = 0; k < p.size(); ++k) {
@@ -395,8 +399,8 @@ TEST(Advance, IsBitwiseAsSingleStepsOnOneThreadInShortAndPeriodicDrums) {
     omp_set_num_threads(1);
     Engine one = poured_fast_drum(d.periodic, d.overrides, {.order = d.order});
     Engine two = one;
-    ASSERT_TRUE(one.parallel()) << "the drum must run on both threads";
-    ASSERT_EQ(one.transverse(), d.transverse);
+    ASSERT_TRUE(cpu(one).parallel()) << "the drum must run on both threads";
+    ASSERT_EQ(cpu(one).transverse(), d.transverse);
     for (int k = 0; k < 300; ++k) one.step();
     omp_set_num_threads(2);
     EXPECT_EQ(two.advance(300).steps, 300);
@@ -419,8 +423,8 @@ TEST(Advance, IsBitwiseWithRingBuffersAsWithout) {
       Engine rings = poured_fast_drum(periodic, thin, {.ring_slots = 256});
       EXPECT_EQ(windows.advance(150).steps, 150);
       EXPECT_EQ(rings.advance(150).steps, 150);
-      EXPECT_EQ(windows.ring_blocks(), 0);
-      EXPECT_GE(rings.ring_blocks(), threads == 1 ? 10 : 6) << threads << " threads, periodic " << periodic;
+      EXPECT_EQ(cpu(windows).ring_blocks(), 0);
+      EXPECT_GE(cpu(rings).ring_blocks(), threads == 1 ? 10 : 6) << threads << " threads, periodic " << periodic;
       if (threads == 3) {
         omp_set_num_threads(2);
         EXPECT_EQ(windows.advance(100).steps, 100);

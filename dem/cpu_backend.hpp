@@ -1,0 +1,310 @@
+// The CPU backend (dem/engine.hpp's Backend): the grains in a rotating drum stepped on the CPU's
+// threads and SIMD units.
+//
+// Layout: structure of arrays, re-sorted by neighbour cell at every list rebuild so that the
+// pair loop walks memory in order; the pair loop reads packed records of the positions and motions,
+// one per grain (dem/pair_kernel.hpp), which inside advance() are the state: the per-grain pass
+// kicks and drifts them; a rebuild sorts them with the arrays of positions, radii and masses, and
+// the other arrays are brought up to date at the end of a run of steps. Forces are summed
+// deterministically for any thread count:
+// the pair list is cut into a number of blocks fixed by the drum, each with its own force buffer
+// over the particle range it touches, and the buffers are added in block order.
+#pragma once
+
+#include "dem/engine.hpp"
+#include "dem/pair_kernel.hpp"
+
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace drumseg::dem {
+
+class CpuBackend final : public Backend {
+public:
+  explicit CpuBackend(EngineConfig config);
+  std::unique_ptr<Backend> clone() const override { return std::make_unique<CpuBackend>(*this); }
+  const char* name() const override { return "cpu"; }
+
+  // The calls of Backend, documented at Engine (dem/engine.hpp).
+  void add(Species s, double x, double y, double z, std::int64_t id) override;
+  Particles& particles() override { return p_; }
+  const Particles& particles() const override { return p_; }
+  const EngineConfig& config() const override { return cfg_; }
+  void set_omega(double omega) override { omega_ = omega; }
+  double omega() const override { return omega_; }
+  double dt() const { return cfg_.table.dt; }
+  std::int64_t step_count() const override { return step_; }
+  void set_step_count(std::int64_t s) override { step_ = s; }
+  // Between two steps the closing half kick of the one and the opening half kick and drift of the
+  // next are one pass over the grains, not two.
+  Advanced advance(std::int64_t steps, double max_overlap) override;
+  void compute_forces() override;
+  void request_rebuild() override { force_rebuild_ = true; }
+  void rebuild() override;
+  bool restore(Particles p, std::vector<double> ref_x, std::vector<double> ref_y, std::vector<double> ref_z,
+               std::int64_t step) override;
+  const std::vector<double>& reference_x() const override { return ref_x_; }
+  const std::vector<double>& reference_y() const override { return ref_y_; }
+  const std::vector<double>& reference_z() const override { return ref_z_; }
+  const ContactHistory& history() const override { return history_; }
+  void set_history(ContactHistory h) override { history_ = std::move(h); }
+  Energy energy() const override;
+  std::string describe_worst_contact() const override;
+  ContactStats contact_stats() const override { return stats_; }
+  std::int64_t rebuild_count() const override { return rebuilds_; }
+  Elapsed rebuild_time() const override { return rebuild_time_; }
+  std::size_t pair_count() const override { return pair_i_.size(); }
+  int threads() const override;
+
+  // The CPU schedule's own, for its tests and benchmarks.
+  // Blocks of the pair list whose buffer was a ring in the last pass (EngineConfig::ring_slots).
+  int ring_blocks() const { return ring_blocks_; }
+  // Whether the passes run on all threads (else on one): drums of 1,024 grains or more and at
+  // least 5 cell layers, under a law without per-contact state.
+  bool parallel() const;
+  // Whether the grains are sorted in the transverse order (EngineConfig::GridOrder).
+  bool transverse() const { return transverse_; }
+
+private:
+  // Steps' forces and the passes that close them, in one parallel region. Each thread runs its
+  // blocks of the pair list in order, putting the pairs' forces into the block buffers, and closes
+  // each grain of its range as soon as no block left to run can read it or add to it (the grains
+  // of a block's earlier chunks, while the block runs on): the grain's buffers are added to its
+  // force in block order, then the walls', and then, by `Close`, nothing more, the closing half
+  // kick, or that and the next step's opening half kick, drift and records. A grain is so closed
+  // while its records and slots are still in cache: at 2e5 grains they were fetched from memory
+  // again by a pass of their own. A thread runs first its blocks that reach other threads' grains,
+  // and closes the grains that other threads' blocks reach at the end of its sweep, once those
+  // blocks have run; the step's sums wait for a barrier.
+  enum class Close { none, kick, kick_and_drift };
+  // Steps of advance() taken by forces_and_close, which runs them in one parallel region until the
+  // last (`steps`, cut short by the overlap limit) or a list rebuild is due.
+  struct Run {
+    std::int64_t done = 0, steps = 1;
+    double overlap_limit = std::numeric_limits<double>::infinity();
+    double max_overlap = 0;  // the largest of the steps' largest overlaps (a NaN kept)
+    double max_d2 = 0;       // after the last step's drift, as kick_and_drift's (see travel)
+    // A bound on every grain's displacement since the last build, and on any grain's move in the
+    // last step. Where the bound shows every grain within the rebuild's displacement, a step need not
+    // read the build's positions: its max_d2 is then 0, and no rebuild is due either way.
+    double travel = 0, last_travel = 0;
+  };
+  // With Close::none, one pass of forces and sums, no step taken; else steps closed by kick_and_drift,
+  // the last by kick.
+  void forces_and_close(Close close, Run& run);
+  template <bool Periodic> void forces_and_close(Close close, Run& run);
+  // What a pass's threads share, and one thread's sweep of it: its blocks, its grains and the step's
+  // sums (engine.cpp).
+  struct Pass;
+  template <bool Periodic> class Sweep;
+  // Where a block's pairs add their forces: slot (i + oi) & mask of `slots` for grain i, j alike.
+  // In a ring (quarter > 0), a chunk's grains, a pair's j past its i and the sweep's lag behind the
+  // chunk each span at most a quarter of it (map_slots says why); 0 for a buffer as long as its window.
+  struct SlotMap {
+    kernel::Slot* slots;
+    std::ptrdiff_t oi, oj, mask;
+    std::int32_t quarter;
+  };
+  // Each block's slot map, for nt threads and the blocks' owners (-1: none); returns the rings'
+  // number. Every thread finds the same maps.
+  int map_slots(const int* owner, int nt, SlotMap* map);
+  // One block of the pair list; `reach(g)` before each chunk of its near pairs, with g past the
+  // last grain that its pairs and the next chunk's read, and `chunk_done(i)` after each chunk but the
+  // last, with i the first grain of the rest (none below it is read or added to by the rest).
+  // `spring`: the spring law's state for the pass (nullptr under the other laws).
+  template <bool Periodic, class Reach, class ChunkDone>
+  void block_forces(int block, const SlotMap& map, const kernel::PairLaw& law, const SpringStep* spring,
+                    bool refresh_near, Reach&& reach, ChunkDone&& chunk_done);
+  kernel::PairLaw pair_law() const;
+  // The opening half kick and drift of a step not preceded by one, which sets the run's max_d2 (the
+  // largest squared displacement since the last build, measured) and travel bounds.
+  void kick_and_drift(Run& run);
+  // After a drift: whether the list must be rebuilt (and whether the near list is due).
+  bool list_due(double max_d2);
+  // Whether, from the largest squared displacement since the last build, the list must be rebuilt.
+  bool rebuild_due(double max_d2) const;
+  // Whether the grains may have moved half the near list's skin, `travel` bounding that.
+  bool near_due(double travel) const { return travel > 0.5 * near_skin_; }
+  // A bound on any grain's move in a step: the fastest one's dt |v| (max_v2 its squared speed).
+  double step_travel(double max_v2) const { return cfg_.table.dt * std::sqrt(max_v2); }
+  // A displacement bound `travel` plus a step's `move`, with room for the drift's rounding (half an
+  // ulp of each coordinate, drift_rounding_) and the bound's own.
+  double travelled(double travel, double move) const { return (travel + move) * (1 + 1e-9) + drift_rounding_; }
+  // Whether a displacement bound keeps every grain within the rebuild's displacement, with room for
+  // the rounding of the measured squares.
+  bool within_build(double travel) const { return travel < 0.5 * cfg_.skin * (1 - 1e-9); }
+  // The threads of the region a rebuild's phases run in (engine.cpp), and that region. The phases
+  // below that take a Team are called by every thread of one.
+  struct Team;
+  template <class Phases>
+  void in_team(Phases&& phases);
+  // Sorts the grains by cell. `columns`: the arrays of velocities, spins and forces are the grains'
+  // and are sorted too (outside advance()); else the records are sorted instead, and those arrays,
+  // stale inside advance(), are left as they are: the run's last closing kick writes them all.
+  void sort_by_cell(const Team& team, bool columns);
+  // The list, the reference positions and the blocks, from the sorted arrays' positions.
+  void build_lists(const Team& team);
+  void build_pairs(const Team& team, const double* x, const double* y, const double* z);
+  struct PairBuffer {
+    std::vector<std::int32_t> i, j;
+    std::size_t count = 0;
+    std::vector<unsigned char> within;  // per grain, the portable list search's flags (that build only)
+  };
+  template <bool Periodic>
+  void layer_pairs(int l0, int l1, const double* x, const double* y, const double* z, PairBuffer& out) const;
+  // The grains' cells (cell_id_), the order that sorts them by cell, stably (scratch_index_), and the
+  // cells' starts in it (cell_start_): by layer, then within each layer, in parallel, the result
+  // that of one counting sort for any number of threads. Transversely, the layers' direction and
+  // place first (turn_to, place_layers).
+  void order_by_cell(const Team& team, const double* x, const double* y, const double* z);
+  // The positions of a build, copied as the reference positions.
+  void set_reference(const Team& team, const double* x, const double* y, const double* z);
+  // The blocks of the list (cut_blocks, by the first thread), and their windows.
+  void plan_blocks(const Team& team);
+  void cut_blocks();
+  // The grains, in the order of the last build, that the cylinder can reach before the next.
+  void plan_rim();
+  // The records of grains [i0, i1) from the arrays, or of all of them.
+  void pack_range(std::int64_t i0, std::int64_t i1);
+  void pack_all(const Team& team);
+  // Inside advance() the records are the grains' positions and motions: the drifts write them
+  // alone; a rebuild copies their positions to the arrays and sorts them (rebuild_from_records), and
+  // the last step's closing kick writes the arrays (store_columns: a piece's columns, at grain i0).
+  void store_columns(const kernel::GrainColumns& c, std::int64_t i0, std::int64_t count);
+  // A rebuild inside advance(): the drifts since its start wrote the records alone. Their positions
+  // are copied to the arrays, and the records sorted with the arrays the rebuild reads (the positions,
+  // radii, inverse masses); unpacking, sorting and packing every array had been ~400 bytes a grain
+  // of memory traffic per rebuild.
+  void rebuild_from_records();
+  // Either rebuild, timed: `columns` as for sort_by_cell.
+  void rebuild(bool columns);
+  int cell_of(double x, double y, double z) const;
+
+  EngineConfig cfg_;
+  Particles p_;
+  // The spring law's springs (dem/contact_history.hpp), sized at each rebuild, sorted with the grains.
+  // Under that law the passes run on one thread: the springs a grain owns are written by its pairs,
+  // which the threads' blocks share.
+  ContactHistory history_;
+  double omega_ = 0;
+  std::int64_t step_ = 0;
+  bool force_rebuild_ = true;
+  std::int64_t rebuilds_ = 0;
+  Elapsed rebuild_time_;
+  ContactStats stats_;
+
+  // Cell grid: layers, rows in them and bins in those, sorted in that order (a row's grains by bin),
+  // layers and rows as deep as the widest pair's reach (two large radii and the skin), bins a fraction
+  // of it. The threads' shares of the pair list are runs of layers: they meet where one share's last
+  // layer reaches the next's first, and those grains wait for that block (forces_and_close). Axial
+  // order (GridOrder): layers in z, rows in y, bins in x, so the shares meet at cross-sections, and
+  // a periodic drum's two ends meet too. Transverse: layers across the cross-section along (turn_x_,
+  // turn_y_), perpendicular to the direction of the grains' centroid from the axis at the last build;
+  // rows in z; bins along the centroid's direction. The shares then meet near the plane through the
+  // axis and the centroid, which crosses the bed across its depth (2,000 grains on 2 threads: 214
+  // grains where the threads meet, against 255 with layers in x), at a layer start placed where the
+  // two threads' steps take about as long (place_layers).
+  struct GridAxis {
+    int count = 1;
+    double origin = 0, width = 0;
+    bool wrap = false;  // the periodic axis: its last cell's neighbour is its first
+    int at(double v) const;  // the cell of coordinate v, clamped to the grid
+  };
+  // A point's coordinates on the grid's axes.
+  struct GridPoint {
+    double layer, row, bin;
+  };
+  GridPoint grid_point(double x, double y, double z) const {
+    if (!transverse_) return {z, y, x};
+    return {turn_x_ * x + turn_y_ * y, z, turn_x_ * y - turn_y_ * x};
+  }
+  // The first sorted grain of cell layer k (k = layer_.count: the grain count), from the last sort.
+  std::int32_t layer_first(int k) const {
+    return cell_start_[static_cast<std::size_t>(k) * static_cast<std::size_t>(row_.count * bin_.count)];
+  }
+  // The transverse layers' direction, from the centroid of the grains at x, y (a unit vector).
+  void turn_to(const double* x, const double* y);
+  // The transverse layers' origin and number, from the grains at x, y across that direction.
+  void place_layers(const double* x, const double* y);
+  GridAxis layer_, row_, bin_;
+  bool transverse_ = false;
+  int meet_layer_ = 0;  // transverse: the layer at whose start place_layers put two threads' meeting
+  double turn_x_ = 1, turn_y_ = 0;
+  double reach_margin_ = 0;      // room for the rounding of the cells' bounds in the list search
+  double r_max_ = 0;
+  std::vector<int> cell_start_;  // CSR over sorted particles, by bin
+  std::vector<std::int32_t> grain_index_;  // 0, 1, ..., n - 1: the list search's candidates' indices
+  std::vector<double> ref_x_, ref_y_, ref_z_;
+
+  std::vector<std::int32_t> pair_i_, pair_j_;
+  std::vector<PairBuffer> layer_buffers_;  // per range of cell layers, while building
+  // A particle index range [lo, hi) of a block's buffer, at `offset` into the buffers.
+  struct Window {
+    std::int32_t lo = 0, hi = 0;
+    std::size_t offset = 0;
+    // Whether it holds any of grains [a, b).
+    bool meets(std::int64_t a, std::int64_t b) const { return lo < hi && a < b && lo < b && a < hi; }
+  };
+  // Its pairs' i fall in `own`, their j in `other`: the same window, except for the block of
+  // pairs that wrap around a periodic axis, whose i lie at the end of the order and j at the start.
+  struct Block {
+    std::size_t pair_begin = 0, pair_end = 0;
+    Window own, other;
+    bool split = false;
+    std::int32_t ahead = 0;   // the largest j - i of its pairs
+    std::int32_t behind = 0;  // the largest i - j of its pairs (0 for none): a transverse grid's row that wraps
+    // Whether its windows hold any of grains [a, b).
+    bool reaches(std::int64_t a, std::int64_t b) const { return own.meets(a, b) || (split && other.meets(a, b)); }
+  };
+  std::vector<Block> blocks_;
+  // The most a drift's rounding moves a grain: half an ulp of each coordinate, which stay within the
+  // drum's radius and length and a skin.
+  double drift_rounding_ = 0;
+  // The near list: the pairs of each block's range of the list within near_skin of touching,
+  // in list order, refreshed from the list once the grains may have moved half of near_skin
+  // since (near_travel_ bounds that). The touching pairs are filtered from it at every step.
+  double near_skin_ = 0, near_travel_ = 0;
+  bool near_stale_ = true;
+  std::vector<std::int32_t> near_i_, near_j_;
+  std::vector<std::size_t> near_count_;
+  std::vector<kernel::Slot> slots_;  // the blocks' buffers, one after another, a page apart
+  std::vector<kernel::Slot> rings_;  // two rings a thread (EngineConfig::ring_slots), a page apart
+  int ring_blocks_ = 0;
+  // The pair loop's copy of the grains' positions, radii, velocities and spins, packed (see
+  // dem/pair_kernel.hpp): written wherever those change before a force pass (the drift passes,
+  // the sort, compute_forces), read only by the pair loop.
+  std::vector<kernel::Position> pos_;
+  std::vector<kernel::Motion> mot_;
+  std::vector<double> species_value_;  // the grains' species as the records hold them (pack_range)
+  std::vector<kernel::Position> pos_scratch_;  // the records' sort (rebuild_from_records)
+  std::vector<kernel::Motion> mot_scratch_;
+  std::vector<std::int64_t> block_contacts_;
+  std::vector<double> block_overlap_;
+  // Grains [lo, hi), which a thread's sweep leaves for its end (forces_and_close).
+  struct Range {
+    std::int64_t lo, hi;
+  };
+  std::vector<std::int32_t> rim_;  // plan_rim(), from the reference positions
+  std::vector<std::int32_t> scratch_index_, by_layer_, cell_id_;
+  std::vector<std::int64_t> layer_counts_;  // per thread and layer, the sort's counts
+  std::vector<unsigned char> species_scratch_;
+  std::vector<std::int64_t> id_scratch_;
+  std::vector<std::int32_t> label_scratch_;
+  // Per block, the least and greatest i and j of its pairs (+1), and its largest j - i and i - j.
+  struct Span {
+    std::int32_t lo_i, hi_i, lo_j, hi_j, ahead, behind;
+  };
+  std::vector<Span> spans_;
+  std::vector<std::vector<double>> scratch_d_;  // one per permuted array
+};
+
+// Number of pair blocks at most (16 of pairs between neighbours and one of pairs wrapping a periodic
+// axis). A drum's count depends on its cell layers alone, so the summation order never depends on
+// the thread count.
+inline constexpr int force_blocks = 17;
+
+}  // namespace drumseg::dem
