@@ -7,6 +7,7 @@
 #include <cmath>
 #include <iostream>
 #include <memory>
+#include <string>
 
 namespace drumseg::apps {
 
@@ -20,6 +21,14 @@ void add_run(CLI::App& app) {
   cmd->add_option("--set", opt->overrides, "Override a scene key: section.key=value (repeatable)");
   cmd->add_option("--threads", opt->threads, "OpenMP threads (default: all cores); results do not depend on it")
       ->check(CLI::Range(1, 1024));
+  cmd->add_option_function<std::string>(
+         "--backend",
+         [opt](const std::string& name) {
+           opt->backend = name == "serial" ? dem::EngineConfig::BackendKind::serial : dem::EngineConfig::BackendKind::cpu;
+         },
+         "Engine backend: cpu (threads and SIMD, the default) or serial (the plain reference loops on one thread); "
+         "results do not depend on it")
+      ->check(CLI::IsMember({"cpu", "serial"}));
   cmd->add_flag("--resume", opt->resume,
                 "Continue OUTPUT from its last checkpoint (time.rotations may be raised)");
   cmd->add_flag("--overwrite", opt->overwrite, "Replace OUTPUT if it exists (a new run never does so silently)");

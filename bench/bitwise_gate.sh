@@ -5,15 +5,24 @@
 # (under 1,024 grains, tests/scenes/tiny.toml), the 2,000-grain periodic drum (transverse order,
 # parallel passes), run B (caps rotating; 0.02 turn, over two list rebuilds), caps at rest, the
 # explicit tangential treatment, 1 and 2 threads, and a resume (a split run against the straight one).
-#   bench/bitwise_gate.sh REF_DRUMSEG [NEW_DRUMSEG] [--big]
-# --big adds the 2e5-grain periodic drum (the prefetching path, minutes).
+#   bench/bitwise_gate.sh REF_DRUMSEG [NEW_DRUMSEG] [--big] [--backend NAME]
+# --big adds the 2e5-grain periodic drum (the prefetching path, minutes). --backend runs the new
+# binary with that engine backend (drumseg run --backend; the reference with its default), so that
+# `--backend serial` holds the serial reference backend to the CPU backend's run files.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-ref=${1:?usage: bench/bitwise_gate.sh REF_DRUMSEG [NEW_DRUMSEG] [--big]}
+ref=${1:?usage: bench/bitwise_gate.sh REF_DRUMSEG [NEW_DRUMSEG] [--big] [--backend NAME]}
 new=build/apps/drumseg
 big=0
-for a in "${@:2}"; do
-  if [ "$a" = --big ]; then big=1; else new=$a; fi
+new_args=()
+shift
+while [ $# -gt 0 ]; do
+  case $1 in
+    --big) big=1 ;;
+    --backend) new_args=(--backend "${2:?--backend needs a name}"); shift ;;
+    *) new=$1 ;;
+  esac
+  shift
 done
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
@@ -47,7 +56,8 @@ gate() {
   local name=$1 scene=$2 threads=$3
   shift 3
   "$ref" run "$scene" -o "$work/$name.ref.h5" --threads "$threads" "$@" >/dev/null 2>"$work/$name.ref.log"
-  "$new" run "$scene" -o "$work/$name.new.h5" --threads "$threads" "$@" >/dev/null 2>"$work/$name.new.log"
+  "$new" run "$scene" -o "$work/$name.new.h5" --threads "$threads" "${new_args[@]}" "$@" >/dev/null \
+    2>"$work/$name.new.log"
   same "$name" "$work/$name.ref.h5" "$work/$name.new.h5"
 }
 quiet=(--set output.sample_interval=0.01 --set output.snapshot_interval=0.01 --set output.checkpoint_interval=0.01)
@@ -70,7 +80,8 @@ resume() {
     >/dev/null 2>"$work/$name.ref.log"
   "$ref" run "$scene" -o "$work/$name.new.h5" --threads "$threads" --set time.rotations="$half" "$@" \
     >/dev/null 2>"$work/$name.half.log"
-  "$new" run "$scene" -o "$work/$name.new.h5" --threads "$threads" --set time.rotations="$full" --resume "$@" \
+  "$new" run "$scene" -o "$work/$name.new.h5" --threads "$threads" --set time.rotations="$full" --resume \
+    "${new_args[@]}" "$@" \
     >/dev/null 2>"$work/$name.new.log"
   same "$name" "$work/$name.ref.h5" "$work/$name.new.h5"
 }

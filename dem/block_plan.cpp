@@ -66,6 +66,12 @@ void CpuBackend::plan_blocks(const Team& team) {
   plan_rim();
 }
 
+std::vector<CpuBackend::PairRange> CpuBackend::block_ranges() const {
+  std::vector<PairRange> out;
+  for (const Block& b : blocks_) out.push_back({b.pair_begin, b.pair_end});
+  return out;
+}
+
 void CpuBackend::cut_blocks() {
   // Pairs that wrap around periodic layers touch both ends of the particle order; they go to a last
   // block of their own so the other blocks keep compact buffer ranges. (Pairs that wrap around

@@ -58,7 +58,7 @@ CpuBackend::CpuBackend(EngineConfig config) : cfg_(std::move(config)) {
 int CpuBackend::threads() const { return omp_get_max_threads(); }
 
 bool CpuBackend::parallel() const {
-  return !cfg_.table.spring && static_cast<std::int64_t>(p_.size()) >= parallel_threshold &&
+  return !one_thread_ && !cfg_.table.spring && static_cast<std::int64_t>(p_.size()) >= parallel_threshold &&
          layer_.count >= parallel_layers;
 }
 

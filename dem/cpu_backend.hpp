@@ -64,10 +64,28 @@ public:
   // Blocks of the pair list whose buffer was a ring in the last pass (EngineConfig::ring_slots).
   int ring_blocks() const { return ring_blocks_; }
   // Whether the passes run on all threads (else on one): drums of 1,024 grains or more and at
-  // least 5 cell layers, under a law without per-contact state.
+  // least 5 cell layers, under a law without per-contact state, unless single_threaded().
   bool parallel() const;
   // Whether the grains are sorted in the transverse order (EngineConfig::GridOrder).
   bool transverse() const { return transverse_; }
+
+  // What the serial reference backend (dem/serial_backend.hpp) reuses of this one: the cell grid,
+  // the pair list and its blocks, built on one thread, so that it sums each grain's forces in this
+  // backend's order. Its own loops read the list and write the grains.
+  void single_threaded() { one_thread_ = true; }
+  bool rebuild_requested() const { return force_rebuild_; }
+  const std::vector<std::int32_t>& pair_i() const { return pair_i_; }
+  const std::vector<std::int32_t>& pair_j() const { return pair_j_; }
+  // The pairs [begin, end) of the list of each block, in block order: a grain's force is gravity,
+  // then each block's pairs summed on their own, in list order, and added in block order, then the
+  // walls.
+  struct PairRange {
+    std::size_t begin, end;
+  };
+  std::vector<PairRange> block_ranges() const;
+  ContactHistory& springs() { return history_; }
+  // The pair law's coefficients by the pair's kind (kernel::PairLaw).
+  kernel::PairLaw pair_law() const;
 
 private:
   // Steps' forces and the passes that close them, in one parallel region. Each thread runs its
@@ -119,7 +137,6 @@ private:
   template <bool Periodic, class Reach, class ChunkDone>
   void block_forces(int block, const SlotMap& map, const kernel::PairLaw& law, const SpringStep* spring,
                     bool refresh_near, Reach&& reach, ChunkDone&& chunk_done);
-  kernel::PairLaw pair_law() const;
   // The opening half kick and drift of a step not preceded by one, which sets the run's max_d2 (the
   // largest squared displacement since the last build, measured) and travel bounds.
   void kick_and_drift(Run& run);
@@ -190,6 +207,7 @@ private:
   // Under that law the passes run on one thread: the springs a grain owns are written by its pairs,
   // which the threads' blocks share.
   ContactHistory history_;
+  bool one_thread_ = false;  // single_threaded()
   double omega_ = 0;
   std::int64_t step_ = 0;
   bool force_rebuild_ = true;

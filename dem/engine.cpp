@@ -2,6 +2,7 @@
 #include "dem/engine.hpp"
 
 #include "dem/cpu_backend.hpp"
+#include "dem/serial_backend.hpp"
 
 namespace drumseg::dem {
 
@@ -15,6 +16,7 @@ void Particles::resize(std::size_t n) {
 }
 
 std::unique_ptr<Backend> make_backend(EngineConfig config) {
+  if (config.backend == EngineConfig::BackendKind::serial) return std::make_unique<SerialBackend>(std::move(config));
   return std::make_unique<CpuBackend>(std::move(config));
 }
 

@@ -3,9 +3,10 @@
 //
 // `Engine` is a facade over a backend (`Backend`, below), which holds the grains and steps them:
 // the CPU backend (dem/cpu_backend.hpp: the cell grid, the pair list in blocks, the threads' sweep,
-// SIMD kernels). A GPU or a distributed backend is a second implementation of the interface
-// (docs/ARCHITECTURE.md, "The backend seam"). Observers, runs, fills and tests use the facade;
-// every call crosses the seam once, none per grain or pair.
+// SIMD kernels) or the serial reference backend (dem/serial_backend.hpp: plain loops, one thread),
+// which give bitwise the same states. A GPU or a distributed backend is a third implementation of
+// the interface (docs/ARCHITECTURE.md, "The backend seam"). Observers, runs, fills and tests use
+// the facade; every call crosses the seam once, none per grain or pair.
 #pragma once
 
 #include "dem/contact.hpp"
@@ -40,6 +41,9 @@ struct EngineConfig {
   bool caps_rotate = true;
   Vec3 gravity{0, -9.81, 0};
   double skin = 2e-3;
+  // Which backend steps the grains (Engine): the CPU engine, or the serial reference, which gives
+  // bitwise the same states in plain loops on one thread.
+  enum class BackendKind { cpu, serial } backend = BackendKind::cpu;
   // Slots of a ring buffer (a power of two, at least 64; 0 for none): a block of the pair list whose
   // grains no other block's sweep waits for adds into a ring of this many slots, reused as it sweeps,
   // instead of a buffer as long as its window (the sums are the same).
@@ -119,7 +123,7 @@ public:
   virtual int threads() const = 0;
 };
 
-// The backend for `config`.
+// The backend `config.backend` names, over `config`.
 std::unique_ptr<Backend> make_backend(EngineConfig config);
 
 class Engine {

@@ -1,7 +1,7 @@
 // The integrator: velocity Verlet, as the engine steps it. A step is a half kick of the velocities
 // and spins by the forces and torques, a drift of the positions by the new velocities, the forces
 // at the new positions, and a closing half kick; the engine fuses a step's closing half kick with
-// the next one's opening half kick and drift in one pass over the grains (Engine::advance), with
+// the next one's opening half kick and drift in one pass over the grains (CpuBackend::advance), with
 // the same arithmetic as the steps one by one.
 //
 // Always inlined, so that the per-grain loops that call them vectorise.

@@ -106,32 +106,6 @@ std::size_t append_within_portable(std::int32_t i, double x, double y, double z,
 
 // A chunk's forces in phase 1, vectorised over the pairs, into per-pair arrays that stay in the L1
 // cache for phase 2's scatter, which runs in list order (the order fixes the sums).
-// A pair's geometry: the overlap, the unit normal from i to j and the velocity of i's contact point
-// relative to j's, v_i - v_j + (R_i w_i + R_j w_j) x n.
-struct PairGeometry {
-  double delta, nx, ny, nz, rvx, rvy, rvz;
-};
-
-template <bool Periodic>
-[[gnu::always_inline]] inline PairGeometry pair_geometry(const Position& a, const Position& b, const Motion& u,
-                                                         const Motion& v, double l) {
-  const double dx = b.x - a.x, dy = b.y - a.y;
-  double dz = b.z - a.z;
-  if constexpr (Periodic) dz = axial_image(dz, l);
-  const double ri = a.r, rj = b.r;
-  const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
-  const double inv_r = 1.0 / r;
-  const double nx = dx * inv_r, ny = dy * inv_r, nz = dz * inv_r;
-  const double ax = ri * u.wx + rj * v.wx, ay = ri * u.wy + rj * v.wy, az = ri * u.wz + rj * v.wz;
-  return {ri + rj - r, nx, ny, nz, u.vx - v.vx + (ay * nz - az * ny), u.vy - v.vy + (az * nx - ax * nz),
-          u.vz - v.vz + (ax * ny - ay * nx)};
-}
-
-[[gnu::always_inline]] inline PairCoefficients pair_coefficients(const PairLaw& law, const Motion& u, const Motion& v) {
-  const int kind = (u.species > 0) + (v.species > 0);
-  return {law.k[kind], law.gamma[kind], law.mu[kind], law.gamma_t[kind], law.k_t[kind]};
-}
-
 // One pair's force and torque arms into its grains' slots: +F and R_i n x F_t on i, -F and R_j n x F_t on j.
 [[gnu::always_inline]] inline void scatter(Slot& si, Slot& sj, double ri, double rj, double fx, double fy, double fz,
                                            double tx, double ty, double tz) {
@@ -1007,36 +981,42 @@ template void drain<Isa::avx2>(const SumColumns&, Slot*, std::int64_t, bool);
 
 // The spring of pair (i, j) is its grain of the smaller id's (ContactHistory), as that grain's
 // contact point's displacement from the other's: i's is that or its opposite.
+ContactForce spring_pair_force(const PairLaw& law, const SpringStep& spring, const PairGeometry& g, const Motion& u,
+                               const Motion& v, std::int32_t i, std::int32_t j) {
+  ContactHistory& h = *spring.history;
+  const bool i_owns = spring.id[i] < spring.id[j];
+  const std::int32_t owner = i_owns ? i : j;
+  const std::int64_t partner = spring.id[i_owns ? j : i];
+  ContactHistory::Entry* entry = nullptr;
+  Spring stored;
+  if (spring.commit) {
+    entry = h.claim(owner, partner, spring.step);
+    if (entry) stored = entry->xi;
+  } else if (const Spring* live = h.find(owner, partner, spring.step)) {
+    stored = *live;
+  }
+  const double sign = i_owns ? 1.0 : -1.0;
+  Spring xi{sign * stored.x, sign * stored.y, sign * stored.z};
+  const ContactForce f = spring_contact_force(pair_coefficients(law, u, v), g.delta, g.nx, g.ny, g.nz, g.rvx, g.rvy,
+                                              g.rvz, spring.dt, xi);
+  if (entry) {
+    entry->xi = {sign * xi.x, sign * xi.y, sign * xi.z};
+    entry->step = spring.step;
+  }
+  return f;
+}
+
 template <bool Periodic>
 double pair_forces_spring(const PairLaw& law, const SpringStep& spring, const Position* pos, const Motion* mot,
                           const std::int32_t* ti, const std::int32_t* tj, std::size_t n, Slot* slots, std::ptrdiff_t oi,
                           std::ptrdiff_t oj, std::ptrdiff_t mask) {
   double max_overlap = 0;
-  ContactHistory& h = *spring.history;
   for (std::size_t m = 0; m < n; ++m) {
     const std::int32_t i = ti[m], j = tj[m];
     const Position a = pos[i], b = pos[j];
     const Motion u = mot[i], v = mot[j];
     const PairGeometry g = pair_geometry<Periodic>(a, b, u, v, law.length);
-    const bool i_owns = spring.id[i] < spring.id[j];
-    const std::int32_t owner = i_owns ? i : j;
-    const std::int64_t partner = spring.id[i_owns ? j : i];
-    ContactHistory::Entry* entry = nullptr;
-    Spring stored;
-    if (spring.commit) {
-      entry = h.claim(owner, partner, spring.step);
-      if (entry) stored = entry->xi;
-    } else if (const Spring* live = h.find(owner, partner, spring.step)) {
-      stored = *live;
-    }
-    const double sign = i_owns ? 1.0 : -1.0;
-    Spring xi{sign * stored.x, sign * stored.y, sign * stored.z};
-    const ContactForce f = spring_contact_force(pair_coefficients(law, u, v), g.delta, g.nx, g.ny, g.nz, g.rvx, g.rvy,
-                                                g.rvz, spring.dt, xi);
-    if (entry) {
-      entry->xi = {sign * xi.x, sign * xi.y, sign * xi.z};
-      entry->step = spring.step;
-    }
+    const ContactForce f = spring_pair_force(law, spring, g, u, v, i, j);
     scatter(slots[(i + oi) & mask], slots[(j + oj) & mask], a.r, b.r, f.fx, f.fy, f.fz, f.tx, f.ty, f.tz);
     max_overlap = std::max(max_overlap, g.delta / std::min(a.r, b.r));
   }

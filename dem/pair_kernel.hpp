@@ -15,6 +15,9 @@
 // (tests/dem/test_kernels.cpp).
 #pragma once
 
+#include "dem/contact.hpp"
+
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 
@@ -102,6 +105,37 @@ template <Isa isa, bool Periodic>
 double pair_forces(const PairLaw& law, const Position* pos, const Motion* mot, const std::int32_t* ti,
                    const std::int32_t* tj, std::size_t n, Slot* slots, std::ptrdiff_t oi, std::ptrdiff_t oj,
                    std::ptrdiff_t mask);
+
+// A pair's geometry: the overlap, the unit normal from i to j and the velocity of i's contact point
+// relative to j's, v_i - v_j + (R_i w_i + R_j w_j) x n.
+struct PairGeometry {
+  double delta, nx, ny, nz, rvx, rvy, rvz;
+};
+
+template <bool Periodic>
+[[gnu::always_inline]] inline PairGeometry pair_geometry(const Position& a, const Position& b, const Motion& u,
+                                                         const Motion& v, double l) {
+  const double dx = b.x - a.x, dy = b.y - a.y;
+  double dz = b.z - a.z;
+  if constexpr (Periodic) dz = axial_image(dz, l);
+  const double ri = a.r, rj = b.r;
+  const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
+  const double inv_r = 1.0 / r;
+  const double nx = dx * inv_r, ny = dy * inv_r, nz = dz * inv_r;
+  const double ax = ri * u.wx + rj * v.wx, ay = ri * u.wy + rj * v.wy, az = ri * u.wz + rj * v.wz;
+  return {ri + rj - r, nx, ny, nz, u.vx - v.vx + (ay * nz - az * ny), u.vy - v.vy + (az * nx - ax * nz),
+          u.vz - v.vz + (ax * ny - ay * nx)};
+}
+
+[[gnu::always_inline]] inline PairCoefficients pair_coefficients(const PairLaw& law, const Motion& u, const Motion& v) {
+  const int kind = (u.species > 0) + (v.species > 0);
+  return {law.k[kind], law.gamma[kind], law.mu[kind], law.gamma_t[kind], law.k_t[kind]};
+}
+
+// The spring law's force on i of pair (i, j), of geometry g and motions u and v, from and into its
+// contact's spring (dem/contact_history.hpp): pair_forces_spring's, pair by pair.
+ContactForce spring_pair_force(const PairLaw& law, const SpringStep& spring, const PairGeometry& g, const Motion& u,
+                               const Motion& v, std::int32_t i, std::int32_t j);
 
 // pair_forces under the spring law (Tangential::spring): pair by pair in list order, each reading and
 // updating its contact's spring (dem/contact_history.hpp), scalar on any machine.

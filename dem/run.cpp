@@ -539,7 +539,9 @@ RunSummary run(const RunOptions& opt, std::ostream& log) {
 
   std::unique_ptr<Engine> engine;
   try {
-    engine = std::make_unique<Engine>(engine_config(scene));
+    EngineConfig config = engine_config(scene);
+    config.backend = opt.backend;
+    engine = std::make_unique<Engine>(std::move(config));
   } catch (const std::invalid_argument& e) {
     throw RunError(opt.scene_path + ": " + e.what(), exit_bad_input);
   }

@@ -44,6 +44,9 @@ struct RunOptions {
   std::vector<std::string> overrides;
   std::string output;
   int threads = 0;  // 0 = OpenMP's default
+  // The engine's backend (EngineConfig::BackendKind): like the thread count, a choice of how the
+  // steps are computed that gives the same run file, so a run option and not a scene key.
+  EngineConfig::BackendKind backend = EngineConfig::BackendKind::cpu;
   bool resume = false;
   bool overwrite = false;  // a new run may replace an existing run file
   bool progress_on_terminal = false;  // a rewritten status line instead of log lines

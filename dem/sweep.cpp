@@ -57,10 +57,7 @@ inline void half_kick(const GrainArrays& a, std::int64_t i, double h) {
 
 // The walls of one drum (dem/walls.hpp) and the grains' species' values, what the per-grain loop
 // needs by value.
-struct Walls {
-  Cylinder cylinder;
-  Cap<-1> low;
-  Cap<1> high;
+struct Walls : DrumWalls {
   // A grain's weight, from 1 / (1 / m), the grains' inverse masses, as the force sums always had it.
   Vec3 weight[species_count];
   // A grain's inverse mass and inertia, the values of Particles (CpuBackend::add): told by its species
@@ -73,13 +70,7 @@ Walls walls_of(const EngineConfig& cfg, double omega) {
     const double m = 1.0 / (1.0 / cfg.species.mass[s]);
     return Vec3{m * cfg.gravity.x, m * cfg.gravity.y, m * cfg.gravity.z};
   };
-  // Without caps the cap terms are evaluated against walls no grain can reach (finite, so that
-  // the masked force is an exact zero, not 0 x inf).
-  const WallCoefficients cap{{cfg.table.cap[small], cfg.table.cap[large]}};
-  const double cap_omega = cfg.caps_rotate ? omega : 0.0;
-  return {{{{cfg.table.cylinder[small], cfg.table.cylinder[large]}}, cfg.drum_radius, omega},
-          {cap, cfg.periodic ? -1e30 : 0.0, cap_omega},
-          {cap, cfg.periodic ? 1e30 : cfg.drum_length, cap_omega},
+  return {drum_walls(cfg.table, cfg.drum_radius, cfg.drum_length, cfg.periodic, cfg.caps_rotate, omega),
           {weight(small), weight(large)},
           {cfg.species.inv_mass(small), cfg.species.inv_mass(large)},
           {cfg.species.inv_inertia(small), cfg.species.inv_inertia(large)}};

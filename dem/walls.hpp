@@ -64,6 +64,24 @@ struct PeriodicAxis {
   double wrap(double z) const { return z - length * std::floor(z / length); }
 };
 
+// The walls of a drum of radius `radius` and length `length` turning at omega: the cylinder and the
+// two caps, turning with it or at rest. Without caps (a periodic axis) the cap terms are evaluated
+// against walls no grain can reach (finite, so that the masked force is an exact zero, not 0 x inf).
+struct DrumWalls {
+  Cylinder cylinder;
+  Cap<-1> low;
+  Cap<1> high;
+};
+
+inline DrumWalls drum_walls(const ContactTable& table, double radius, double length, bool periodic, bool caps_rotate,
+                            double omega) {
+  const WallCoefficients cap{{table.cap[small], table.cap[large]}};
+  const double cap_omega = caps_rotate ? omega : 0.0;
+  return {{{{table.cylinder[small], table.cylinder[large]}}, radius, omega},
+          {cap, periodic ? -1e30 : 0.0, cap_omega},
+          {cap, periodic ? 1e30 : length, cap_omega}};
+}
+
 // A wall's force and torque on a grain.
 struct WallForce {
   double fx, fy, fz, tx, ty, tz;

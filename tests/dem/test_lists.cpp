@@ -5,6 +5,7 @@
 #include "dem/cpu_backend.hpp"
 #include "dem/engine.hpp"
 #include "dem/fill.hpp"
+#include "same_state.hpp"
 
 #include <gtest/gtest.h>
 
@@ -158,20 +159,6 @@ INSTANTIATE_TEST_SUITE_P(Axes, Lists,
                            return std::string(std::get<0>(info.param) == Axis::caps ? "caps" : "periodic") +
                                   (std::get<1>(info.param) == Order::axial ? "_axial" : "_transverse");
                          });
-
-// Every array of two engines' grains, bit for bit.
-void expect_same_state(const Engine& a, const Engine& b) {
-  const Particles &p = a.particles(), &q = b.particles();
-  ASSERT_EQ(p.size(), q.size());
-  ASSERT_EQ(a.step_count(), b.step_count());
-  const std::vector<double> Particles::*arrays[] = {&Particles::x,  &Particles::y,  &Particles::z,  &Particles::vx,
-                                                    &Particles::vy, &Particles::vz, &Particles::wx, &Particles::wy,
-                                                    &Particles::wz, &Particles::fx, &Particles::fy, &Particles::fz,
-                                                    &Particles::tx, &Particles::ty, &Particles::tz};
-  for (const auto array : arrays)
-    for (std::size_t i = 0; i < p.size(); ++i) ASSERT_EQ((p.*array)[i], (q.*array)[i]) << "grain " << i;
-  EXPECT_EQ(p.id, q.id);
-}
 
 // The engine's settings that no scene sets.
 struct Knobs {
