@@ -504,6 +504,40 @@ GrainCounts load_initial_grains(Engine& engine, const Scene& scene, const std::s
   return counts;
 }
 
+// The run file, resumed from its checkpoint or created (with the grains, filled or read, and the
+// initial state as the first checkpoint), and settled where the run starts or resumes settling;
+// `start_rotation`: rotation starts at step 0.
+std::unique_ptr<h5::File> open_run(const RunOptions& opt, const Scene& scene, const Schedule& sched, Engine& engine,
+                                   Progress& pr, bool& start_rotation, std::ostream& log) {
+  std::unique_ptr<h5::File> file;
+  if (opt.resume) {
+    file = std::make_unique<h5::File>(resume_run_file(opt.output, scene, engine, pr, log));
+    log << "drumseg run: resuming " << opt.output << (pr.settling ? " while settling" : "") << " at rotation "
+        << sched.rotations(engine.step_count()) << " (step " << engine.step_count() << ")\n";
+  } else {
+    // The data file is read before the run file is created, so a bad file leaves nothing behind.
+    const bool from_file = !scene.initial.from.empty();
+    const GrainCounts counts = from_file ? load_initial_grains(engine, scene, opt.scene_path) : grain_counts(scene);
+    file = std::make_unique<h5::File>(create_run_file(opt, scene, engine));
+    if (!from_file) insert_grains(engine, scene);
+    file->set_attr("/fields", "n_small", counts.small);
+    file->set_attr("/fields", "n_large", counts.large);
+    file->flush();
+    // The initial state is the first checkpoint: settling is deterministic, so a run killed
+    // while settling resumes by settling again from here.
+    pr.settling = !from_file || scene.initial.settle;
+    start_rotation = true;
+    if (pr.settling) write_checkpoint(*file, engine, scene, pr);
+    log << "drumseg run: " << counts.small << " small + " << counts.large << " large grains"
+        << (from_file ? " from " + scene.initial.from : std::string()) << (pr.settling ? "; settling" : "") << "\n";
+  }
+  if (pr.settling) {
+    settle_phase(engine, scene, *file, opt, log);
+    start_rotation = true;
+  }
+  return file;
+}
+
 }  // namespace
 
 std::string checkpoint_path(const std::string& run_file) { return run_file + ".ckpt"; }
@@ -564,31 +598,7 @@ RunSummary run(const RunOptions& opt, std::ostream& log) {
   bool start_rotation = false;  // a new run, or one resumed while settling: rotation starts at step 0
   std::unique_ptr<h5::File> file;
   try {
-    if (opt.resume) {
-      file = std::make_unique<h5::File>(resume_run_file(opt.output, scene, *engine, pr, log));
-      log << "drumseg run: resuming " << opt.output << (pr.settling ? " while settling" : "") << " at rotation "
-          << sched.rotations(engine->step_count()) << " (step " << engine->step_count() << ")\n";
-    } else {
-      // The data file is read before the run file is created, so a bad file leaves nothing behind.
-      const bool from_file = !scene.initial.from.empty();
-      const GrainCounts counts = from_file ? load_initial_grains(*engine, scene, opt.scene_path) : grain_counts(scene);
-      file = std::make_unique<h5::File>(create_run_file(opt, scene, *engine));
-      if (!from_file) insert_grains(*engine, scene);
-      file->set_attr("/fields", "n_small", counts.small);
-      file->set_attr("/fields", "n_large", counts.large);
-      file->flush();
-      // The initial state is the first checkpoint: settling is deterministic, so a run killed
-      // while settling resumes by settling again from here.
-      pr.settling = !from_file || scene.initial.settle;
-      start_rotation = true;
-      if (pr.settling) write_checkpoint(*file, *engine, scene, pr);
-      log << "drumseg run: " << counts.small << " small + " << counts.large << " large grains"
-          << (from_file ? " from " + scene.initial.from : std::string()) << (pr.settling ? "; settling" : "") << "\n";
-    }
-    if (pr.settling) {
-      settle_phase(*engine, scene, *file, opt, log);
-      start_rotation = true;
-    }
+    file = open_run(opt, scene, sched, *engine, pr, start_rotation, log);
   } catch (const h5::Error& e) {
     throw RunError(e.what(), exit_bad_input);
   }
