@@ -123,17 +123,17 @@ void spacetime(const std::vector<Group>& groups, const std::string& png) {
       std::vector<double> v(f.values.size());
       double mean = 0;
       for (double x : f.values) mean += x / static_cast<double>(f.values.size());
-      for (std::size_t i = 0; i < v.size(); ++i) v[i] = mean > 0 ? std::clamp(f.values[i] / mean, 0.0, 2.0) : 0;  // PLplot leaves values past the range blank
+      for (std::size_t i = 0; i < v.size(); ++i) v[i] = mean > 0 ? f.values[i] / mean : 0;
       const double w = 1.0 / static_cast<double>(columns), h = 0.94 / static_cast<double>(rows);
       const double x = static_cast<double>(c) * w, y = 0.94 - static_cast<double>(r + 1) * h;
-      pls->vpor(x + 0.22 * w, x + w - 0.04 * w, y + 0.14 * h, y + h - 0.1 * h);
+      pls->vpor(x + 0.3 * w, x + w - 0.08 * w, y + 0.18 * h, y + h - 0.12 * h);
       pls->wind(0, f.length * cm, f.rotations.front(), f.rotations.back());
       draw_image(*pls, f, v, 0, 2);
       pls->col0(ink);
       pls->box("bcnst", 0, 0, "bcnstv", 0, 0);
-      pls->mtex("t", 0.5, 0.5, 0.5, m.name.name.c_str());
+      pls->mtex("t", 1.0, 0.5, 0.5, m.name.name.c_str());
       pls->mtex("b", 2.6, 0.5, 0.5, "z [cm]");
-      if (c == 0) pls->mtex("l", 3.8, 0.5, 0.5, "t [rotations]");
+      if (c == 0) pls->mtex("l", 3.7, 0.5, 0.5, "t [rotations]");
     }
   title(*pls, "c#ds#u(z, t) / its mean: white 0, black 2 (rich in small grains)");
 }
