@@ -36,6 +36,6 @@ expect_error() {
   rest=$(printf '%s\n' "$out" | grep -v -e '^drumseg run: dt = ' -e '^drumseg run: tangential' -e 'p-steps/s' \
     -e '^drumseg run: settle' -e 'grains; settling' -e '^settling: ' | sed '/^$/d')
   [ "$(printf '%s\n' "$rest" | wc -l)" = 1 ] || fail "not one line for: $*: $out"
-  printf '%s' "$rest" | grep -qF -- "$text" || fail "message lacks '$text' for: $*: $out"
+  grep -qF -- "$text" <<<"$rest" || fail "message lacks '$text' for: $*: $out"
   passed=$((passed + 1))
 }

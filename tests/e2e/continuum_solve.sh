@@ -7,7 +7,7 @@ short=(--set solver.rotations=40 --set solver.output_interval=10)
 for name in cahn_hilliard aranson_tsimring_oscillating aranson_tsimring_stationary core_mediated_arrest; do
   json=$("$drumseg" solve "$ex/$name.toml" -o "$work/$name.h5" "${short[@]}" --json)
   for key in mass_drift steps rhs_evaluations wall_seconds band_count_final; do
-    printf '%s' "$json" | grep -q "\"$key\": " || fail "$name: --json lacks $key: $json"
+    grep -q "\"$key\": " <<<"$json" || fail "$name: --json lacks $key: $json"
   done
   for ds in /fields/z /fields/t /fields/rotations /fields/c_small /series/time /series/rotations /series/delta_seg \
             /series/delta_left /series/delta_right /series/band_count /series/mass /scene/toml /scene/source; do

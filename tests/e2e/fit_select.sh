@@ -7,18 +7,18 @@ run=$work/ch.h5
 
 out=$("$drumseg" fit "$run" --model cahn_hilliard --json)
 for key in '"parameters"' '"D0": {"value"' '"stderr"' '"misfit"' '"aic"' '"bic"' '"holdout_error"' '"converged": true'; do
-  printf '%s' "$out" | grep -qF -- "$key" || fail "fit --json lacks $key: $out"
+  grep -qF -- "$key" <<<"$out" || fail "fit --json lacks $key: $out"
 done
 h5ls -r "$run" | grep -q '^/fits/cahn_hilliard/end_state ' || fail "no /fits/cahn_hilliard/end_state"
 fd=$("$drumseg" fit "$run" --model cahn_hilliard --jacobian fd --json)
 # Noise-free data of D0 = 5e-5: both Jacobians recover it (to the solver's precision).
 for j in "$out" "$fd"; do
-  printf '%s' "$j" | grep -qE '"D0": \{"value": (4\.99|5\.00)[0-9]*e-05' || fail "D0 not recovered: $j"
+  grep -qE '"D0": \{"value": (4\.99|5\.00)[0-9]*e-05' <<<"$j" || fail "D0 not recovered: $j"
 done
 
 sel=$("$drumseg" select "$run" --json)
 for key in '"ranking": [{"model"' '"chosen": "cahn_hilliard"' '"holdout_error"' '"reason"'; do
-  printf '%s' "$sel" | grep -qF -- "$key" || fail "select --json lacks $key: $sel"
+  grep -qF -- "$key" <<<"$sel" || fail "select --json lacks $key: $sel"
 done
 for m in cahn_hilliard aranson_tsimring core_mediated; do
   h5ls "$run/fits" | grep -q "^$m " || fail "select wrote no /fits/$m"

@@ -23,12 +23,12 @@ check() {  # run file, report folder, sidecar name, the grains' attributes
   "$drumseg" report "$run" -o "$dir" --surrogates 19 >/dev/null 2>&1 || fail "drumseg report $run"
   out=$(cd "$dir" && pvpython "$src/tests/e2e/paraview_read.py" "./$name" $snapshot $grain n_small $row $column 2>&1) ||
     fail "pvpython on $name: $out"
-  printf '%s\n' "$out" | grep -q '^reader Xdmf3ReaderS$' || fail "$name: ParaView picked another reader: $out"
+  grep -q '^reader Xdmf3ReaderS$' <<<"$out" || fail "$name: ParaView picked another reader: $out"
   [ "$(printf '%s\n' "$out" | awk '$1 == "times" { print $2 }')" = "$(h5ls "$run/snapshots" | wc -l)" ] ||
     fail "$name: not every snapshot is a time step: $out"
   grains=$(h5ls "$run/snapshots/00001/id" | sed 's/.*{\([0-9]*\)}.*/\1/')
-  printf '%s\n' "$out" | grep -q "^points $grains cells $grains$" || fail "$name: expected $grains points and cells: $out"
-  printf '%s\n' "$out" | grep -q "^arrays $arrays$" || fail "$name: expected the grains' attributes $arrays: $out"
+  grep -q "^points $grains cells $grains$" <<<"$out" || fail "$name: expected $grains points and cells: $out"
+  grep -q "^arrays $arrays$" <<<"$out" || fail "$name: expected the grains' attributes $arrays: $out"
   z=$(printf '%s\n' "$out" | awk -v g=$grain '$1 == "z" && $2 == g { print $3 }')
   expected=$(h5value "$run" /snapshots/00001/z $grain)
   same_number "$z" "$expected" || fail "$name: grain $grain's z read as $z, h5dump gives $expected"

@@ -40,9 +40,9 @@ passed=$((passed + 1))
 # Bad input: a missing file and a window too short are one-line errors naming the cause.
 set +e
 out=$("$drumseg" spectrum "$work/nope.h5" 2>&1); rc=$?
-[ $rc -ne 0 ] && printf '%s' "$out" | grep -q "nope.h5" || fail "missing run file: rc $rc, '$out'"
+[ $rc -ne 0 ] && grep -q "nope.h5" <<<"$out" || fail "missing run file: rc $rc, '$out'"
 out=$("$drumseg" spectrum "$work/osc.h5" --from 3 --to 3.5 2>&1); rc=$?
-[ $rc -ne 0 ] && printf '%s' "$out" | grep -q "frames in the window" || fail "short window: rc $rc, '$out'"
+[ $rc -ne 0 ] && grep -q "frames in the window" <<<"$out" || fail "short window: rc $rc, '$out'"
 set -e
 passed=$((passed + 1))
 echo "report: $passed passed, 0 failed"

@@ -42,8 +42,8 @@ rc=0
 wait $pid || rc=$?
 [ "$rc" = 130 ] || fail "stopped driver exited $rc, not 130: $(tail -3 "$work/b.log")"
 status=$(drive --dir "$work/b" --status)
-printf '%s\n' "$status" | grep -q '^  tiny_s1 *interrupted *rotation [0-9.]* / 1$' || fail "--status after the stop: $status"
-printf '%s\n' "$status" | grep -q '^campaign: .* particle-steps left' || fail "--status has no total: $status"
+grep -q '^  tiny_s1 *interrupted *rotation [0-9.]* / 1$' <<<"$status" || fail "--status after the stop: $status"
+grep -q '^campaign: .* particle-steps left' <<<"$status" || fail "--status has no total: $status"
 drive --dir "$work/b" --results "$work/rb" > "$work/b2.log" 2>&1 || fail "resumed campaign: $(tail -3 "$work/b2.log")"
 for id in tiny_s1 tiny_s2 tiny_rest_s3; do same_run "$work/a/$id/run.h5" "$work/b/$id/run.h5"; done
 
