@@ -17,5 +17,5 @@ target_compile_definitions(drumseg_dem PRIVATE DRUMSEG_GIT_COMMIT="${DRUMSEG_GIT
 target_compile_options(drumseg_dem PRIVATE -fno-trapping-math -ffp-contract=off)
 # The force loop must vectorise at -O2: GCC 12's -O2 cost model ("very cheap") refuses its gathers
 # even under `omp simd`, so the engine uses the dynamic model.
-set_source_files_properties(cpu_backend.cpp neighbour_list.cpp block_plan.cpp sweep.cpp pair_kernel.cpp PROPERTIES
+set_source_files_properties(cpu_backend.cpp cell_grid.cpp neighbour_list.cpp block_plan.cpp sweep.cpp pair_kernel.cpp PROPERTIES
   COMPILE_OPTIONS "-fvect-cost-model=dynamic")

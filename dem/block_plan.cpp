@@ -78,11 +78,11 @@ void CpuBackend::cut_blocks() {
   // periodic rows stay in their layer, and in their blocks.)
   const std::size_t np = pair_i_.size();
   std::size_t regular = np;
-  if (layer_.wrap) {
+  if (grid_.layers().wrap) {
     // Only the last layer's grains reach a layer wrapped to z = 0 (their j then sit before them):
     // the list's tail from its first such i is split, the rest of it left where it is (a serial
     // pass over the whole list would be a serial share of every rebuild).
-    const std::int32_t last_layer = layer_first(layer_.count - 1);
+    const std::int32_t last_layer = grid_.layer_first(grid_.layers().count - 1);
     const std::size_t tail =
         static_cast<std::size_t>(std::lower_bound(pair_i_.begin(), pair_i_.end(), last_layer) - pair_i_.begin());
     std::vector<std::int32_t> wrap_i, wrap_j;
@@ -103,26 +103,26 @@ void CpuBackend::cut_blocks() {
   }
   // Transverse layers hold ~8 times a run B layer's grains: blocks of two layers have windows of too
   // many slots a grain, so they count half their layers.
-  const int block_count = block_count_for(transverse_ ? layer_.count / 2 : layer_.count, layer_.wrap);
-  const int nblocks = block_count - (layer_.wrap ? 1 : 0);
+  const int block_count = block_count_for(grid_.transverse() ? grid_.layers().count / 2 : grid_.layers().count, grid_.layers().wrap);
+  const int nblocks = block_count - (grid_.layers().wrap ? 1 : 0);
   blocks_.assign(block_count, Block{});
   spans_.resize(static_cast<std::size_t>(block_count));
   std::vector<std::size_t> cut(static_cast<std::size_t>(nblocks) + 1);
   for (int b = 0; b <= nblocks; ++b) cut[b] = regular * b / nblocks;
-  if (transverse_) {
+  if (grid_.transverse()) {
     // A transverse layer holds the bed's whole depth and length (~250 of 2,000 grains), and a block's
     // pairs reach the layer after its last. The middle cut is the start of the layer where
     // place_layers put two threads' meeting, the others the layer starts nearest to even shares of
     // the pairs on either side of it: the next thread's first layer is then all that a thread's last
     // block reaches of its grains (2,000 grains on 2 threads: 255 grains where the threads meet,
     // against 509 cut evenly).
-    std::vector<std::size_t> starts(static_cast<std::size_t>(layer_.count));
-    for (int k = 0; k < layer_.count; ++k)
+    std::vector<std::size_t> starts(static_cast<std::size_t>(grid_.layers().count));
+    for (int k = 0; k < grid_.layers().count; ++k)
       starts[k] = static_cast<std::size_t>(
-          std::lower_bound(pair_i_.begin(), pair_i_.begin() + static_cast<std::ptrdiff_t>(regular), layer_first(k)) -
+          std::lower_bound(pair_i_.begin(), pair_i_.begin() + static_cast<std::ptrdiff_t>(regular), grid_.layer_first(k)) -
           pair_i_.begin());
     const int mid = nblocks / 2;
-    cut[mid] = starts[static_cast<std::size_t>(std::clamp(meet_layer_, 0, layer_.count - 1))];
+    cut[mid] = starts[static_cast<std::size_t>(std::clamp(grid_.meet_layer(), 0, grid_.layers().count - 1))];
     for (int b = 1; b < mid; ++b) cut[b] = cut[mid] * b / mid;
     for (int b = mid + 1; b < nblocks; ++b) cut[b] = cut[mid] + (regular - cut[mid]) * (b - mid) / (nblocks - mid);
     for (int b = 1; b < nblocks; ++b) {
@@ -136,7 +136,7 @@ void CpuBackend::cut_blocks() {
     blocks_[b].pair_begin = cut[b];
     blocks_[b].pair_end = cut[b + 1];
   }
-  if (layer_.wrap) {
+  if (grid_.layers().wrap) {
     blocks_.back().pair_begin = regular;
     blocks_.back().pair_end = np;
   }

@@ -23,28 +23,7 @@ double process_cpu_seconds() {
 }  // namespace
 
 
-CpuBackend::CpuBackend(EngineConfig config) : cfg_(std::move(config)) {
-  r_max_ = std::max(cfg_.species.radius[small], cfg_.species.radius[large]);
-  const double reach = 2 * r_max_ + cfg_.skin;
-  const double width = 2 * cfg_.drum_radius;
-  const int across = std::max(1, static_cast<int>(width / reach));
-  const int along = std::max(1, static_cast<int>(cfg_.drum_length / reach));
-  if (cfg_.periodic && along < 3)
-    throw std::invalid_argument("drum.length: a periodic drum must be at least 3 neighbour cells (" +
-                                std::to_string(3 * reach) + " m) long");
-  // Where the threads' shares meet, their grains are closed after a barrier: about one cell layer
-  // of grains at each meeting. Axial shares meet at one cross-section (two in a periodic drum), with
-  // 1 / along of the grains each; transverse shares at one plane through the axis, whose layer in the
-  // middle of the bed holds about 2 / across (a bed about half the drum's depth).
-  using Order = EngineConfig::GridOrder;
-  transverse_ = cfg_.order == Order::transverse ||
-                (cfg_.order == Order::automatic && along * (cfg_.periodic ? 1 : 2) < across);
-  const GridAxis cross{across, -cfg_.drum_radius, width / across, false};
-  const GridAxis axial{along, 0.0, cfg_.drum_length / along, cfg_.periodic};
-  layer_ = transverse_ ? cross : axial;
-  row_ = transverse_ ? axial : cross;
-  bin_ = {across * x_bins, -cfg_.drum_radius, width / (across * x_bins), false};
-  reach_margin_ = 1e-9 * cross.width;
+CpuBackend::CpuBackend(EngineConfig config) : cfg_(std::move(config)), grid_(cfg_) {
   near_skin_ = near_skin_fraction * cfg_.skin;
   const std::int32_t w = cfg_.ring_slots;
   if (w != 0 && (w < 64 || w > (1 << 24) || (w & (w - 1)) != 0))
@@ -59,7 +38,7 @@ int CpuBackend::threads() const { return omp_get_max_threads(); }
 
 bool CpuBackend::parallel() const {
   return !one_thread_ && !cfg_.table.spring && static_cast<std::int64_t>(p_.size()) >= parallel_threshold &&
-         layer_.count >= parallel_layers;
+         grid_.layers().count >= parallel_layers;
 }
 
 void CpuBackend::add(Species s, double x, double y, double z, std::int64_t id) {
@@ -113,9 +92,9 @@ bool CpuBackend::restore(Particles p, std::vector<double> ref_x, std::vector<dou
   ref_x_ = std::move(ref_x);
   ref_y_ = std::move(ref_y);
   ref_z_ = std::move(ref_z);
-  in_team([&](const Team& team) { order_by_cell(team, ref_x_.data(), ref_y_.data(), ref_z_.data()); });
+  in_team([&](const Team& team) { grid_.sort(team, n, ref_x_.data(), ref_y_.data(), ref_z_.data()); });
   step_ = step;
-  if (!std::is_sorted(cell_id_.begin(), cell_id_.end())) {
+  if (!grid_.was_sorted()) {
     rebuild();
     return false;
   }

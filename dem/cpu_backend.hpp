@@ -11,6 +11,7 @@
 // over the particle range it touches, and the buffers are added in block order.
 #pragma once
 
+#include "dem/cell_grid.hpp"
 #include "dem/engine.hpp"
 #include "dem/pair_kernel.hpp"
 
@@ -67,7 +68,7 @@ public:
   // least 5 cell layers, under a law without per-contact state, unless single_threaded().
   bool parallel() const;
   // Whether the grains are sorted in the transverse order (EngineConfig::GridOrder).
-  bool transverse() const { return transverse_; }
+  bool transverse() const { return grid_.transverse(); }
 
   // What the serial reference backend (dem/serial_backend.hpp) reuses of this one: the cell grid,
   // the pair list and its blocks, built on one thread, so that it sums each grain's forces in this
@@ -154,9 +155,8 @@ private:
   // Whether a displacement bound keeps every grain within the rebuild's displacement, with room for
   // the rounding of the measured squares.
   bool within_build(double travel) const { return travel < 0.5 * cfg_.skin * (1 - 1e-9); }
-  // The threads of the region a rebuild's phases run in (engine.cpp), and that region. The phases
-  // below that take a Team are called by every thread of one.
-  struct Team;
+  // The region a rebuild's phases run in, on its Team (dem/engine_parts.hpp). The phases below that
+  // take a Team are called by every thread of one.
   template <class Phases>
   void in_team(Phases&& phases);
   // Sorts the grains by cell. `columns`: the arrays of velocities, spins and forces are the grains'
@@ -173,11 +173,6 @@ private:
   };
   template <bool Periodic>
   void layer_pairs(int l0, int l1, const double* x, const double* y, const double* z, PairBuffer& out) const;
-  // The grains' cells (cell_id_), the order that sorts them by cell, stably (scratch_index_), and the
-  // cells' starts in it (cell_start_): by layer, then within each layer, in parallel, the result
-  // that of one counting sort for any number of threads. Transversely, the layers' direction and
-  // place first (turn_to, place_layers).
-  void order_by_cell(const Team& team, const double* x, const double* y, const double* z);
   // The positions of a build, copied as the reference positions.
   void set_reference(const Team& team, const double* x, const double* y, const double* z);
   // The blocks of the list (cut_blocks, by the first thread), and their windows.
@@ -199,7 +194,6 @@ private:
   void rebuild_from_records();
   // Either rebuild, timed: `columns` as for sort_by_cell.
   void rebuild(bool columns);
-  int cell_of(double x, double y, double z) const;
 
   EngineConfig cfg_;
   Particles p_;
@@ -215,46 +209,7 @@ private:
   Elapsed rebuild_time_;
   ContactStats stats_;
 
-  // Cell grid: layers, rows in them and bins in those, sorted in that order (a row's grains by bin),
-  // layers and rows as deep as the widest pair's reach (two large radii and the skin), bins a fraction
-  // of it. The threads' shares of the pair list are runs of layers: they meet where one share's last
-  // layer reaches the next's first, and those grains wait for that block (forces_and_close). Axial
-  // order (GridOrder): layers in z, rows in y, bins in x, so the shares meet at cross-sections, and
-  // a periodic drum's two ends meet too. Transverse: layers across the cross-section along (turn_x_,
-  // turn_y_), perpendicular to the direction of the grains' centroid from the axis at the last build;
-  // rows in z; bins along the centroid's direction. The shares then meet near the plane through the
-  // axis and the centroid, which crosses the bed across its depth (2,000 grains on 2 threads: 214
-  // grains where the threads meet, against 255 with layers in x), at a layer start placed where the
-  // two threads' steps take about as long (place_layers).
-  struct GridAxis {
-    int count = 1;
-    double origin = 0, width = 0;
-    bool wrap = false;  // the periodic axis: its last cell's neighbour is its first
-    int at(double v) const;  // the cell of coordinate v, clamped to the grid
-  };
-  // A point's coordinates on the grid's axes.
-  struct GridPoint {
-    double layer, row, bin;
-  };
-  GridPoint grid_point(double x, double y, double z) const {
-    if (!transverse_) return {z, y, x};
-    return {turn_x_ * x + turn_y_ * y, z, turn_x_ * y - turn_y_ * x};
-  }
-  // The first sorted grain of cell layer k (k = layer_.count: the grain count), from the last sort.
-  std::int32_t layer_first(int k) const {
-    return cell_start_[static_cast<std::size_t>(k) * static_cast<std::size_t>(row_.count * bin_.count)];
-  }
-  // The transverse layers' direction, from the centroid of the grains at x, y (a unit vector).
-  void turn_to(const double* x, const double* y);
-  // The transverse layers' origin and number, from the grains at x, y across that direction.
-  void place_layers(const double* x, const double* y);
-  GridAxis layer_, row_, bin_;
-  bool transverse_ = false;
-  int meet_layer_ = 0;  // transverse: the layer at whose start place_layers put two threads' meeting
-  double turn_x_ = 1, turn_y_ = 0;
-  double reach_margin_ = 0;      // room for the rounding of the cells' bounds in the list search
-  double r_max_ = 0;
-  std::vector<int> cell_start_;  // CSR over sorted particles, by bin
+  CellGrid grid_;  // re-sorted, and transversely re-laid, at each rebuild
   std::vector<std::int32_t> grain_index_;  // 0, 1, ..., n - 1: the list search's candidates' indices
   std::vector<double> ref_x_, ref_y_, ref_z_;
 
@@ -307,8 +262,6 @@ private:
     std::int64_t lo, hi;
   };
   std::vector<std::int32_t> rim_;  // plan_rim(), from the reference positions
-  std::vector<std::int32_t> scratch_index_, by_layer_, cell_id_;
-  std::vector<std::int64_t> layer_counts_;  // per thread and layer, the sort's counts
   std::vector<unsigned char> species_scratch_;
   std::vector<std::int64_t> id_scratch_;
   std::vector<std::int32_t> label_scratch_;

@@ -1,8 +1,9 @@
 // The engine's internal parts, shared by its source files and by no one else: the spinning barrier,
 // the threads' grain ranges, the schedule's tuning constants, the write-back hint and the rebuild's
-// thread team (CpuBackend::Team, CpuBackend::in_team). cpu_backend.cpp holds the grains, steps and checkpoints,
-// neighbour_list.cpp the cell grid and the pair list, block_plan.cpp the blocks of the list and their
-// buffers, sweep.cpp the per-grain pass and the threads' sweep of a step (docs/ARCHITECTURE.md).
+// thread team (Team, CpuBackend::in_team). cpu_backend.cpp holds the grains, steps and checkpoints,
+// cell_grid.cpp the cell grid, neighbour_list.cpp the grains' sort and the pair list, block_plan.cpp
+// the blocks of the list and their buffers, sweep.cpp the per-grain pass and the threads' sweep of a
+// step (docs/ARCHITECTURE.md).
 #pragma once
 
 #include "dem/cpu_backend.hpp"
@@ -140,7 +141,7 @@ void write_back([[maybe_unused]] const T* begin, [[maybe_unused]] const T* end) 
 // splits its work by thread, and waits at sync() where the next part reads what other threads wrote.
 // One region with spinning barriers for a rebuild: starting and ending a region, and libgomp's
 // barriers, cost more than a spinning barrier.
-struct CpuBackend::Team {
+struct Team {
   int t, nt;
   SpinBarrier& barrier;
   bool lead() const { return t == 0; }

@@ -996,8 +996,8 @@ void CpuBackend::forces_and_close(Close close, Run& run) {
   if (rings_.size() < ring_size) rings_.assign(ring_size, kernel::Slot{});
   std::int64_t cap_lo = 0, cap_hi = n;
   if (!cfg_.periodic) {
-    cap_lo = transverse_ ? n : layer_first(1);
-    cap_hi = transverse_ ? n : layer_first(layer_.count - 1);
+    cap_lo = grid_.transverse() ? n : grid_.layer_first(1);
+    cap_hi = grid_.transverse() ? n : grid_.layer_first(grid_.layers().count - 1);
   }
   Pass pass{close,
             pair_law(),
