@@ -11,22 +11,22 @@ namespace drumseg::dem {
 
 void CpuBackend::plan_blocks(const Team& team) {
   team.sync();  // the list, and the reference positions, whole
-  const std::size_t np = pair_i_.size();
   if (team.lead()) cut_blocks();
   team.sync();
   // The grain ranges of each block's i and j, in parallel (a pass over the list); the windows
   // then follow one another in block order.
   const int block_count = static_cast<int>(blocks_.size());
+  const std::vector<std::int32_t> &pair_i = pairs_.i(), &pair_j = pairs_.j();
   for (int b = block_count * team.t / team.nt; b < block_count * (team.t + 1) / team.nt; ++b) {
     const std::int32_t n = static_cast<std::int32_t>(p_.size());
     Span sp{n, 0, n, 0, 0, 0};
     for (std::size_t k = blocks_[b].pair_begin; k < blocks_[b].pair_end; ++k) {
-      sp.lo_i = std::min(sp.lo_i, pair_i_[k]);
-      sp.hi_i = std::max(sp.hi_i, pair_i_[k] + 1);
-      sp.lo_j = std::min(sp.lo_j, pair_j_[k]);
-      sp.hi_j = std::max(sp.hi_j, pair_j_[k] + 1);
-      sp.ahead = std::max(sp.ahead, pair_j_[k] - pair_i_[k]);
-      sp.behind = std::max(sp.behind, pair_i_[k] - pair_j_[k]);
+      sp.lo_i = std::min(sp.lo_i, pair_i[k]);
+      sp.hi_i = std::max(sp.hi_i, pair_i[k] + 1);
+      sp.lo_j = std::min(sp.lo_j, pair_j[k]);
+      sp.hi_j = std::max(sp.hi_j, pair_j[k] + 1);
+      sp.ahead = std::max(sp.ahead, pair_j[k] - pair_i[k]);
+      sp.behind = std::max(sp.behind, pair_i[k] - pair_j[k]);
     }
     spans_[b] = sp;
   }
@@ -57,10 +57,7 @@ void CpuBackend::plan_blocks(const Team& team) {
   // Every step leaves the slots zero, so only slots new to the vector need zeroing (resize does
   // that); zeroing all of them here was a serial pass over ~1.5 slots per grain at every rebuild.
   slots_.resize(offset);
-  near_i_.resize(np);
-  near_j_.resize(np);
-  near_count_.assign(block_count, 0);
-  near_stale_ = true;
+  pairs_.reset_near(block_count);
   block_contacts_.assign(block_count, 0);
   block_overlap_.assign(block_count, 0.0);
   plan_rim();
@@ -76,31 +73,13 @@ void CpuBackend::cut_blocks() {
   // Pairs that wrap around periodic layers touch both ends of the particle order; they go to a last
   // block of their own so the other blocks keep compact buffer ranges. (Pairs that wrap around
   // periodic rows stay in their layer, and in their blocks.)
-  const std::size_t np = pair_i_.size();
+  const std::size_t np = pairs_.size();
   std::size_t regular = np;
-  if (grid_.layers().wrap) {
-    // Only the last layer's grains reach a layer wrapped to z = 0 (their j then sit before them):
-    // the list's tail from its first such i is split, the rest of it left where it is (a serial
-    // pass over the whole list would be a serial share of every rebuild).
-    const std::int32_t last_layer = grid_.layer_first(grid_.layers().count - 1);
-    const std::size_t tail =
-        static_cast<std::size_t>(std::lower_bound(pair_i_.begin(), pair_i_.end(), last_layer) - pair_i_.begin());
-    std::vector<std::int32_t> wrap_i, wrap_j;
-    std::size_t kept = tail;
-    for (std::size_t k = tail; k < np; ++k) {
-      if (pair_j_[k] < pair_i_[k]) {
-        wrap_i.push_back(pair_i_[k]);
-        wrap_j.push_back(pair_j_[k]);
-      } else {
-        pair_i_[kept] = pair_i_[k];
-        pair_j_[kept] = pair_j_[k];
-        ++kept;
-      }
-    }
-    std::copy(wrap_i.begin(), wrap_i.end(), pair_i_.begin() + static_cast<std::ptrdiff_t>(kept));
-    std::copy(wrap_j.begin(), wrap_j.end(), pair_j_.begin() + static_cast<std::ptrdiff_t>(kept));
-    regular = kept;
-  }
+  // Only the last layer's grains reach a layer wrapped to z = 0 (their j then sit before them): the
+  // list's tail from its first such i is split, the rest of it left where it is (a serial pass over
+  // the whole list would be a serial share of every rebuild).
+  if (grid_.layers().wrap) regular = pairs_.wrap_to_end(grid_.layer_first(grid_.layers().count - 1));
+  const std::vector<std::int32_t>& pair_i = pairs_.i();
   // Transverse layers hold ~8 times a run B layer's grains: blocks of two layers have windows of too
   // many slots a grain, so they count half their layers.
   const int block_count = block_count_for(grid_.transverse() ? grid_.layers().count / 2 : grid_.layers().count, grid_.layers().wrap);
@@ -119,8 +98,8 @@ void CpuBackend::cut_blocks() {
     std::vector<std::size_t> starts(static_cast<std::size_t>(grid_.layers().count));
     for (int k = 0; k < grid_.layers().count; ++k)
       starts[k] = static_cast<std::size_t>(
-          std::lower_bound(pair_i_.begin(), pair_i_.begin() + static_cast<std::ptrdiff_t>(regular), grid_.layer_first(k)) -
-          pair_i_.begin());
+          std::lower_bound(pair_i.begin(), pair_i.begin() + static_cast<std::ptrdiff_t>(regular), grid_.layer_first(k)) -
+          pair_i.begin());
     const int mid = nblocks / 2;
     cut[mid] = starts[static_cast<std::size_t>(std::clamp(grid_.meet_layer(), 0, grid_.layers().count - 1))];
     for (int b = 1; b < mid; ++b) cut[b] = cut[mid] * b / mid;

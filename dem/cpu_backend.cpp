@@ -23,8 +23,7 @@ double process_cpu_seconds() {
 }  // namespace
 
 
-CpuBackend::CpuBackend(EngineConfig config) : cfg_(std::move(config)), grid_(cfg_) {
-  near_skin_ = near_skin_fraction * cfg_.skin;
+CpuBackend::CpuBackend(EngineConfig config) : cfg_(std::move(config)), grid_(cfg_), pairs_(cfg_) {
   const std::int32_t w = cfg_.ring_slots;
   if (w != 0 && (w < 64 || w > (1 << 24) || (w & (w - 1)) != 0))
     throw std::invalid_argument("ring_slots: " + std::to_string(w) + " is neither 0 nor a power of two from 64 to 2^24");
@@ -75,7 +74,7 @@ void CpuBackend::rebuild(bool columns) {
 }
 
 void CpuBackend::build_lists(const Team& team) {
-  build_pairs(team, p_.x.data(), p_.y.data(), p_.z.data());
+  pairs_.build(team, grid_, p_.size(), p_.x.data(), p_.y.data(), p_.z.data(), p_.radius.data());
   set_reference(team, p_.x.data(), p_.y.data(), p_.z.data());
   plan_blocks(team);
 }
@@ -100,7 +99,7 @@ bool CpuBackend::restore(Particles p, std::vector<double> ref_x, std::vector<dou
   }
   in_team([&](const Team& team) {
     pack_all(team);
-    build_pairs(team, ref_x_.data(), ref_y_.data(), ref_z_.data());
+    pairs_.build(team, grid_, n, ref_x_.data(), ref_y_.data(), ref_z_.data(), p_.radius.data());
     plan_blocks(team);
   });
   force_rebuild_ = false;
@@ -145,7 +144,7 @@ void CpuBackend::set_reference(const Team& team, const double* px, const double*
 }
 
 bool CpuBackend::list_due(double max_d2) {
-  if (near_due(near_travel_)) near_stale_ = true;
+  pairs_.mark_due();
   return force_rebuild_ || rebuild_due(max_d2);
 }
 
@@ -206,8 +205,8 @@ Energy CpuBackend::energy() const {
     }
   }
   const double l = cfg_.drum_length;
-  for (std::size_t k = 0; k < pair_i_.size(); ++k) {
-    const int i = pair_i_[k], j = pair_j_[k];
+  for (std::size_t k = 0; k < pairs_.size(); ++k) {
+    const int i = pairs_.i()[k], j = pairs_.j()[k];
     double dx = p_.x[j] - p_.x[i], dy = p_.y[j] - p_.y[i], dz = p_.z[j] - p_.z[i];
     if (cfg_.periodic) dz = kernel::axial_image(dz, l);
     const double delta = p_.radius[i] + p_.radius[j] - std::sqrt(dx * dx + dy * dy + dz * dz);
@@ -228,8 +227,8 @@ std::string CpuBackend::describe_worst_contact() const {
        << std::sqrt(p.vx[i] * p.vx[i] + p.vy[i] * p.vy[i] + p.vz[i] * p.vz[i]) << " m/s)";
     return os.str();
   };
-  for (std::size_t k = 0; k < pair_i_.size(); ++k) {
-    const int i = pair_i_[k], j = pair_j_[k];
+  for (std::size_t k = 0; k < pairs_.size(); ++k) {
+    const int i = pairs_.i()[k], j = pairs_.j()[k];
     double dx = p.x[j] - p.x[i], dy = p.y[j] - p.y[i], dz = p.z[j] - p.z[i];
     if (cfg_.periodic) dz = kernel::axial_image(dz, l);
     const double ov = (p.radius[i] + p.radius[j] - std::sqrt(dx * dx + dy * dy + dz * dz)) /

@@ -14,6 +14,7 @@
 #include "dem/cell_grid.hpp"
 #include "dem/engine.hpp"
 #include "dem/pair_kernel.hpp"
+#include "dem/pair_list.hpp"
 
 #include <cmath>
 #include <cstdint>
@@ -58,7 +59,7 @@ public:
   ContactStats contact_stats() const override { return stats_; }
   std::int64_t rebuild_count() const override { return rebuilds_; }
   Elapsed rebuild_time() const override { return rebuild_time_; }
-  std::size_t pair_count() const override { return pair_i_.size(); }
+  std::size_t pair_count() const override { return pairs_.size(); }
   int threads() const override;
 
   // The CPU schedule's own, for its tests and benchmarks.
@@ -75,8 +76,8 @@ public:
   // backend's order. Its own loops read the list and write the grains.
   void single_threaded() { one_thread_ = true; }
   bool rebuild_requested() const { return force_rebuild_; }
-  const std::vector<std::int32_t>& pair_i() const { return pair_i_; }
-  const std::vector<std::int32_t>& pair_j() const { return pair_j_; }
+  const std::vector<std::int32_t>& pair_i() const { return pairs_.i(); }
+  const std::vector<std::int32_t>& pair_j() const { return pairs_.j(); }
   // The pairs [begin, end) of the list of each block, in block order: a grain's force is gravity,
   // then each block's pairs summed on their own, in list order, and added in block order, then the
   // walls.
@@ -145,8 +146,6 @@ private:
   bool list_due(double max_d2);
   // Whether, from the largest squared displacement since the last build, the list must be rebuilt.
   bool rebuild_due(double max_d2) const;
-  // Whether the grains may have moved half the near list's skin, `travel` bounding that.
-  bool near_due(double travel) const { return travel > 0.5 * near_skin_; }
   // A bound on any grain's move in a step: the fastest one's dt |v| (max_v2 its squared speed).
   double step_travel(double max_v2) const { return cfg_.table.dt * std::sqrt(max_v2); }
   // A displacement bound `travel` plus a step's `move`, with room for the drift's rounding (half an
@@ -165,14 +164,6 @@ private:
   void sort_by_cell(const Team& team, bool columns);
   // The list, the reference positions and the blocks, from the sorted arrays' positions.
   void build_lists(const Team& team);
-  void build_pairs(const Team& team, const double* x, const double* y, const double* z);
-  struct PairBuffer {
-    std::vector<std::int32_t> i, j;
-    std::size_t count = 0;
-    std::vector<unsigned char> within;  // per grain, the portable list search's flags (that build only)
-  };
-  template <bool Periodic>
-  void layer_pairs(int l0, int l1, const double* x, const double* y, const double* z, PairBuffer& out) const;
   // The positions of a build, copied as the reference positions.
   void set_reference(const Team& team, const double* x, const double* y, const double* z);
   // The blocks of the list (cut_blocks, by the first thread), and their windows.
@@ -210,11 +201,9 @@ private:
   ContactStats stats_;
 
   CellGrid grid_;  // re-sorted, and transversely re-laid, at each rebuild
-  std::vector<std::int32_t> grain_index_;  // 0, 1, ..., n - 1: the list search's candidates' indices
   std::vector<double> ref_x_, ref_y_, ref_z_;
 
-  std::vector<std::int32_t> pair_i_, pair_j_;
-  std::vector<PairBuffer> layer_buffers_;  // per range of cell layers, while building
+  PairList pairs_;  // rebuilt with the grid
   // A particle index range [lo, hi) of a block's buffer, at `offset` into the buffers.
   struct Window {
     std::int32_t lo = 0, hi = 0;
@@ -237,13 +226,6 @@ private:
   // The most a drift's rounding moves a grain: half an ulp of each coordinate, which stay within the
   // drum's radius and length and a skin.
   double drift_rounding_ = 0;
-  // The near list: the pairs of each block's range of the list within near_skin of touching,
-  // in list order, refreshed from the list once the grains may have moved half of near_skin
-  // since (near_travel_ bounds that). The touching pairs are filtered from it at every step.
-  double near_skin_ = 0, near_travel_ = 0;
-  bool near_stale_ = true;
-  std::vector<std::int32_t> near_i_, near_j_;
-  std::vector<std::size_t> near_count_;
   std::vector<kernel::Slot> slots_;  // the blocks' buffers, one after another, a page apart
   std::vector<kernel::Slot> rings_;  // two rings a thread (EngineConfig::ring_slots), a page apart
   int ring_blocks_ = 0;

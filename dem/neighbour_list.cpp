@@ -1,5 +1,5 @@
-// The grains' sort by cell (the order from the cell grid, dem/cell_grid.hpp) and the half Verlet list
-// built layer range by layer range (CpuBackend, dem/cpu_backend.hpp).
+// The grains' sort by cell (CpuBackend, in the order of the cell grid, dem/cell_grid.hpp) and the
+// pair list (dem/pair_list.hpp), built layer range by layer range.
 #include "dem/engine_parts.hpp"
 
 #include "dem/walls.hpp"
@@ -10,6 +10,9 @@
 #include <vector>
 
 namespace drumseg::dem {
+
+PairList::PairList(const EngineConfig& cfg)
+    : skin_(cfg.skin), length_(cfg.drum_length), periodic_(cfg.periodic), near_skin_(near_skin_fraction * cfg.skin) {}
 
 void CpuBackend::sort_by_cell(const Team& team, bool columns) {
   const std::size_t n = p_.size();
@@ -92,17 +95,16 @@ void CpuBackend::sort_by_cell(const Team& team, bool columns) {
 // at every build instead of 94, in 3.7 runs. Where the rows wrap (transverse, periodic), the last
 // row's row above is the layer's first, whose grains come before it: the only pairs with j < i.
 template <bool Periodic>
-void CpuBackend::layer_pairs(int l0, int l1, const double* px, const double* py, const double* pz,
-                         PairBuffer& out) const {
+void PairList::layer_pairs(const CellGrid& grid, int l0, int l1, std::size_t grains, const double* px,
+                           const double* py, const double* pz, const double* rad, Buffer& out) const {
   std::size_t n = 0;
-  const double* rad = p_.radius.data();
-  const double skin = cfg_.skin;
-  const CellGrid::Axis &layer_axis = grid_.layers(), &row_axis = grid_.rows(), &bin_axis = grid_.bins();
-  const std::vector<int>& cell_start = grid_.starts();
+  const double skin = skin_;
+  const CellGrid::Axis &layer_axis = grid.layers(), &row_axis = grid.rows(), &bin_axis = grid.bins();
+  const std::vector<int>& cell_start = grid.starts();
   const int rows = row_axis.count, bins = bin_axis.count;
   // The reach beyond a grain's radius, with a margin for the rounding of the cells' bounds.
-  const double beyond = skin + grid_.r_max() + grid_.reach_margin();
-  if (kernel::native == kernel::Isa::portable && out.within.size() < p_.size()) out.within.resize(p_.size());
+  const double beyond = skin + grid.r_max() + grid.reach_margin();
+  if (kernel::native == kernel::Isa::portable && out.within.size() < grains) out.within.resize(grains);
   const kernel::Candidates cand{px, py, pz, rad, grain_index_.data(), out.within.data()};
   // A row's index, wrapped where the rows wrap; -1 beyond the grid.
   const auto row_at = [&](int r) { return r < 0 ? (row_axis.wrap ? r + rows : -1) : (r >= rows ? (row_axis.wrap ? r - rows : -1) : r); };
@@ -117,7 +119,7 @@ void CpuBackend::layer_pairs(int l0, int l1, const double* px, const double* py,
       const double below = row_axis.origin + cb * row_axis.width, above = below + row_axis.width;  // the row's bounds
       const int next_row = row_at(cb + 1);
       for (std::int32_t i = first; i < last; ++i) {
-        const CellGrid::Point g = grid_.point(px[i], py[i], pz[i]);
+        const CellGrid::Point g = grid.point(px[i], py[i], pz[i]);
         const double reach = rad[i] + beyond;
         const int lo = bin_axis.at(g.bin - reach), hi = bin_axis.at(g.bin + reach) + 1;
         std::pair<std::int32_t, std::int32_t> runs[5];
@@ -145,25 +147,26 @@ void CpuBackend::layer_pairs(int l0, int l1, const double* px, const double* py,
           if (runs[k].first < runs[k].second)
             n = kernel::append_within<kernel::native, Periodic>(
                 i, px[i], py[i], pz[i], rad[i] + skin, cand, static_cast<std::size_t>(runs[k].first),
-                static_cast<std::size_t>(runs[k].second), cfg_.drum_length, out.i.data(), out.j.data(), n);
+                static_cast<std::size_t>(runs[k].second), length_, out.i.data(), out.j.data(), n);
       }
     }
   }
   out.count = n;
 }
 
-void CpuBackend::build_pairs(const Team& team, const double* px, const double* py, const double* pz) {
+void PairList::build(const Team& team, const CellGrid& grid, std::size_t grains, const double* px, const double* py,
+                     const double* pz, const double* rad) {
   // Each thread finds the pairs of a contiguous range of layers that holds about an even share of the
   // grains, and the parts are joined in range order, so the list is the serial one for any number of
   // threads. (Ranges of an even number of layers are uneven where the bed lies to one side.)
-  const int nz = grid_.layers().count, t = team.t, nt = team.nt;
-  const std::int64_t n = static_cast<std::int64_t>(p_.size());
+  const int nz = grid.layers().count, t = team.t, nt = team.nt;
+  const std::int64_t n = static_cast<std::int64_t>(grains);
   if (team.lead()) {
-    if (grain_index_.size() != p_.size()) {
-      grain_index_.resize(p_.size());
+    if (grain_index_.size() != grains) {
+      grain_index_.resize(grains);
       std::iota(grain_index_.begin(), grain_index_.end(), 0);
     }
-    if (layer_buffers_.size() < static_cast<std::size_t>(nt)) layer_buffers_.resize(static_cast<std::size_t>(nt));
+    if (buffers_.size() < static_cast<std::size_t>(nt)) buffers_.resize(static_cast<std::size_t>(nt));
   }
   team.sync();
   // The first layer of thread u's range: the first that starts at or past its share of the grains.
@@ -171,28 +174,55 @@ void CpuBackend::build_pairs(const Team& team, const double* px, const double* p
     if (u == 0) return 0;
     if (u == nt) return nz;
     int k = 0;
-    while (k < nz && grid_.layer_first(k) < n * u / nt) ++k;
+    while (k < nz && grid.layer_first(k) < n * u / nt) ++k;
     return k;
   };
-  PairBuffer& mine = layer_buffers_[static_cast<std::size_t>(t)];
-  if (cfg_.periodic)
-    layer_pairs<true>(first_layer(t), first_layer(t + 1), px, py, pz, mine);
+  Buffer& mine = buffers_[static_cast<std::size_t>(t)];
+  if (periodic_)
+    layer_pairs<true>(grid, first_layer(t), first_layer(t + 1), grains, px, py, pz, rad, mine);
   else
-    layer_pairs<false>(first_layer(t), first_layer(t + 1), px, py, pz, mine);
+    layer_pairs<false>(grid, first_layer(t), first_layer(t + 1), grains, px, py, pz, rad, mine);
   team.sync();
   std::size_t at = 0, total = 0;
   for (int u = 0; u < nt; ++u) {
     if (u == t) at = total;
-    total += layer_buffers_[static_cast<std::size_t>(u)].count;
+    total += buffers_[static_cast<std::size_t>(u)].count;
   }
   if (team.lead()) {
-    pair_i_.resize(total);
-    pair_j_.resize(total);
+    i_.resize(total);
+    j_.resize(total);
   }
   team.sync();
   // Joined by the thread that found them, which is about the one whose blocks use them.
-  std::copy_n(mine.i.begin(), mine.count, pair_i_.begin() + static_cast<std::ptrdiff_t>(at));
-  std::copy_n(mine.j.begin(), mine.count, pair_j_.begin() + static_cast<std::ptrdiff_t>(at));
+  std::copy_n(mine.i.begin(), mine.count, i_.begin() + static_cast<std::ptrdiff_t>(at));
+  std::copy_n(mine.j.begin(), mine.count, j_.begin() + static_cast<std::ptrdiff_t>(at));
+}
+
+std::size_t PairList::wrap_to_end(std::int32_t first) {
+  const std::size_t np = i_.size();
+  const std::size_t tail = static_cast<std::size_t>(std::lower_bound(i_.begin(), i_.end(), first) - i_.begin());
+  std::vector<std::int32_t> wrap_i, wrap_j;
+  std::size_t kept = tail;
+  for (std::size_t k = tail; k < np; ++k) {
+    if (j_[k] < i_[k]) {
+      wrap_i.push_back(i_[k]);
+      wrap_j.push_back(j_[k]);
+    } else {
+      i_[kept] = i_[k];
+      j_[kept] = j_[k];
+      ++kept;
+    }
+  }
+  std::copy(wrap_i.begin(), wrap_i.end(), i_.begin() + static_cast<std::ptrdiff_t>(kept));
+  std::copy(wrap_j.begin(), wrap_j.end(), j_.begin() + static_cast<std::ptrdiff_t>(kept));
+  return kept;
+}
+
+void PairList::reset_near(int blocks) {
+  near_i_.resize(i_.size());
+  near_j_.resize(i_.size());
+  near_count_.assign(static_cast<std::size_t>(blocks), 0);
+  near_stale_ = true;
 }
 
 }  // namespace drumseg::dem

@@ -306,8 +306,8 @@ void CpuBackend::block_forces(int b, const SlotMap& map, const kernel::PairLaw& 
   const Block& blk = blocks_[b];
   // The near pairs of the block's list, when they are due; then the touching pairs of those. Both
   // keep list order, so the touching pairs do not depend on when the near list was refreshed.
-  std::int32_t* near_i = near_i_.data() + blk.pair_begin;
-  std::int32_t* near_j = near_j_.data() + blk.pair_begin;
+  std::int32_t* near_i = pairs_.near_i() + blk.pair_begin;
+  std::int32_t* near_j = pairs_.near_j() + blk.pair_begin;
   const std::ptrdiff_t oi = map.oi, oj = map.oj, mask = map.mask;
   kernel::Slot* slots = map.slots;
   // Pairs in chunks, each prefetched ahead on large drums. The pairs' j lie past their i (a forward
@@ -326,8 +326,8 @@ void CpuBackend::block_forces(int b, const SlotMap& map, const kernel::PairLaw& 
   };
   // The near list's refresh (every few steps): the list in chunks, its positions prefetched.
   if (refresh_near) {
-    const std::int32_t* in_i = pair_i_.data() + blk.pair_begin;
-    const std::int32_t* in_j = pair_j_.data() + blk.pair_begin;
+    const std::int32_t* in_i = pairs_.i().data() + blk.pair_begin;
+    const std::int32_t* in_j = pairs_.j().data() + blk.pair_begin;
     const std::size_t count = blk.pair_end - blk.pair_begin;
     constexpr std::size_t chunk = 1024;
     Ahead ahead{blk.own.lo, blk.ahead};
@@ -337,15 +337,15 @@ void CpuBackend::block_forces(int b, const SlotMap& map, const kernel::PairLaw& 
         const auto [from, to] = ahead.next(in_i, c0, chunk, count);
         for (std::int32_t g = from; g < to; g += 2) __builtin_prefetch(pos + g);
       }
-      kept += kernel::close_pairs<isa, Periodic>(in_i + c0, in_j + c0, std::min(chunk, count - c0), near_skin_, pos,
+      kept += kernel::close_pairs<isa, Periodic>(in_i + c0, in_j + c0, std::min(chunk, count - c0), pairs_.near_skin(), pos,
                                                  law.length, near_i + kept, near_j + kept);
     }
-    near_count_[b] = kept;
+    pairs_.near_count(b) = kept;
   }
   // The near pairs in chunks, each filtered to its touching pairs, whose forces follow at once: the
   // chunk's grains are still in cache, and its touching pairs (16 kB) in L1 (filtered for the whole
   // block first, they are read back from L2 and the block's positions fetched twice).
-  const std::size_t m = near_count_[b];
+  const std::size_t m = pairs_.near_count(b);
   constexpr std::size_t chunk = 2048;
   alignas(64) std::int32_t ti[chunk], tj[chunk];
   std::size_t n = 0;
@@ -554,7 +554,7 @@ private:
 template <bool Periodic>
 CpuBackend::Sweep<Periodic>::Sweep(CpuBackend& e, Pass& pass, const Run& run)
     : e_(e), pass_(pass), t_(omp_get_thread_num()), nt_(omp_get_num_threads()), now_(pass.close), mine_(run),
-      refresh_(e.near_stale_), stale_(e.near_stale_), near_travel_(e.near_travel_) {
+      refresh_(e.pairs_.near_stale()), stale_(e.pairs_.near_stale()), near_travel_(e.pairs_.near_travel()) {
   own_blocks();
   plan_grains();
   if (!refresh_) find_clears();
@@ -636,9 +636,9 @@ void CpuBackend::Sweep<Periodic>::find_clears() {
   for (std::size_t k = 0; k < beyond_.size(); ++k) {
     const int b = beyond_[k].block;
     if (k == 0 || beyond_[k - 1].block != b) {
-      const std::size_t first = e_.blocks_[b].pair_begin, last = first + e_.near_count_[b];
+      const std::size_t first = e_.blocks_[b].pair_begin, last = first + e_.pairs_.near_count(b);
       for (std::size_t q = first; q < last; ++q) {
-        const std::int32_t i = e_.near_i_[q], j = e_.near_j_[q];
+        const std::int32_t i = e_.pairs_.near_i()[q], j = e_.pairs_.near_j()[q];
         if (i < r0_ || i >= r1_) reached_[static_cast<std::size_t>(i)] = 1;
         if (j < r0_ || j >= r1_) reached_[static_cast<std::size_t>(j)] = 1;
       }
@@ -950,7 +950,7 @@ bool CpuBackend::Sweep<Periodic>::between_steps(std::int64_t parity) {
   if (now_ == Close::kick) return false;
   // The next step has begun in this pass: it is finished, then the run ends.
   if (!(max_overlap_ <= mine_.overlap_limit)) mine_.steps = mine_.done + 1;
-  if (e_.near_due(near_travel_)) stale_ = true;
+  if (e_.pairs_.near_due(near_travel_)) stale_ = true;
   if (e_.rebuild_due(max_d2_)) return false;
   refresh_ = stale_;
   return true;
@@ -975,8 +975,7 @@ void CpuBackend::Sweep<Periodic>::publish(Run& run) {
   mine_.max_d2 = max_d2_;
   run = mine_;
   e_.stats_ = {contacts_, max_overlap_};
-  e_.near_stale_ = stale_;
-  e_.near_travel_ = near_travel_;
+  e_.pairs_.set_near(stale_, near_travel_);
   e_.step_ += taken_;
 }
 
@@ -1008,7 +1007,7 @@ void CpuBackend::forces_and_close(Close close, Run& run) {
             cap_lo,
             cap_hi,
             nb,
-            static_cast<std::int64_t>(pair_i_.size()),
+            static_cast<std::int64_t>(pairs_.size()),
             p_.size() >= prefetch_grains,
             most,
             std::vector<Pass::Tally>(3 * most),
@@ -1039,7 +1038,7 @@ void CpuBackend::kick_and_drift(Run& run) {
     max_d2 = tr.max_d2;
     max_v2 = tr.max_v2;
   }
-  near_travel_ += step_travel(max_v2);
+  pairs_.add_near_travel(step_travel(max_v2));
   run.max_d2 = max_d2;
   run.travel = travelled(std::sqrt(max_d2), 0.0);
   run.last_travel = step_travel(max_v2);
