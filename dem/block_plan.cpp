@@ -1,6 +1,8 @@
-// The block plan: the pair list cut into blocks between neighbours (and the block of pairs that wrap
-// a periodic axis), their windows and buffers, the grains at the rim, and each block's slot map (a
-// buffer as long as its window, or a ring) for a pass's owners (CpuBackend, dem/cpu_backend.hpp).
+// The block plan (dem/block_plan.hpp): the pair list cut into blocks between neighbours (and the
+// block of pairs that wrap a periodic axis), their windows and buffers, the grains at the rim, and
+// each block's slot map (a buffer as long as its window, or a ring) for a pass's owners.
+#include "dem/block_plan.hpp"
+
 #include "dem/engine_parts.hpp"
 
 #include <algorithm>
@@ -9,16 +11,28 @@
 
 namespace drumseg::dem {
 
+BlockPlan::BlockPlan(const EngineConfig& cfg)
+    : drum_radius_(cfg.drum_radius), skin_(cfg.skin), ring_slots_(cfg.ring_slots) {}
+
 void CpuBackend::plan_blocks(const Team& team) {
+  plan_.plan(team, grid_, pairs_, p_.size(), ref_x_.data(), ref_y_.data(), p_.radius.data());
+  if (!team.lead()) return;
+  const std::size_t block_count = plan_.blocks().size();
+  block_contacts_.assign(block_count, 0);
+  block_overlap_.assign(block_count, 0.0);
+}
+
+void BlockPlan::plan(const Team& team, const CellGrid& grid, PairList& pairs, std::size_t grains, const double* x,
+                     const double* y, const double* radius) {
   team.sync();  // the list, and the reference positions, whole
-  if (team.lead()) cut_blocks();
+  if (team.lead()) cut(grid, pairs);
   team.sync();
   // The grain ranges of each block's i and j, in parallel (a pass over the list); the windows
   // then follow one another in block order.
   const int block_count = static_cast<int>(blocks_.size());
-  const std::vector<std::int32_t> &pair_i = pairs_.i(), &pair_j = pairs_.j();
+  const std::vector<std::int32_t> &pair_i = pairs.i(), &pair_j = pairs.j();
   for (int b = block_count * team.t / team.nt; b < block_count * (team.t + 1) / team.nt; ++b) {
-    const std::int32_t n = static_cast<std::int32_t>(p_.size());
+    const std::int32_t n = static_cast<std::int32_t>(grains);
     Span sp{n, 0, n, 0, 0, 0};
     for (std::size_t k = blocks_[b].pair_begin; k < blocks_[b].pair_end; ++k) {
       sp.lo_i = std::min(sp.lo_i, pair_i[k]);
@@ -57,51 +71,49 @@ void CpuBackend::plan_blocks(const Team& team) {
   // Every step leaves the slots zero, so only slots new to the vector need zeroing (resize does
   // that); zeroing all of them here was a serial pass over ~1.5 slots per grain at every rebuild.
   slots_.resize(offset);
-  pairs_.reset_near(block_count);
-  block_contacts_.assign(block_count, 0);
-  block_overlap_.assign(block_count, 0.0);
-  plan_rim();
+  pairs.reset_near(block_count);
+  plan_rim(grains, x, y, radius);
 }
 
 std::vector<CpuBackend::PairRange> CpuBackend::block_ranges() const {
   std::vector<PairRange> out;
-  for (const Block& b : blocks_) out.push_back({b.pair_begin, b.pair_end});
+  for (const Block& b : plan_.blocks()) out.push_back({b.pair_begin, b.pair_end});
   return out;
 }
 
-void CpuBackend::cut_blocks() {
+void BlockPlan::cut(const CellGrid& grid, PairList& pairs) {
   // Pairs that wrap around periodic layers touch both ends of the particle order; they go to a last
   // block of their own so the other blocks keep compact buffer ranges. (Pairs that wrap around
   // periodic rows stay in their layer, and in their blocks.)
-  const std::size_t np = pairs_.size();
+  const std::size_t np = pairs.size();
   std::size_t regular = np;
   // Only the last layer's grains reach a layer wrapped to z = 0 (their j then sit before them): the
   // list's tail from its first such i is split, the rest of it left where it is (a serial pass over
   // the whole list would be a serial share of every rebuild).
-  if (grid_.layers().wrap) regular = pairs_.wrap_to_end(grid_.layer_first(grid_.layers().count - 1));
-  const std::vector<std::int32_t>& pair_i = pairs_.i();
+  if (grid.layers().wrap) regular = pairs.wrap_to_end(grid.layer_first(grid.layers().count - 1));
+  const std::vector<std::int32_t>& pair_i = pairs.i();
   // Transverse layers hold ~8 times a run B layer's grains: blocks of two layers have windows of too
   // many slots a grain, so they count half their layers.
-  const int block_count = block_count_for(grid_.transverse() ? grid_.layers().count / 2 : grid_.layers().count, grid_.layers().wrap);
-  const int nblocks = block_count - (grid_.layers().wrap ? 1 : 0);
+  const int block_count = block_count_for(grid.transverse() ? grid.layers().count / 2 : grid.layers().count, grid.layers().wrap);
+  const int nblocks = block_count - (grid.layers().wrap ? 1 : 0);
   blocks_.assign(block_count, Block{});
   spans_.resize(static_cast<std::size_t>(block_count));
   std::vector<std::size_t> cut(static_cast<std::size_t>(nblocks) + 1);
   for (int b = 0; b <= nblocks; ++b) cut[b] = regular * b / nblocks;
-  if (grid_.transverse()) {
+  if (grid.transverse()) {
     // A transverse layer holds the bed's whole depth and length (~250 of 2,000 grains), and a block's
     // pairs reach the layer after its last. The middle cut is the start of the layer where
     // place_layers put two threads' meeting, the others the layer starts nearest to even shares of
     // the pairs on either side of it: the next thread's first layer is then all that a thread's last
     // block reaches of its grains (2,000 grains on 2 threads: 255 grains where the threads meet,
     // against 509 cut evenly).
-    std::vector<std::size_t> starts(static_cast<std::size_t>(grid_.layers().count));
-    for (int k = 0; k < grid_.layers().count; ++k)
+    std::vector<std::size_t> starts(static_cast<std::size_t>(grid.layers().count));
+    for (int k = 0; k < grid.layers().count; ++k)
       starts[k] = static_cast<std::size_t>(
-          std::lower_bound(pair_i.begin(), pair_i.begin() + static_cast<std::ptrdiff_t>(regular), grid_.layer_first(k)) -
+          std::lower_bound(pair_i.begin(), pair_i.begin() + static_cast<std::ptrdiff_t>(regular), grid.layer_first(k)) -
           pair_i.begin());
     const int mid = nblocks / 2;
-    cut[mid] = starts[static_cast<std::size_t>(std::clamp(grid_.meet_layer(), 0, grid_.layers().count - 1))];
+    cut[mid] = starts[static_cast<std::size_t>(std::clamp(grid.meet_layer(), 0, grid.layers().count - 1))];
     for (int b = 1; b < mid; ++b) cut[b] = cut[mid] * b / mid;
     for (int b = mid + 1; b < nblocks; ++b) cut[b] = cut[mid] + (regular - cut[mid]) * (b - mid) / (nblocks - mid);
     for (int b = 1; b < nblocks; ++b) {
@@ -115,19 +127,18 @@ void CpuBackend::cut_blocks() {
     blocks_[b].pair_begin = cut[b];
     blocks_[b].pair_end = cut[b + 1];
   }
-  if (grid_.layers().wrap) {
+  if (grid.layers().wrap) {
     blocks_.back().pair_begin = regular;
     blocks_.back().pair_end = np;
   }
 }
 
-void CpuBackend::plan_rim() {
+void BlockPlan::plan_rim(std::size_t grains, const double* x, const double* y, const double* r) {
   // A grain moves less than half a skin before the next build: it cannot reach the cylinder if its
   // distance from the axis at this build, plus that and its radius, is inside it (with a margin for
   // the rounding).
-  const double limit = cfg_.drum_radius * (1 - 1e-9) - 0.5 * cfg_.skin;
-  const std::int32_t n = static_cast<std::int32_t>(p_.size());
-  const double *x = ref_x_.data(), *y = ref_y_.data(), *r = p_.radius.data();
+  const double limit = drum_radius_ * (1 - 1e-9) - 0.5 * skin_;
+  const std::int32_t n = static_cast<std::int32_t>(grains);
   rim_.clear();
   for (std::int32_t g = 0; g < n; ++g) {
     const double inside = limit - r[g];  // the largest distance from the axis not at the rim
@@ -135,9 +146,9 @@ void CpuBackend::plan_rim() {
   }
 }
 
-int CpuBackend::map_slots(const int* owner, int nt, SlotMap* map) {
+int BlockPlan::map_slots(const int* owner, int nt, SlotMap* map) {
   const int nb = static_cast<int>(blocks_.size());
-  const std::int32_t w = cfg_.ring_slots;
+  const std::int32_t w = ring_slots_;
   std::vector<std::int32_t> ring_end(2 * static_cast<std::size_t>(nt), std::numeric_limits<std::int32_t>::min());
   std::vector<int> own_blocks(static_cast<std::size_t>(nt), 0);
   int rings = 0;
@@ -168,6 +179,11 @@ int CpuBackend::map_slots(const int* owner, int nt, SlotMap* map) {
     ++rings;
   }
   return rings;
+}
+
+void BlockPlan::size_rings(std::size_t threads) {
+  const std::size_t size = 2 * threads * (static_cast<std::size_t>(ring_slots_) + buffer_gap);
+  if (rings_.size() < size) rings_.assign(size, kernel::Slot{});
 }
 
 }  // namespace drumseg::dem

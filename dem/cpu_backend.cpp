@@ -23,7 +23,7 @@ double process_cpu_seconds() {
 }  // namespace
 
 
-CpuBackend::CpuBackend(EngineConfig config) : cfg_(std::move(config)), grid_(cfg_), pairs_(cfg_) {
+CpuBackend::CpuBackend(EngineConfig config) : cfg_(std::move(config)), grid_(cfg_), pairs_(cfg_), plan_(cfg_) {
   const std::int32_t w = cfg_.ring_slots;
   if (w != 0 && (w < 64 || w > (1 << 24) || (w & (w - 1)) != 0))
     throw std::invalid_argument("ring_slots: " + std::to_string(w) + " is neither 0 nor a power of two from 64 to 2^24");

@@ -11,6 +11,7 @@
 // over the particle range it touches, and the buffers are added in block order.
 #pragma once
 
+#include "dem/block_plan.hpp"
 #include "dem/cell_grid.hpp"
 #include "dem/engine.hpp"
 #include "dem/pair_kernel.hpp"
@@ -121,17 +122,9 @@ private:
   // sums (engine.cpp).
   struct Pass;
   template <bool Periodic> class Sweep;
-  // Where a block's pairs add their forces: slot (i + oi) & mask of `slots` for grain i, j alike.
-  // In a ring (quarter > 0), a chunk's grains, a pair's j past its i and the sweep's lag behind the
-  // chunk each span at most a quarter of it (map_slots says why); 0 for a buffer as long as its window.
-  struct SlotMap {
-    kernel::Slot* slots;
-    std::ptrdiff_t oi, oj, mask;
-    std::int32_t quarter;
-  };
-  // Each block's slot map, for nt threads and the blocks' owners (-1: none); returns the rings'
-  // number. Every thread finds the same maps.
-  int map_slots(const int* owner, int nt, SlotMap* map);
+  using Block = BlockPlan::Block;
+  using Window = BlockPlan::Window;
+  using SlotMap = BlockPlan::SlotMap;
   // One block of the pair list; `reach(g)` before each chunk of its near pairs, with g past the
   // last grain that its pairs and the next chunk's read, and `chunk_done(i)` after each chunk but the
   // last, with i the first grain of the rest (none below it is read or added to by the rest).
@@ -166,11 +159,8 @@ private:
   void build_lists(const Team& team);
   // The positions of a build, copied as the reference positions.
   void set_reference(const Team& team, const double* x, const double* y, const double* z);
-  // The blocks of the list (cut_blocks, by the first thread), and their windows.
+  // The block plan of the list and the blocks' tallies, from the reference positions.
   void plan_blocks(const Team& team);
-  void cut_blocks();
-  // The grains, in the order of the last build, that the cylinder can reach before the next.
-  void plan_rim();
   // The records of grains [i0, i1) from the arrays, or of all of them.
   void pack_range(std::int64_t i0, std::int64_t i1);
   void pack_all(const Team& team);
@@ -204,30 +194,10 @@ private:
   std::vector<double> ref_x_, ref_y_, ref_z_;
 
   PairList pairs_;  // rebuilt with the grid
-  // A particle index range [lo, hi) of a block's buffer, at `offset` into the buffers.
-  struct Window {
-    std::int32_t lo = 0, hi = 0;
-    std::size_t offset = 0;
-    // Whether it holds any of grains [a, b).
-    bool meets(std::int64_t a, std::int64_t b) const { return lo < hi && a < b && lo < b && a < hi; }
-  };
-  // Its pairs' i fall in `own`, their j in `other`: the same window, except for the block of
-  // pairs that wrap around a periodic axis, whose i lie at the end of the order and j at the start.
-  struct Block {
-    std::size_t pair_begin = 0, pair_end = 0;
-    Window own, other;
-    bool split = false;
-    std::int32_t ahead = 0;   // the largest j - i of its pairs
-    std::int32_t behind = 0;  // the largest i - j of its pairs (0 for none): a transverse grid's row that wraps
-    // Whether its windows hold any of grains [a, b).
-    bool reaches(std::int64_t a, std::int64_t b) const { return own.meets(a, b) || (split && other.meets(a, b)); }
-  };
-  std::vector<Block> blocks_;
+  BlockPlan plan_;  // and the list's blocks
   // The most a drift's rounding moves a grain: half an ulp of each coordinate, which stay within the
   // drum's radius and length and a skin.
   double drift_rounding_ = 0;
-  std::vector<kernel::Slot> slots_;  // the blocks' buffers, one after another, a page apart
-  std::vector<kernel::Slot> rings_;  // two rings a thread (EngineConfig::ring_slots), a page apart
   int ring_blocks_ = 0;
   // The pair loop's copy of the grains' positions, radii, velocities and spins, packed (see
   // dem/pair_kernel.hpp): written wherever those change before a force pass (the drift passes,
@@ -243,15 +213,9 @@ private:
   struct Range {
     std::int64_t lo, hi;
   };
-  std::vector<std::int32_t> rim_;  // plan_rim(), from the reference positions
   std::vector<unsigned char> species_scratch_;
   std::vector<std::int64_t> id_scratch_;
   std::vector<std::int32_t> label_scratch_;
-  // Per block, the least and greatest i and j of its pairs (+1), and its largest j - i and i - j.
-  struct Span {
-    std::int32_t lo_i, hi_i, lo_j, hi_j, ahead, behind;
-  };
-  std::vector<Span> spans_;
   std::vector<std::vector<double>> scratch_d_;  // one per permuted array
 };
 

@@ -303,7 +303,7 @@ void CpuBackend::block_forces(int b, const SlotMap& map, const kernel::PairLaw& 
   constexpr kernel::Isa isa = kernel::native;
   const kernel::Position* pos = pos_.data();
   const kernel::Motion* mot = mot_.data();
-  const Block& blk = blocks_[b];
+  const Block& blk = plan_.blocks()[b];
   // The near pairs of the block's list, when they are due; then the touching pairs of those. Both
   // keep list order, so the touching pairs do not depend on when the near list was refreshed.
   std::int32_t* near_i = pairs_.near_i() + blk.pair_begin;
@@ -448,7 +448,7 @@ private:
   std::int64_t first_grain(int u) const;
   std::int64_t last_grain(int u) const { return u + 1 < nt_ ? first_grain(u + 1) : pass_.n; }
   // Whether block b's windows reach thread u's grains.
-  bool reaches_thread(int b, int u) const { return e_.blocks_[b].reaches(first_grain(u), last_grain(u)); }
+  bool reaches_thread(int b, int u) const { return e_.plan_.blocks()[b].reaches(first_grain(u), last_grain(u)); }
   // Whether block b's windows reach grains of another thread than its owner.
   bool reaches_out(int b) const;
   // Whether thread u's grains take sums of other threads' blocks.
@@ -564,8 +564,8 @@ template <bool Periodic>
 std::int64_t CpuBackend::Sweep<Periodic>::first_grain(int u) const {
   if (u == 0) return 0;
   for (int b = 0; b < pass_.nb; ++b)
-    if (owner_[b] >= u && !e_.blocks_[b].split && e_.blocks_[b].own.hi > e_.blocks_[b].own.lo)
-      return e_.blocks_[b].own.lo;
+    if (owner_[b] >= u && !e_.plan_.blocks()[b].split && e_.plan_.blocks()[b].own.hi > e_.plan_.blocks()[b].own.lo)
+      return e_.plan_.blocks()[b].own.lo;
   return pass_.n;
 }
 
@@ -589,15 +589,15 @@ void CpuBackend::Sweep<Periodic>::parts_of(int b, std::int64_t lo, std::int64_t 
     const std::int64_t a = std::max<std::int64_t>(win.lo, lo), z = std::min<std::int64_t>(win.hi, hi);
     if (a < z) out.push_back({b, a, z, static_cast<std::ptrdiff_t>(win.offset) - win.lo, false});
   };
-  part(e_.blocks_[b].own);
-  if (e_.blocks_[b].split) part(e_.blocks_[b].other);
+  part(e_.plan_.blocks()[b].own);
+  if (e_.plan_.blocks()[b].split) part(e_.plan_.blocks()[b].other);
 }
 
 // The blocks' owners, the thread's grains and its blocks' order and slot maps.
 template <bool Periodic>
 void CpuBackend::Sweep<Periodic>::own_blocks() {
   for (int b = 0; b < pass_.nb; ++b) {
-    const std::int64_t middle = static_cast<std::int64_t>(e_.blocks_[b].pair_begin + e_.blocks_[b].pair_end) / 2;
+    const std::int64_t middle = static_cast<std::int64_t>(e_.plan_.blocks()[b].pair_begin + e_.plan_.blocks()[b].pair_end) / 2;
     owner_[b] = -1;
     for (int u = 0; u < nt_; ++u)
       if (middle >= pass_.pairs * u / nt_ && middle < pass_.pairs * (u + 1) / nt_) owner_[b] = u;
@@ -610,7 +610,7 @@ void CpuBackend::Sweep<Periodic>::own_blocks() {
       exported_[b] = reaches_out(b);
       if (exported_[b] == (pass == 0)) sequence_[own_count_++] = b;
     }
-  rings_ = e_.map_slots(owner_, nt_, map_);
+  rings_ = e_.plan_.map_slots(owner_, nt_, map_);
 }
 
 // Who zeroes which slots, which records are written back, and which are fetched.
@@ -636,7 +636,7 @@ void CpuBackend::Sweep<Periodic>::find_clears() {
   for (std::size_t k = 0; k < beyond_.size(); ++k) {
     const int b = beyond_[k].block;
     if (k == 0 || beyond_[k - 1].block != b) {
-      const std::size_t first = e_.blocks_[b].pair_begin, last = first + e_.pairs_.near_count(b);
+      const std::size_t first = e_.plan_.blocks()[b].pair_begin, last = first + e_.pairs_.near_count(b);
       for (std::size_t q = first; q < last; ++q) {
         const std::int32_t i = e_.pairs_.near_i()[q], j = e_.pairs_.near_j()[q];
         if (i < r0_ || i >= r1_) reached_[static_cast<std::size_t>(i)] = 1;
@@ -661,7 +661,7 @@ void CpuBackend::Sweep<Periodic>::fetch_ready() {
     if (f.fetched || pass_.stamps[f.block].step.load(std::memory_order_acquire) != seq_) continue;
     f.fetched = true;
     for (std::int64_t g = f.lo; g < f.hi; ++g) {
-      __builtin_prefetch(e_.slots_.data() + g + f.offset, 1);
+      __builtin_prefetch(e_.plan_.slots().data() + g + f.offset, 1);
       __builtin_prefetch(e_.pos_.data() + g, 1);
       __builtin_prefetch(e_.mot_.data() + g, 1);
     }
@@ -685,7 +685,7 @@ void CpuBackend::Sweep<Periodic>::close_piece_of(std::int64_t i0, std::int64_t i
     const std::int64_t lo = std::max<std::int64_t>(i0, win.lo), hi = std::min<std::int64_t>(i1, win.hi);
     if (lo >= hi) return;
     const std::ptrdiff_t o = static_cast<std::ptrdiff_t>(win.offset) - win.lo;
-    kernel::drain<kernel::native>(sums_.from(lo - i0), e_.slots_.data() + (lo + o), hi - lo, clear);
+    kernel::drain<kernel::native>(sums_.from(lo - i0), e_.plan_.slots().data() + (lo + o), hi - lo, clear);
   };
   // A ring's slots run on to its end and on from its start.
   const auto drain_ring = [&](const SlotMap& m, const Window& win) {
@@ -698,20 +698,20 @@ void CpuBackend::Sweep<Periodic>::close_piece_of(std::int64_t i0, std::int64_t i
   };
   for (int b = 0; b < pass_.nb; ++b) {
     if (map_[b].quarter > 0)
-      drain_ring(map_[b], e_.blocks_[b].own);
+      drain_ring(map_[b], e_.plan_.blocks()[b].own);
     else {
       const bool clear = owner_[b] == t_ || !owner_clears_[b];
-      drain(e_.blocks_[b].own, clear);
-      if (e_.blocks_[b].split) drain(e_.blocks_[b].other, clear);
+      drain(e_.plan_.blocks()[b].own, clear);
+      if (e_.plan_.blocks()[b].split) drain(e_.plan_.blocks()[b].other, clear);
     }
   }
   // The cylinder's term goes into the sums of the rim's grains first (add_cylinder); then the
   // pass, with the caps' terms in the end layers.
-  const auto rim_lo = std::lower_bound(e_.rim_.begin(), e_.rim_.end(), i0);
-  const auto rim_hi = std::lower_bound(rim_lo, e_.rim_.end(), i1);
+  const auto rim_lo = std::lower_bound(e_.plan_.rim().begin(), e_.plan_.rim().end(), i0);
+  const auto rim_hi = std::lower_bound(rim_lo, e_.plan_.rim().end(), i1);
   const WallTally c =
       spring_step() ? spring_walls(i0, count)
-                    : add_cylinder(columns_, sums_, pass_.w, e_.rim_.data() + (rim_lo - e_.rim_.begin()),
+                    : add_cylinder(columns_, sums_, pass_.w, e_.plan_.rim().data() + (rim_lo - e_.plan_.rim().begin()),
                                    rim_hi - rim_lo, i0, rim_);
   contacts_ += c.contacts;
   max_overlap_ = std::max(max_overlap_, c.max_overlap);
@@ -786,8 +786,8 @@ void CpuBackend::Sweep<Periodic>::settle(std::int64_t up) {
     };
     for (int b = 0; b < pass_.nb; ++b) {
       if (owner_[b] == t_ && (ran_[b] || b == running_)) continue;
-      test(e_.blocks_[b].own, owner_[b] == t_);
-      if (e_.blocks_[b].split) test(e_.blocks_[b].other, false);
+      test(e_.plan_.blocks()[b].own, owner_[b] == t_);
+      if (e_.plan_.blocks()[b].split) test(e_.plan_.blocks()[b].other, false);
     }
     if (stop) return;
     if (covered > cursor_) {
@@ -844,7 +844,7 @@ void CpuBackend::Sweep<Periodic>::sweep_blocks() {
   // The grains left for later, once the other threads' blocks that reach them have run.
   for (const Range& r : later_) {
     for (int b = 0; b < nb; ++b)
-      if (owner_[b] != t_ && owner_[b] >= 0 && e_.blocks_[b].reaches(r.lo, r.hi))
+      if (owner_[b] != t_ && owner_[b] >= 0 && e_.plan_.blocks()[b].reaches(r.lo, r.hi))
         SpinBarrier::spin_until([&] { return pass_.stamps[b].step.load(std::memory_order_acquire) == seq_; });
     if (!fetches_.empty()) fetch_ready();
     close_grains(r.lo, r.hi);
@@ -910,7 +910,7 @@ bool CpuBackend::Sweep<Periodic>::between_steps(std::int64_t parity) {
   if (refresh_) find_clears();
   pass_.barrier.wait(nt_);
   for (const Part& c : clears_)
-    std::fill(e_.slots_.begin() + (c.lo + c.offset), e_.slots_.begin() + (c.hi + c.offset), kernel::Slot{});
+    std::fill(e_.plan_.slots().begin() + (c.lo + c.offset), e_.plan_.slots().begin() + (c.hi + c.offset), kernel::Slot{});
   contacts_ = 0;
   max_overlap_ = max_d2_ = max_v2_ = 0;
   for (int u = 0; u < nt_; ++u) {
@@ -989,10 +989,9 @@ void CpuBackend::forces_and_close(Close close, Run& run) {
 template <bool Periodic>
 void CpuBackend::forces_and_close(Close close, Run& run) {
   const std::int64_t n = static_cast<std::int64_t>(p_.size());
-  const int nb = static_cast<int>(blocks_.size());
+  const int nb = static_cast<int>(plan_.blocks().size());
   const std::size_t most = static_cast<std::size_t>(std::max(threads(), 1));
-  const std::size_t ring_size = 2 * most * (static_cast<std::size_t>(cfg_.ring_slots) + buffer_gap);
-  if (rings_.size() < ring_size) rings_.assign(ring_size, kernel::Slot{});
+  plan_.size_rings(most);
   std::int64_t cap_lo = 0, cap_hi = n;
   if (!cfg_.periodic) {
     cap_lo = grid_.transverse() ? n : grid_.layer_first(1);
