@@ -23,29 +23,7 @@ double process_cpu_seconds() {
 }  // namespace
 
 
-CpuBackend::CpuBackend(EngineConfig config) : cfg_(std::move(config)) {
-  r_max_ = std::max(cfg_.species.radius[small], cfg_.species.radius[large]);
-  const double reach = 2 * r_max_ + cfg_.skin;
-  const double width = 2 * cfg_.drum_radius;
-  const int across = std::max(1, static_cast<int>(width / reach));
-  const int along = std::max(1, static_cast<int>(cfg_.drum_length / reach));
-  if (cfg_.periodic && along < 3)
-    throw std::invalid_argument("drum.length: a periodic drum must be at least 3 neighbour cells (" +
-                                std::to_string(3 * reach) + " m) long");
-  // Where the threads' shares meet, their grains are closed after a barrier: about one cell layer
-  // of grains at each meeting. Axial shares meet at one cross-section (two in a periodic drum), with
-  // 1 / along of the grains each; transverse shares at one plane through the axis, whose layer in the
-  // middle of the bed holds about 2 / across (a bed about half the drum's depth).
-  using Order = EngineConfig::GridOrder;
-  transverse_ = cfg_.order == Order::transverse ||
-                (cfg_.order == Order::automatic && along * (cfg_.periodic ? 1 : 2) < across);
-  const GridAxis cross{across, -cfg_.drum_radius, width / across, false};
-  const GridAxis axial{along, 0.0, cfg_.drum_length / along, cfg_.periodic};
-  layer_ = transverse_ ? cross : axial;
-  row_ = transverse_ ? axial : cross;
-  bin_ = {across * x_bins, -cfg_.drum_radius, width / (across * x_bins), false};
-  reach_margin_ = 1e-9 * cross.width;
-  near_skin_ = near_skin_fraction * cfg_.skin;
+CpuBackend::CpuBackend(EngineConfig config) : cfg_(std::move(config)), grid_(cfg_), pairs_(cfg_), plan_(cfg_) {
   const std::int32_t w = cfg_.ring_slots;
   if (w != 0 && (w < 64 || w > (1 << 24) || (w & (w - 1)) != 0))
     throw std::invalid_argument("ring_slots: " + std::to_string(w) + " is neither 0 nor a power of two from 64 to 2^24");
@@ -59,7 +37,7 @@ int CpuBackend::threads() const { return omp_get_max_threads(); }
 
 bool CpuBackend::parallel() const {
   return !one_thread_ && !cfg_.table.spring && static_cast<std::int64_t>(p_.size()) >= parallel_threshold &&
-         layer_.count >= parallel_layers;
+         grid_.layers().count >= parallel_layers;
 }
 
 void CpuBackend::add(Species s, double x, double y, double z, std::int64_t id) {
@@ -96,7 +74,7 @@ void CpuBackend::rebuild(bool columns) {
 }
 
 void CpuBackend::build_lists(const Team& team) {
-  build_pairs(team, p_.x.data(), p_.y.data(), p_.z.data());
+  pairs_.build(team, grid_, p_.size(), p_.x.data(), p_.y.data(), p_.z.data(), p_.radius.data());
   set_reference(team, p_.x.data(), p_.y.data(), p_.z.data());
   plan_blocks(team);
 }
@@ -113,15 +91,15 @@ bool CpuBackend::restore(Particles p, std::vector<double> ref_x, std::vector<dou
   ref_x_ = std::move(ref_x);
   ref_y_ = std::move(ref_y);
   ref_z_ = std::move(ref_z);
-  in_team([&](const Team& team) { order_by_cell(team, ref_x_.data(), ref_y_.data(), ref_z_.data()); });
+  in_team([&](const Team& team) { grid_.sort(team, n, ref_x_.data(), ref_y_.data(), ref_z_.data()); });
   step_ = step;
-  if (!std::is_sorted(cell_id_.begin(), cell_id_.end())) {
+  if (!grid_.was_sorted()) {
     rebuild();
     return false;
   }
   in_team([&](const Team& team) {
     pack_all(team);
-    build_pairs(team, ref_x_.data(), ref_y_.data(), ref_z_.data());
+    pairs_.build(team, grid_, n, ref_x_.data(), ref_y_.data(), ref_z_.data(), p_.radius.data());
     plan_blocks(team);
   });
   force_rebuild_ = false;
@@ -166,7 +144,7 @@ void CpuBackend::set_reference(const Team& team, const double* px, const double*
 }
 
 bool CpuBackend::list_due(double max_d2) {
-  if (near_due(near_travel_)) near_stale_ = true;
+  pairs_.mark_due();
   return force_rebuild_ || rebuild_due(max_d2);
 }
 
@@ -227,8 +205,8 @@ Energy CpuBackend::energy() const {
     }
   }
   const double l = cfg_.drum_length;
-  for (std::size_t k = 0; k < pair_i_.size(); ++k) {
-    const int i = pair_i_[k], j = pair_j_[k];
+  for (std::size_t k = 0; k < pairs_.size(); ++k) {
+    const int i = pairs_.i()[k], j = pairs_.j()[k];
     double dx = p_.x[j] - p_.x[i], dy = p_.y[j] - p_.y[i], dz = p_.z[j] - p_.z[i];
     if (cfg_.periodic) dz = kernel::axial_image(dz, l);
     const double delta = p_.radius[i] + p_.radius[j] - std::sqrt(dx * dx + dy * dy + dz * dz);
@@ -249,8 +227,8 @@ std::string CpuBackend::describe_worst_contact() const {
        << std::sqrt(p.vx[i] * p.vx[i] + p.vy[i] * p.vy[i] + p.vz[i] * p.vz[i]) << " m/s)";
     return os.str();
   };
-  for (std::size_t k = 0; k < pair_i_.size(); ++k) {
-    const int i = pair_i_[k], j = pair_j_[k];
+  for (std::size_t k = 0; k < pairs_.size(); ++k) {
+    const int i = pairs_.i()[k], j = pairs_.j()[k];
     double dx = p.x[j] - p.x[i], dy = p.y[j] - p.y[i], dz = p.z[j] - p.z[i];
     if (cfg_.periodic) dz = kernel::axial_image(dz, l);
     const double ov = (p.radius[i] + p.radius[j] - std::sqrt(dx * dx + dy * dy + dz * dz)) /

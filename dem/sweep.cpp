@@ -303,11 +303,11 @@ void CpuBackend::block_forces(int b, const SlotMap& map, const kernel::PairLaw& 
   constexpr kernel::Isa isa = kernel::native;
   const kernel::Position* pos = pos_.data();
   const kernel::Motion* mot = mot_.data();
-  const Block& blk = blocks_[b];
+  const Block& blk = plan_.blocks()[b];
   // The near pairs of the block's list, when they are due; then the touching pairs of those. Both
   // keep list order, so the touching pairs do not depend on when the near list was refreshed.
-  std::int32_t* near_i = near_i_.data() + blk.pair_begin;
-  std::int32_t* near_j = near_j_.data() + blk.pair_begin;
+  std::int32_t* near_i = pairs_.near_i() + blk.pair_begin;
+  std::int32_t* near_j = pairs_.near_j() + blk.pair_begin;
   const std::ptrdiff_t oi = map.oi, oj = map.oj, mask = map.mask;
   kernel::Slot* slots = map.slots;
   // Pairs in chunks, each prefetched ahead on large drums. The pairs' j lie past their i (a forward
@@ -326,8 +326,8 @@ void CpuBackend::block_forces(int b, const SlotMap& map, const kernel::PairLaw& 
   };
   // The near list's refresh (every few steps): the list in chunks, its positions prefetched.
   if (refresh_near) {
-    const std::int32_t* in_i = pair_i_.data() + blk.pair_begin;
-    const std::int32_t* in_j = pair_j_.data() + blk.pair_begin;
+    const std::int32_t* in_i = pairs_.i().data() + blk.pair_begin;
+    const std::int32_t* in_j = pairs_.j().data() + blk.pair_begin;
     const std::size_t count = blk.pair_end - blk.pair_begin;
     constexpr std::size_t chunk = 1024;
     Ahead ahead{blk.own.lo, blk.ahead};
@@ -337,15 +337,15 @@ void CpuBackend::block_forces(int b, const SlotMap& map, const kernel::PairLaw& 
         const auto [from, to] = ahead.next(in_i, c0, chunk, count);
         for (std::int32_t g = from; g < to; g += 2) __builtin_prefetch(pos + g);
       }
-      kept += kernel::close_pairs<isa, Periodic>(in_i + c0, in_j + c0, std::min(chunk, count - c0), near_skin_, pos,
+      kept += kernel::close_pairs<isa, Periodic>(in_i + c0, in_j + c0, std::min(chunk, count - c0), pairs_.near_skin(), pos,
                                                  law.length, near_i + kept, near_j + kept);
     }
-    near_count_[b] = kept;
+    pairs_.near_count(b) = kept;
   }
   // The near pairs in chunks, each filtered to its touching pairs, whose forces follow at once: the
   // chunk's grains are still in cache, and its touching pairs (16 kB) in L1 (filtered for the whole
   // block first, they are read back from L2 and the block's positions fetched twice).
-  const std::size_t m = near_count_[b];
+  const std::size_t m = pairs_.near_count(b);
   constexpr std::size_t chunk = 2048;
   alignas(64) std::int32_t ti[chunk], tj[chunk];
   std::size_t n = 0;
@@ -448,7 +448,7 @@ private:
   std::int64_t first_grain(int u) const;
   std::int64_t last_grain(int u) const { return u + 1 < nt_ ? first_grain(u + 1) : pass_.n; }
   // Whether block b's windows reach thread u's grains.
-  bool reaches_thread(int b, int u) const { return e_.blocks_[b].reaches(first_grain(u), last_grain(u)); }
+  bool reaches_thread(int b, int u) const { return e_.plan_.blocks()[b].reaches(first_grain(u), last_grain(u)); }
   // Whether block b's windows reach grains of another thread than its owner.
   bool reaches_out(int b) const;
   // Whether thread u's grains take sums of other threads' blocks.
@@ -554,7 +554,7 @@ private:
 template <bool Periodic>
 CpuBackend::Sweep<Periodic>::Sweep(CpuBackend& e, Pass& pass, const Run& run)
     : e_(e), pass_(pass), t_(omp_get_thread_num()), nt_(omp_get_num_threads()), now_(pass.close), mine_(run),
-      refresh_(e.near_stale_), stale_(e.near_stale_), near_travel_(e.near_travel_) {
+      refresh_(e.pairs_.near_stale()), stale_(e.pairs_.near_stale()), near_travel_(e.pairs_.near_travel()) {
   own_blocks();
   plan_grains();
   if (!refresh_) find_clears();
@@ -564,8 +564,8 @@ template <bool Periodic>
 std::int64_t CpuBackend::Sweep<Periodic>::first_grain(int u) const {
   if (u == 0) return 0;
   for (int b = 0; b < pass_.nb; ++b)
-    if (owner_[b] >= u && !e_.blocks_[b].split && e_.blocks_[b].own.hi > e_.blocks_[b].own.lo)
-      return e_.blocks_[b].own.lo;
+    if (owner_[b] >= u && !e_.plan_.blocks()[b].split && e_.plan_.blocks()[b].own.hi > e_.plan_.blocks()[b].own.lo)
+      return e_.plan_.blocks()[b].own.lo;
   return pass_.n;
 }
 
@@ -589,15 +589,15 @@ void CpuBackend::Sweep<Periodic>::parts_of(int b, std::int64_t lo, std::int64_t 
     const std::int64_t a = std::max<std::int64_t>(win.lo, lo), z = std::min<std::int64_t>(win.hi, hi);
     if (a < z) out.push_back({b, a, z, static_cast<std::ptrdiff_t>(win.offset) - win.lo, false});
   };
-  part(e_.blocks_[b].own);
-  if (e_.blocks_[b].split) part(e_.blocks_[b].other);
+  part(e_.plan_.blocks()[b].own);
+  if (e_.plan_.blocks()[b].split) part(e_.plan_.blocks()[b].other);
 }
 
 // The blocks' owners, the thread's grains and its blocks' order and slot maps.
 template <bool Periodic>
 void CpuBackend::Sweep<Periodic>::own_blocks() {
   for (int b = 0; b < pass_.nb; ++b) {
-    const std::int64_t middle = static_cast<std::int64_t>(e_.blocks_[b].pair_begin + e_.blocks_[b].pair_end) / 2;
+    const std::int64_t middle = static_cast<std::int64_t>(e_.plan_.blocks()[b].pair_begin + e_.plan_.blocks()[b].pair_end) / 2;
     owner_[b] = -1;
     for (int u = 0; u < nt_; ++u)
       if (middle >= pass_.pairs * u / nt_ && middle < pass_.pairs * (u + 1) / nt_) owner_[b] = u;
@@ -610,7 +610,7 @@ void CpuBackend::Sweep<Periodic>::own_blocks() {
       exported_[b] = reaches_out(b);
       if (exported_[b] == (pass == 0)) sequence_[own_count_++] = b;
     }
-  rings_ = e_.map_slots(owner_, nt_, map_);
+  rings_ = e_.plan_.map_slots(owner_, nt_, map_);
 }
 
 // Who zeroes which slots, which records are written back, and which are fetched.
@@ -636,9 +636,9 @@ void CpuBackend::Sweep<Periodic>::find_clears() {
   for (std::size_t k = 0; k < beyond_.size(); ++k) {
     const int b = beyond_[k].block;
     if (k == 0 || beyond_[k - 1].block != b) {
-      const std::size_t first = e_.blocks_[b].pair_begin, last = first + e_.near_count_[b];
+      const std::size_t first = e_.plan_.blocks()[b].pair_begin, last = first + e_.pairs_.near_count(b);
       for (std::size_t q = first; q < last; ++q) {
-        const std::int32_t i = e_.near_i_[q], j = e_.near_j_[q];
+        const std::int32_t i = e_.pairs_.near_i()[q], j = e_.pairs_.near_j()[q];
         if (i < r0_ || i >= r1_) reached_[static_cast<std::size_t>(i)] = 1;
         if (j < r0_ || j >= r1_) reached_[static_cast<std::size_t>(j)] = 1;
       }
@@ -661,7 +661,7 @@ void CpuBackend::Sweep<Periodic>::fetch_ready() {
     if (f.fetched || pass_.stamps[f.block].step.load(std::memory_order_acquire) != seq_) continue;
     f.fetched = true;
     for (std::int64_t g = f.lo; g < f.hi; ++g) {
-      __builtin_prefetch(e_.slots_.data() + g + f.offset, 1);
+      __builtin_prefetch(e_.plan_.slots().data() + g + f.offset, 1);
       __builtin_prefetch(e_.pos_.data() + g, 1);
       __builtin_prefetch(e_.mot_.data() + g, 1);
     }
@@ -685,7 +685,7 @@ void CpuBackend::Sweep<Periodic>::close_piece_of(std::int64_t i0, std::int64_t i
     const std::int64_t lo = std::max<std::int64_t>(i0, win.lo), hi = std::min<std::int64_t>(i1, win.hi);
     if (lo >= hi) return;
     const std::ptrdiff_t o = static_cast<std::ptrdiff_t>(win.offset) - win.lo;
-    kernel::drain<kernel::native>(sums_.from(lo - i0), e_.slots_.data() + (lo + o), hi - lo, clear);
+    kernel::drain<kernel::native>(sums_.from(lo - i0), e_.plan_.slots().data() + (lo + o), hi - lo, clear);
   };
   // A ring's slots run on to its end and on from its start.
   const auto drain_ring = [&](const SlotMap& m, const Window& win) {
@@ -698,20 +698,20 @@ void CpuBackend::Sweep<Periodic>::close_piece_of(std::int64_t i0, std::int64_t i
   };
   for (int b = 0; b < pass_.nb; ++b) {
     if (map_[b].quarter > 0)
-      drain_ring(map_[b], e_.blocks_[b].own);
+      drain_ring(map_[b], e_.plan_.blocks()[b].own);
     else {
       const bool clear = owner_[b] == t_ || !owner_clears_[b];
-      drain(e_.blocks_[b].own, clear);
-      if (e_.blocks_[b].split) drain(e_.blocks_[b].other, clear);
+      drain(e_.plan_.blocks()[b].own, clear);
+      if (e_.plan_.blocks()[b].split) drain(e_.plan_.blocks()[b].other, clear);
     }
   }
   // The cylinder's term goes into the sums of the rim's grains first (add_cylinder); then the
   // pass, with the caps' terms in the end layers.
-  const auto rim_lo = std::lower_bound(e_.rim_.begin(), e_.rim_.end(), i0);
-  const auto rim_hi = std::lower_bound(rim_lo, e_.rim_.end(), i1);
+  const auto rim_lo = std::lower_bound(e_.plan_.rim().begin(), e_.plan_.rim().end(), i0);
+  const auto rim_hi = std::lower_bound(rim_lo, e_.plan_.rim().end(), i1);
   const WallTally c =
       spring_step() ? spring_walls(i0, count)
-                    : add_cylinder(columns_, sums_, pass_.w, e_.rim_.data() + (rim_lo - e_.rim_.begin()),
+                    : add_cylinder(columns_, sums_, pass_.w, e_.plan_.rim().data() + (rim_lo - e_.plan_.rim().begin()),
                                    rim_hi - rim_lo, i0, rim_);
   contacts_ += c.contacts;
   max_overlap_ = std::max(max_overlap_, c.max_overlap);
@@ -786,8 +786,8 @@ void CpuBackend::Sweep<Periodic>::settle(std::int64_t up) {
     };
     for (int b = 0; b < pass_.nb; ++b) {
       if (owner_[b] == t_ && (ran_[b] || b == running_)) continue;
-      test(e_.blocks_[b].own, owner_[b] == t_);
-      if (e_.blocks_[b].split) test(e_.blocks_[b].other, false);
+      test(e_.plan_.blocks()[b].own, owner_[b] == t_);
+      if (e_.plan_.blocks()[b].split) test(e_.plan_.blocks()[b].other, false);
     }
     if (stop) return;
     if (covered > cursor_) {
@@ -844,7 +844,7 @@ void CpuBackend::Sweep<Periodic>::sweep_blocks() {
   // The grains left for later, once the other threads' blocks that reach them have run.
   for (const Range& r : later_) {
     for (int b = 0; b < nb; ++b)
-      if (owner_[b] != t_ && owner_[b] >= 0 && e_.blocks_[b].reaches(r.lo, r.hi))
+      if (owner_[b] != t_ && owner_[b] >= 0 && e_.plan_.blocks()[b].reaches(r.lo, r.hi))
         SpinBarrier::spin_until([&] { return pass_.stamps[b].step.load(std::memory_order_acquire) == seq_; });
     if (!fetches_.empty()) fetch_ready();
     close_grains(r.lo, r.hi);
@@ -910,7 +910,7 @@ bool CpuBackend::Sweep<Periodic>::between_steps(std::int64_t parity) {
   if (refresh_) find_clears();
   pass_.barrier.wait(nt_);
   for (const Part& c : clears_)
-    std::fill(e_.slots_.begin() + (c.lo + c.offset), e_.slots_.begin() + (c.hi + c.offset), kernel::Slot{});
+    std::fill(e_.plan_.slots().begin() + (c.lo + c.offset), e_.plan_.slots().begin() + (c.hi + c.offset), kernel::Slot{});
   contacts_ = 0;
   max_overlap_ = max_d2_ = max_v2_ = 0;
   for (int u = 0; u < nt_; ++u) {
@@ -950,7 +950,7 @@ bool CpuBackend::Sweep<Periodic>::between_steps(std::int64_t parity) {
   if (now_ == Close::kick) return false;
   // The next step has begun in this pass: it is finished, then the run ends.
   if (!(max_overlap_ <= mine_.overlap_limit)) mine_.steps = mine_.done + 1;
-  if (e_.near_due(near_travel_)) stale_ = true;
+  if (e_.pairs_.near_due(near_travel_)) stale_ = true;
   if (e_.rebuild_due(max_d2_)) return false;
   refresh_ = stale_;
   return true;
@@ -975,8 +975,7 @@ void CpuBackend::Sweep<Periodic>::publish(Run& run) {
   mine_.max_d2 = max_d2_;
   run = mine_;
   e_.stats_ = {contacts_, max_overlap_};
-  e_.near_stale_ = stale_;
-  e_.near_travel_ = near_travel_;
+  e_.pairs_.set_near(stale_, near_travel_);
   e_.step_ += taken_;
 }
 
@@ -990,14 +989,13 @@ void CpuBackend::forces_and_close(Close close, Run& run) {
 template <bool Periodic>
 void CpuBackend::forces_and_close(Close close, Run& run) {
   const std::int64_t n = static_cast<std::int64_t>(p_.size());
-  const int nb = static_cast<int>(blocks_.size());
+  const int nb = static_cast<int>(plan_.blocks().size());
   const std::size_t most = static_cast<std::size_t>(std::max(threads(), 1));
-  const std::size_t ring_size = 2 * most * (static_cast<std::size_t>(cfg_.ring_slots) + buffer_gap);
-  if (rings_.size() < ring_size) rings_.assign(ring_size, kernel::Slot{});
+  plan_.size_rings(most);
   std::int64_t cap_lo = 0, cap_hi = n;
   if (!cfg_.periodic) {
-    cap_lo = transverse_ ? n : layer_first(1);
-    cap_hi = transverse_ ? n : layer_first(layer_.count - 1);
+    cap_lo = grid_.transverse() ? n : grid_.layer_first(1);
+    cap_hi = grid_.transverse() ? n : grid_.layer_first(grid_.layers().count - 1);
   }
   Pass pass{close,
             pair_law(),
@@ -1008,7 +1006,7 @@ void CpuBackend::forces_and_close(Close close, Run& run) {
             cap_lo,
             cap_hi,
             nb,
-            static_cast<std::int64_t>(pair_i_.size()),
+            static_cast<std::int64_t>(pairs_.size()),
             p_.size() >= prefetch_grains,
             most,
             std::vector<Pass::Tally>(3 * most),
@@ -1039,7 +1037,7 @@ void CpuBackend::kick_and_drift(Run& run) {
     max_d2 = tr.max_d2;
     max_v2 = tr.max_v2;
   }
-  near_travel_ += step_travel(max_v2);
+  pairs_.add_near_travel(step_travel(max_v2));
   run.max_d2 = max_d2;
   run.travel = travelled(std::sqrt(max_d2), 0.0);
   run.last_travel = step_travel(max_v2);
