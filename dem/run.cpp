@@ -499,6 +499,9 @@ GrainCounts load_initial_grains(Engine& engine, const Scene& scene, const std::s
                        std::to_string(counts.small) + " + " + std::to_string(counts.large),
                    exit_bad_input);
   if (counts.small + counts.large == 0) throw RunError(scene.initial.from + ": holds no grains", exit_bad_input);
+  // Unsettled, the file's state goes on turning from step 0, so its first forces are those of the turning
+  // drum (the walls' velocity); one settled first starts, as a filled drum does, from rest.
+  if (!scene.initial.settle) engine.set_omega(2 * std::numbers::pi * scene.drum.rotation_rate);
   engine.rebuild();
   engine.compute_forces();
   return counts;
