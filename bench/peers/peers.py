@@ -9,6 +9,11 @@
   peers.py scene STATE.json KEY                           a value of export-state --json (scene or top level)
   peers.py median                                          medians of "key value" lines on stdin
   peers.py perturb DATA OUT ATOM DX                        DATA with atom ATOM moved by DX (m) in x
+  peers.py first-step DATA DUMP R L                        grain by grain, drumseg's state (export-state)
+                                                           against a LAMMPS dump of the same step, by wall
+  peers.py one-grain DATA ATOM OUT [cap]                   ATOM alone (and a large grain out of reach);
+                                                           cap: moved onto the low cap, as deep as it was
+                                                           into the cylinder
 
 The coefficients are drumseg's own, from `drumseg contacts SCENE --json`: per pair k, gamma (the
 dashpot in kg/s), mu and the tangential coefficient as applied (contact.tangential = "explicit":
@@ -122,11 +127,11 @@ def data_lines(lines):
 
 
 def read_state(path):
-    """Grains of a drumseg data file or a LIGGGHTS/LAMMPS dump: (type, r, x, y, z, vx, vy, vz)."""
+    """Grains of a drumseg data file or a LIGGGHTS/LAMMPS dump (its last frame): (type, r, x, y, z, vx, vy, vz)."""
     lines = open(path).read().splitlines()
     out = []
     if lines[0].startswith("ITEM:"):
-        i = lines.index(next(l for l in lines if l.startswith("ITEM: ATOMS")))
+        i = max(k for k, l in enumerate(lines) if l.startswith("ITEM: ATOMS"))  # a dump's last frame
         cols = lines[i].split()[2:]
         ix = {c: k for k, c in enumerate(cols)}
         for l in lines[i + 1:]:
@@ -200,6 +205,54 @@ def perturb(data, out, atom, dx):
     sys.exit("peers.py perturb: no atom %d in %s" % (atom, data))
 
 
+def wall_of(g, R, L):
+    """Which walls a grain (type, r, x, y, z, ...) touches: cyl, lo, hi, or bulk."""
+    r, rho = g[1], math.hypot(g[2], g[3])
+    w = ("cyl" if rho + r > R else "") + ("lo" if g[4] < r else "") + ("hi" if g[4] > L - r else "")
+    return w or "bulk"
+
+
+def first_step(data, dump, R, L):
+    """|v_drumseg - v_LAMMPS| of each grain, grouped by the walls it touches; the worst grain of the
+    cylinder alone last (its atom id)."""
+    a, b = read_state(data), read_state(dump)
+    if len(a) != len(b):
+        sys.exit("peers.py first-step: %d grains against %d" % (len(a), len(b)))
+    groups, worst = {}, (0.0, 0)
+    for k, (g, h) in enumerate(zip(a, b), 1):
+        d = math.dist(g[5:8], h[5:8])
+        w = wall_of(g, R, L)
+        groups.setdefault(w, []).append(d)
+        if w == "cyl" and d > worst[0]:
+            worst = (d, k)
+    for w, d in sorted(groups.items()):
+        d.sort()
+        print("%-8s %6d grains  |dv| median %.2e  max %.2e m/s" % (w, len(d), d[len(d) // 2], d[-1]))
+    print("worst cylinder grain: atom %d, |dv| %.2e m/s" % (worst[1], worst[0]))
+
+
+def one_grain(data, atom, out, cap):
+    """The data file of ATOM alone, with a grain of the other species at rest on the axis (a scene
+    needs both): where it was, or moved onto the low cap at the depth it had in the cylinder."""
+    lines = open(data).read().split("\n")
+    st = {int(w[0]): (k, w) for k, section, w in data_lines(lines) if section == "Atoms"}
+    vel = {int(w[0]): w for k, section, w in data_lines(lines) if section == "Velocities"}
+    w = list(st[atom][1])
+    R = -float(next(l.split()[0] for l in lines if l.endswith("xlo xhi")))
+    if cap:
+        r = float(w[2]) / 2
+        depth = math.hypot(float(w[4]), float(w[5])) + r - R
+        w[4], w[5], w[6] = "0.01", "0.02", repr(r - depth)
+    other = 3 - int(w[1])
+    o = next(v for k, v in sorted(st.items()) if int(v[1][1]) == other)[1]
+    L = float(next(l.split()[1] for l in lines if l.endswith("zlo zhi")))
+    body = ["1 " + " ".join(w[1:]), "2 %d %s %s 0 0 %r" % (other, o[2], o[3], L / 2)]
+    head = [lines[0], "", "2 atoms", "2 atom types", ""] + [l for l in lines if l.endswith(("xlo xhi", "ylo yhi", "zlo zhi"))]
+    v = vel.get(atom, [str(atom), "0", "0", "0", "0", "0", "0"])
+    text = head + ["", "Atoms # sphere", ""] + body + ["", "Velocities", "", "1 " + " ".join(v[1:]), "2 0 0 0 0 0 0", ""]
+    open(out, "w").write("\n".join(text))
+
+
 def median():
     groups = {}
     for line in sys.stdin:
@@ -213,6 +266,10 @@ if __name__ == "__main__":
     cmd, a = sys.argv[1], sys.argv[2:]
     if cmd == "coeffs":
         coeffs(a[0], a[1], a[2])
+    elif cmd == "first-step":
+        first_step(a[0], a[1], float(a[2]), float(a[3]))
+    elif cmd == "one-grain":
+        one_grain(a[0], int(a[1]), a[2], len(a) > 3 and a[3] == "cap")
     elif cmd == "caps":
         caps(float(a[0]), float(a[1]), a[2])
     elif cmd == "thermo":

@@ -70,15 +70,17 @@ out=$root/bench/results/$name.csv
   echo "step,time_s,ke_drumseg_J,ke_lammps_J,rel_diff,perturbed_min_rel,perturbed_max_rel"
   # rel_diff: LAMMPS against drumseg; perturbed_*: the moved-grain runs against the unmoved one.
   python3 - "$(python3 "$peers/peers.py" scene "$work/state.json" dt)" "$work/ke_drumseg" "$work/ke_lammps" \
-    "$work"/ke_p* <<'EOF'
+    "$work"/ke_p* "$every" <<'EOF'
 import sys
 dt = float(sys.argv[1])
 base = [float(l) for l in open(sys.argv[2])]
 lammps = [tuple(float(v) for v in l.split()) for l in open(sys.argv[3])]
-copies = [[float(l) for l in open(f)] for f in sys.argv[4:]]
+copies = [[float(l) for l in open(f)] for f in sys.argv[4:-1]]
 if len(lammps) != len(base) or any(len(c) != len(base) for c in copies):
     sys.exit("trajectory.sh: the runs' frames do not pair up")
-for k, (ke, (step, ke_l)) in enumerate(zip(base, lammps)):
+every = int(sys.argv[-1])
+for k, (ke, (_, ke_l)) in enumerate(zip(base, lammps)):
+    step = k * every  # LAMMPS counts its steps from `every` (bench/peers/drum_lammps.in)
     rel = [(c[k] - ke) / ke for c in copies] or [0.0]
     print("%d,%.6g,%.10g,%.10g,%.4e,%.4e,%.4e" % (step, step * dt, ke, ke_l, (ke - ke_l) / ke_l, min(rel), max(rel)))
 EOF
