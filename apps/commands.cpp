@@ -1,5 +1,6 @@
 #include "apps/commands.hpp"
 
+#include "dem/ranks.hpp"
 #include "dem/run.hpp"
 
 #include <algorithm>
@@ -42,10 +43,13 @@ void guarded(const char* command, const std::function<void()>& body) {
   try {
     body();
   } catch (const dem::RunError& e) {
-    std::cerr << "drumseg " << command << ": " << e.what() << "\n";
+    // Every rank of a run meets its RunErrors alike (dem/run.cpp); the writer says it once.
+    if (dem::ranks::writer()) std::cerr << "drumseg " << command << ": " << e.what() << "\n";
     set_exit_code(e.exit_code());
   } catch (const std::exception& e) {
     std::cerr << "drumseg " << command << ": " << e.what() << "\n";
+    // Another error may be one rank's alone, and the others would wait for it forever.
+    if (dem::ranks::size() > 1) dem::ranks::abort(dem::exit_bad_input);
     set_exit_code(dem::exit_bad_input);
   }
 }

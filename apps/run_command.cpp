@@ -1,5 +1,6 @@
 #include "apps/commands.hpp"
 
+#include "dem/ranks.hpp"
 #include "dem/run.hpp"
 
 #include <unistd.h>
@@ -24,11 +25,13 @@ void add_run(CLI::App& app) {
   cmd->add_option_function<std::string>(
          "--backend",
          [opt](const std::string& name) {
-           opt->backend = name == "serial" ? dem::EngineConfig::BackendKind::serial : dem::EngineConfig::BackendKind::cpu;
+           using Kind = dem::EngineConfig::BackendKind;
+           opt->backend = name == "serial" ? Kind::serial : (name == "slab" ? Kind::slab : Kind::cpu);
          },
-         "Engine backend: cpu (threads and SIMD, the default) or serial (the plain reference loops on one thread); "
+         "Engine backend: cpu (threads and SIMD, the default), serial (the plain reference loops on one thread) or "
+         "slab (the drum cut along its axis over MPI ranks: what a run started by mpirun on several ranks uses); "
          "results do not depend on it")
-      ->check(CLI::IsMember({"cpu", "serial"}));
+      ->check(CLI::IsMember({"cpu", "serial", "slab"}));
   cmd->add_flag("--resume", opt->resume,
                 "Continue OUTPUT from its last checkpoint (time.rotations may be raised)");
   cmd->add_flag("--overwrite", opt->overwrite, "Replace OUTPUT if it exists (a new run never does so silently)");
@@ -37,6 +40,7 @@ void add_run(CLI::App& app) {
     stop_on_signals();
     guarded("run", [&] {
       const dem::RunSummary s = dem::run(*opt, std::cerr);
+      if (!dem::ranks::writer()) return;
       std::cerr << "drumseg run: neighbour list " << s.pairs_per_grain << " pairs per grain, rebuilt every "
                 << s.steps_per_rebuild << " steps (" << std::lround(100 * s.rebuild_share) << " % of the time); "
                 << s.contacts_per_grain << " contacts per grain\n";

@@ -1,7 +1,17 @@
 file(GLOB DRUMSEG_DEM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+# The slab backend needs MPI; without it, dem/ranks.cpp is one rank and `--backend slab` is refused.
+if(NOT DRUMSEG_HAVE_MPI)
+  list(REMOVE_ITEM DRUMSEG_DEM_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/slab_backend.cpp)
+endif()
 add_library(drumseg_dem ${DRUMSEG_DEM_SOURCES})
 target_include_directories(drumseg_dem PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(drumseg_dem PUBLIC drumseg_fields OpenMP::OpenMP_CXX tomlplusplus::tomlplusplus)
+if(DRUMSEG_HAVE_MPI)
+  target_link_libraries(drumseg_dem PUBLIC MPI::MPI_CXX)
+  target_compile_definitions(drumseg_dem PUBLIC DRUMSEG_HAVE_MPI=1)
+else()
+  target_compile_definitions(drumseg_dem PUBLIC DRUMSEG_HAVE_MPI=0)
+endif()
 target_compile_definitions(drumseg_dem PRIVATE DRUMSEG_GIT_COMMIT="${DRUMSEG_GIT_COMMIT}"
   DRUMSEG_VERSION="${PROJECT_VERSION}")
 # The floating-point flags that keep the engine bitwise, on the whole target. No trapping floating

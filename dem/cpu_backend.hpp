@@ -89,6 +89,8 @@ public:
   ContactHistory& springs() { return history_; }
   // The pair law's coefficients by the pair's kind (kernel::PairLaw).
   kernel::PairLaw pair_law() const;
+  // The cell grid of the last sort (the slab backend cuts the grains into slabs by its layers).
+  const CellGrid& grid() const { return grid_; }
 
 private:
   // Steps' forces and the passes that close them, in one parallel region. Each thread runs its

@@ -3,6 +3,9 @@
 
 #include "dem/cpu_backend.hpp"
 #include "dem/serial_backend.hpp"
+#include "dem/slab_backend.hpp"
+
+#include <stdexcept>
 
 namespace drumseg::dem {
 
@@ -17,6 +20,13 @@ void Particles::resize(std::size_t n) {
 
 std::unique_ptr<Backend> make_backend(EngineConfig config) {
   if (config.backend == EngineConfig::BackendKind::serial) return std::make_unique<SerialBackend>(std::move(config));
+  if (config.backend == EngineConfig::BackendKind::slab) {
+#if DRUMSEG_HAVE_MPI
+    return make_slab_backend(std::move(config));
+#else
+    throw std::invalid_argument("the slab backend needs MPI, and this drumseg was built without it (DRUMSEG_MPI=OFF)");
+#endif
+  }
   return std::make_unique<CpuBackend>(std::move(config));
 }
 

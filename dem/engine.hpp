@@ -41,9 +41,10 @@ struct EngineConfig {
   bool caps_rotate = true;
   Vec3 gravity{0, -9.81, 0};
   double skin = 2e-3;
-  // Which backend steps the grains (Engine): the CPU engine, or the serial reference, which gives
-  // bitwise the same states in plain loops on one thread.
-  enum class BackendKind { cpu, serial } backend = BackendKind::cpu;
+  // Which backend steps the grains (Engine): the CPU engine, the serial reference, which gives
+  // bitwise the same states in plain loops on one thread, or the slab backend, which gives them on
+  // the MPI ranks of the run (dem/slab_backend.hpp).
+  enum class BackendKind { cpu, serial, slab } backend = BackendKind::cpu;
   // Slots of a ring buffer (a power of two, at least 64; 0 for none): a block of the pair list whose
   // grains no other block's sweep waits for adds into a ring of this many slots, reused as it sweeps,
   // instead of a buffer as long as its window (the sums are the same).

@@ -4,6 +4,8 @@
 #include "dem/engine.hpp"
 #include "dem/fill.hpp"
 #include "dem/observe.hpp"
+#include "dem/ranks.hpp"
+#include "dem/slab_backend.hpp"
 #include "fields/h5.hpp"
 #include "fields/metrics.hpp"
 
@@ -412,22 +414,10 @@ h5::File create_run_file(const RunOptions& opt, const Scene& scene, const Engine
   return h5::File::open(opt.output, h5::File::Mode::read_write);
 }
 
-// Opens a run file and its checkpoint, restores the engine and cuts the run file back to the
-// frames and snapshots the checkpoint knew.
-h5::File resume_run_file(const std::string& run_file, const Scene& scene, Engine& engine, Progress& pr,
-                         std::ostream& log) {
+// Restores the engine and the progress from a run file's checkpoint (on every rank).
+void read_checkpoint(const std::string& run_file, const Scene& scene, Engine& engine, Progress& pr, std::ostream& log) {
   const std::string ck = checkpoint_path(run_file);
   if (!std::filesystem::exists(ck)) throw RunError(ck + ": no checkpoint to resume from", exit_bad_input);
-  if (!h5_readable(run_file) && std::filesystem::exists(safe_copy_path(run_file)))
-    std::filesystem::copy_file(safe_copy_path(run_file), run_file, std::filesystem::copy_options::overwrite_existing);
-  h5::File file = h5::File::open(run_file, h5::File::Mode::read_write);
-  const std::int64_t version =
-      file.has_attr("/scene", "output_version") ? file.attr_int("/scene", "output_version") : 1;
-  if (version != run_output_version)
-    throw RunError(run_file + ": cannot resume: its frames were recorded by run output version " +
-                       std::to_string(version) + ", this program records version " +
-                       std::to_string(run_output_version) + " (the frames would not be one data set)",
-                   exit_bad_input);
   const h5::File c = h5::File::open(ck, h5::File::Mode::read_only);
   if (c.attr_int("/state", "format") != checkpoint_format)
     throw RunError(ck + ": unknown checkpoint format", exit_bad_input);
@@ -440,6 +430,21 @@ h5::File resume_run_file(const std::string& run_file, const Scene& scene, Engine
     log << "drumseg run: " << ck
         << ": its grains are not in this version's list order (another version wrote it): sorted again, the run "
            "goes on, but not bitwise as if never stopped\n";
+}
+
+// Opens a run file to resume it and cuts it back to the frames and snapshots its checkpoint knew
+// (read_checkpoint's progress, at the engine's step).
+h5::File reopen_run_file(const std::string& run_file, const Scene& scene, const Engine& engine, const Progress& pr) {
+  if (!h5_readable(run_file) && std::filesystem::exists(safe_copy_path(run_file)))
+    std::filesystem::copy_file(safe_copy_path(run_file), run_file, std::filesystem::copy_options::overwrite_existing);
+  h5::File file = h5::File::open(run_file, h5::File::Mode::read_write);
+  const std::int64_t version =
+      file.has_attr("/scene", "output_version") ? file.attr_int("/scene", "output_version") : 1;
+  if (version != run_output_version)
+    throw RunError(run_file + ": cannot resume: its frames were recorded by run output version " +
+                       std::to_string(version) + ", this program records version " +
+                       std::to_string(run_output_version) + " (the frames would not be one data set)",
+                   exit_bad_input);
   for (const std::string& path : appendable_paths()) file.truncate_rows(path, static_cast<hsize_t>(pr.frames));
   if (file.exists("/snapshots"))
     for (const std::string& name : file.children("/snapshots"))
@@ -453,14 +458,40 @@ h5::File resume_run_file(const std::string& run_file, const Scene& scene, Engine
   return file;
 }
 
-void settle_phase(Engine& engine, const Scene& scene, h5::File& file, const RunOptions& opt, std::ostream& log) {
+// The run file, opened by `open` on the writing rank alone (ranks::writer; nullptr elsewhere). A
+// RunError or HDF5 error there is thrown on every rank, which would otherwise wait for the writer.
+template <class Open>
+std::unique_ptr<h5::File> writer_file(Open&& open) {
+  std::unique_ptr<h5::File> file;
+  std::string failure;
+  if (ranks::writer()) {
+    try {
+      file = std::make_unique<h5::File>(open());
+    } catch (const RunError& e) {
+      failure = std::to_string(e.exit_code()) + " " + e.what();
+    } catch (const h5::Error& e) {
+      failure = std::to_string(exit_bad_input) + " " + e.what();
+    }
+  }
+  failure = ranks::broadcast(failure);
+  if (!failure.empty()) {
+    const std::size_t space = failure.find(' ');
+    throw RunError(failure.substr(space + 1), std::stoi(failure.substr(0, space)));
+  }
+  return file;
+}
+
+// Whether any rank was asked to stop (request_stop): every rank stops at the same step.
+bool stop_agreed() { return ranks::any(stop_requested.load()); }
+
+void settle_phase(Engine& engine, const Scene& scene, h5::File* file, const RunOptions& opt, std::ostream& log) {
   using clock = std::chrono::steady_clock;
   const auto t0 = clock::now();
   auto t_shown = t0;
   const SettleReport rep = settle(engine, scene, [&](double t) {
     // The checkpoint holds the poured state, and settling from it is deterministic: a stop here
     // loses nothing but the settling done so far.
-    if (stop_requested.load())
+    if (stop_agreed())
       throw RunError(opt.output + ": interrupted while settling; continue with --resume", exit_interrupted);
     const auto now = clock::now();
     if (std::chrono::duration<double>(now - t_shown).count() < (opt.progress_on_terminal ? 0.5 : 10.0)) return;
@@ -473,9 +504,11 @@ void settle_phase(Engine& engine, const Scene& scene, h5::File& file, const RunO
   });
   if (opt.progress_on_terminal) log << "\n";
   if (!rep.failure.empty()) throw RunError(opt.output + ": unstable while settling: " + rep.failure, exit_unstable);
-  file.set_attr("/fields", "settle_time", rep.time);
-  file.set_attr("/fields", "settle_steps", rep.steps);
-  file.set_attr("/fields", "settled", static_cast<std::int64_t>(rep.settled));
+  if (file) {
+    file->set_attr("/fields", "settle_time", rep.time);
+    file->set_attr("/fields", "settle_steps", rep.steps);
+    file->set_attr("/fields", "settled", static_cast<std::int64_t>(rep.settled));
+  }
   log << "drumseg run: " << (rep.settled ? "settled" : "settle time limit reached") << " after " << rep.time << " s ("
       << rep.steps << " steps, KE " << rep.kinetic_per_grain << " J per grain, "
       << duration_text(std::chrono::duration<double>(clock::now() - t0).count()) << ")\n";
@@ -511,28 +544,31 @@ std::unique_ptr<h5::File> open_run(const RunOptions& opt, const Scene& scene, co
                                    Progress& pr, bool& start_rotation, std::ostream& log) {
   std::unique_ptr<h5::File> file;
   if (opt.resume) {
-    file = std::make_unique<h5::File>(resume_run_file(opt.output, scene, engine, pr, log));
+    read_checkpoint(opt.output, scene, engine, pr, log);
+    file = writer_file([&] { return reopen_run_file(opt.output, scene, engine, pr); });
     log << "drumseg run: resuming " << opt.output << (pr.settling ? " while settling" : "") << " at rotation "
         << sched.rotations(engine.step_count()) << " (step " << engine.step_count() << ")\n";
   } else {
     // The data file is read before the run file is created, so a bad file leaves nothing behind.
     const bool from_file = !scene.initial.from.empty();
     const GrainCounts counts = from_file ? load_initial_grains(engine, scene, opt.scene_path) : grain_counts(scene);
-    file = std::make_unique<h5::File>(create_run_file(opt, scene, engine));
+    file = writer_file([&] { return create_run_file(opt, scene, engine); });
     if (!from_file) insert_grains(engine, scene);
-    file->set_attr("/fields", "n_small", counts.small);
-    file->set_attr("/fields", "n_large", counts.large);
-    file->flush();
+    if (file) {
+      file->set_attr("/fields", "n_small", counts.small);
+      file->set_attr("/fields", "n_large", counts.large);
+      file->flush();
+    }
     // The initial state is the first checkpoint: settling is deterministic, so a run killed
     // while settling resumes by settling again from here.
     pr.settling = !from_file || scene.initial.settle;
     start_rotation = true;
-    if (pr.settling) write_checkpoint(*file, engine, scene, pr);
+    if (pr.settling && file) write_checkpoint(*file, engine, scene, pr);
     log << "drumseg run: " << counts.small << " small + " << counts.large << " large grains"
         << (from_file ? " from " + scene.initial.from : std::string()) << (pr.settling ? "; settling" : "") << "\n";
   }
   if (pr.settling) {
-    settle_phase(engine, scene, *file, opt, log);
+    settle_phase(engine, scene, file.get(), opt, log);
     start_rotation = true;
   }
   return file;
@@ -557,8 +593,12 @@ Restored restore_checkpoint(const std::string& checkpoint_file) {
   return r;
 }
 
-RunSummary run(const RunOptions& opt, std::ostream& log) {
+RunSummary run(const RunOptions& opt, std::ostream& log_to) {
   using clock = std::chrono::steady_clock;
+  // Every rank runs the loop alike (the slab backend's calls are collective); the writer alone logs
+  // and writes the run file and the checkpoint.
+  std::ostream quiet(nullptr);
+  std::ostream& log = ranks::writer() ? log_to : quiet;
   Scene scene;
   try {
     scene = opt.scene_text.empty() ? load_scene(opt.scene_path, opt.overrides)
@@ -575,6 +615,17 @@ RunSummary run(const RunOptions& opt, std::ostream& log) {
   try {
     EngineConfig config = engine_config(scene);
     config.backend = opt.backend;
+    // Started by an MPI launcher on more than one rank, the run is the slab backend's.
+    if (ranks::size() > 1) {
+      if (opt.backend == EngineConfig::BackendKind::serial)
+        throw RunError("--backend serial runs on one rank, not " + std::to_string(ranks::size()), exit_bad_input);
+      config.backend = EngineConfig::BackendKind::slab;
+    }
+    if (config.backend == EngineConfig::BackendKind::slab) {
+      if (!ranks::built())
+        throw RunError("--backend slab: this drumseg was built without MPI (DRUMSEG_MPI=OFF)", exit_bad_input);
+      ranks::require();
+    }
     engine = std::make_unique<Engine>(std::move(config));
   } catch (const std::invalid_argument& e) {
     throw RunError(opt.scene_path + ": " + e.what(), exit_bad_input);
@@ -607,10 +658,10 @@ RunSummary run(const RunOptions& opt, std::ostream& log) {
   const double dt = table.dt;
   const auto observe_now = [&]() {
     const std::int64_t s = engine->step_count();
+    if (!file) return;
     const Observation o = observe(engine->particles(), scene.slice_count(), scene.drum.length,
                                   scene.output.core_fraction, omega);
     append_frame(*file, o, *engine, s * dt, sched.rotations(s));
-    ++pr.frames;
   };
   const auto label_if_due = [&]() {
     if (!pr.labelled && engine->step_count() >= sched.label) {
@@ -623,8 +674,10 @@ RunSummary run(const RunOptions& opt, std::ostream& log) {
     engine->set_step_count(0);
     label_if_due();
     observe_now();
-    write_snapshot(*file, pr.snapshots++, engine->particles(), 0, 0);
-    write_checkpoint(*file, *engine, scene, pr);
+    ++pr.frames;
+    if (file) write_snapshot(*file, pr.snapshots, engine->particles(), 0, 0);
+    ++pr.snapshots;
+    if (file) write_checkpoint(*file, *engine, scene, pr);
   }
 
   RunSummary sum;
@@ -648,10 +701,16 @@ RunSummary run(const RunOptions& opt, std::ostream& log) {
       break;
     }
     label_if_due();
-    if (sample) observe_now();
-    if (s % sched.snapshot == 0) write_snapshot(*file, pr.snapshots++, engine->particles(), s * dt, sched.rotations(s));
-    const bool stopping = stop_requested.load();
-    if (s % sched.checkpoint == 0 || s == sched.total || stopping) write_checkpoint(*file, *engine, scene, pr);
+    if (sample) {
+      observe_now();
+      ++pr.frames;
+    }
+    if (s % sched.snapshot == 0) {
+      if (file) write_snapshot(*file, pr.snapshots, engine->particles(), s * dt, sched.rotations(s));
+      ++pr.snapshots;
+    }
+    const bool stopping = stop_agreed();
+    if (file && (s % sched.checkpoint == 0 || s == sched.total || stopping)) write_checkpoint(*file, *engine, scene, pr);
     const auto now = clock::now();
     const double since = std::chrono::duration<double>(now - t_report).count();
     if (since > (opt.progress_on_terminal ? 0.5 : 10.0) || s == sched.total) {
@@ -672,6 +731,11 @@ RunSummary run(const RunOptions& opt, std::ostream& log) {
     if (stopping) break;
   }
   if (opt.progress_on_terminal) log << "\n";
+#if DRUMSEG_HAVE_MPI
+  if (const auto* slabs = dynamic_cast<const SlabBackend*>(&engine->backend()))
+    log << "drumseg run: slab backend: " << slabs->ranks() << (slabs->ranks() == 1 ? " rank, " : " ranks, ")
+        << slabs->crossed() << " grains crossed a face, " << slabs->wrapped() << " of them the periodic ends\n";
+#endif
   sum.steps = engine->step_count() - first;
   sum.wall_seconds = std::chrono::duration<double>(clock::now() - t_start).count();
   sum.particle_steps_per_second = sum.steps * static_cast<double>(sum.grains) / std::max(sum.wall_seconds, 1e-9);
@@ -682,8 +746,10 @@ RunSummary run(const RunOptions& opt, std::ostream& log) {
   sum.rebuild_share = (engine->rebuild_time().wall - rebuild_wall_before) / std::max(sum.wall_seconds, 1e-9);
   sum.steps_per_rebuild =
       static_cast<double>(sum.steps) / std::max<std::int64_t>(1, engine->rebuild_count() - rebuilds_before);
-  file->flush();
-  file->close();
+  if (file) {
+    file->flush();
+    file->close();
+  }
   if (!failure.empty())
     throw RunError(opt.output + ": unstable at rotation " + std::to_string(sched.rotations(engine->step_count())) +
                        " (step " + std::to_string(engine->step_count()) + "): " + failure +

@@ -10,6 +10,7 @@
 #pragma once
 
 #include "dem/cpu_backend.hpp"
+#include "dem/plain_forces.hpp"
 #include "dem/walls.hpp"
 
 #include <memory>
@@ -55,10 +56,7 @@ public:
   std::size_t pair_count() const override { return lists_.pair_count(); }
   int threads() const override { return 1; }
 
-  // A grain's sums of forces and torques.
-  struct Sum {
-    double fx = 0, fy = 0, fz = 0, tx = 0, ty = 0, tz = 0;
-  };
+  using Sum = plain::Sum;
 
 private:
   // The forces and torques at the grains' positions, into the particles' fx ... tz. `commit`: the

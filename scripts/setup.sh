@@ -8,6 +8,7 @@ packages=(
   libgtest-dev libcli11-dev libtomlplusplus-dev
   libplplot-dev plplot-driver-cairo
   hdf5-tools
+  openmpi-bin libopenmpi-dev
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -11,7 +11,9 @@ ctest_args=()
 if [ "${1:-}" = "--sanitize" ]; then
   build=build-asan
   # The benchmark programs have nothing for the sanitizers to run; the plain build compiles them.
-  args+=(-DDRUMSEG_SANITIZE=ON -DDRUMSEG_BENCH=OFF)
+  # Built without MPI, so that CI builds that path too (the plain build has the slab backend and its
+  # tests), and the sanitizers do not report Open MPI's own allocations.
+  args+=(-DDRUMSEG_SANITIZE=ON -DDRUMSEG_BENCH=OFF -DDRUMSEG_MPI=OFF)
   export LSAN_OPTIONS="suppressions=$(pwd)/tests/lsan.supp"
   # Random SIGKILL timing tests the run file's HDF5 writes, not memory; under the sanitizers'
   # slowdown its kills land in other phases. The recoveries at DEM-like noise and the frozen

@@ -4,6 +4,11 @@ foreach(name restart restart_spring kill_resume kill_stress threads backends bad
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/${name}.sh $<TARGET_FILE:drumseg> ${CMAKE_SOURCE_DIR})
   set_tests_properties(e2e_${name} PROPERTIES TIMEOUT 300)
 endforeach()
+# The slab backend's ranks (mpirun), where the build has MPI.
+if(DRUMSEG_HAVE_MPI)
+  add_test(NAME e2e_mpi COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi.sh $<TARGET_FILE:drumseg> ${CMAKE_SOURCE_DIR})
+  set_tests_properties(e2e_mpi PROPERTIES TIMEOUT 300)
+endif()
 # Skipped (77) where pvpython is missing, except under CI, where it fails.
 set_tests_properties(e2e_paraview PROPERTIES SKIP_RETURN_CODE 77)
 

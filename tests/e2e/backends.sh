@@ -14,6 +14,6 @@ same_run "$work/cpu_spring.h5" "$work/serial_spring.h5"
 "$drumseg" run "$scene" -o "$work/half.h5" --backend serial --resume 2>/dev/null
 same_run "$work/cpu.h5" "$work/half.h5"
 if out=$("$drumseg" run "$scene" -o "$work/bad.h5" --backend gpu 2>&1); then fail "--backend gpu was accepted"; fi
-grep -q -- "--backend: gpu not in {cpu,serial}" <<<"$out" || fail "--backend gpu: $out"
+grep -q -- "--backend: gpu not in {cpu,serial,slab}" <<<"$out" || fail "--backend gpu: $out"
 [ ! -e "$work/bad.h5" ] || fail "--backend gpu left a run file"
 echo "backends: 4 passed, 0 failed"
