@@ -3,7 +3,8 @@
 # caps and around a periodic axis; grains thrown along the axis cross the slabs' faces and the
 # periodic ends, and still give the CPU backend's run; a run checkpointed on 2 ranks resumes on 3
 # as if never stopped; a SIGTERM to one rank stops every rank at one checkpoint, which resumes
-# bitwise; what the slabs cannot take is refused in one line naming the rank count.
+# bitwise; so does the last checkpoint of a run one of whose ranks was killed; what the slabs cannot
+# take is refused in one line naming the rank count.
 source "$(dirname "$0")/common.sh"
 # CI runs as root; ranks oversubscribe the cores and talk through shared memory.
 mpi=(mpirun -q --allow-run-as-root --oversubscribe --bind-to none --mca btl self,vader)
@@ -53,30 +54,40 @@ same_run "$work/caps.h5" "$work/split.h5"
 
 # SIGTERM to one rank, as mpirun forwards an interrupt: every rank stops at the same checkpoint
 # (exit 130), and the run resumes from it, bitwise, on another rank count.
-long_run=("${quick[@]}" --set time.rotations=0.1)
+long_run=("${quick[@]}" --set time.rotations=0.15)
 "$drumseg" run "$caps" -o "$work/long.h5" --threads 1 "${long_run[@]}" 2>/dev/null
-"${mpi[@]}" -np 2 "$drumseg" run "$caps" -o "$work/stop.h5" "${long_run[@]}" 2>"$work/stop.log" &
-launcher=$!
-for _ in $(seq 300); do
-  grep -q "^drumseg run: settle" "$work/stop.log" 2>/dev/null && break
-  sleep 0.1
-done
-sleep 0.3
-rank=$(pgrep -P "$launcher" -f drumseg | head -n 1)
-[ -n "$rank" ] || fail "no rank process of mpirun $launcher"
-kill -TERM "$rank"
-set +e
-wait "$launcher"
-rc=$?
-set -e
+# Starts a 2-rank run of long_run into $1 and sends signal $2 to one of its ranks once the bed has
+# settled; the launcher's exit code in $rc.
+signal_a_rank() {
+  "${mpi[@]}" -np 2 "$drumseg" run "$caps" -o "$work/$1.h5" "${long_run[@]}" 2>"$work/$1.log" &
+  local launcher=$! rank
+  for _ in $(seq 600); do
+    grep -q "^drumseg run: settle" "$work/$1.log" 2>/dev/null && break
+    sleep 0.05
+  done
+  rank=$(pgrep -P "$launcher" -f drumseg | tail -n 1)
+  [ -n "$rank" ] || fail "no rank process of mpirun $launcher"
+  kill "-$2" "$rank"
+  set +e
+  wait "$launcher"
+  rc=$?
+  set -e
+}
+signal_a_rank stop TERM
 [ "$rc" = 130 ] || fail "a SIGTERM to one rank: exit $rc, expected 130: $(cat "$work/stop.log")"
 grep -q "interrupted at rotation" "$work/stop.log" || fail "no interruption message: $(cat "$work/stop.log")"
 "${mpi[@]}" -np 3 "$drumseg" run "$caps" -o "$work/stop.h5" "${long_run[@]}" --resume 2>/dev/null
 same_run "$work/long.h5" "$work/stop.h5"
+# A rank killed mid-run (mpirun then ends the others) leaves the last checkpoint, which resumes bitwise.
+signal_a_rank killed KILL
+[ "$rc" != 0 ] || fail "a run with a killed rank exited 0"
+[ -f "$work/killed.h5.ckpt" ] || fail "a run with a killed rank left no checkpoint"
+"${mpi[@]}" -np 2 "$drumseg" run "$caps" -o "$work/killed.h5" "${long_run[@]}" --resume 2>/dev/null
+same_run "$work/long.h5" "$work/killed.h5"
 
 expect_error 2 "5 ranks" "${mpi[@]}" -np 5 "$drumseg" run "$caps" -o "$work/x.h5" "${short[@]}"
 expect_error 2 "spring\" on 2 ranks" "${mpi[@]}" -np 2 "$drumseg" run "$caps" -o "$work/x.h5" \
   --set contact.tangential=spring
 expect_error 2 "drum.length: 2 ranks" "${mpi[@]}" -np 2 "$drumseg" run "$ring" -o "$work/x.h5"
 [ ! -e "$work/x.h5" ] || fail "a refused run left a run file"
-echo "mpi: $((passed + 12)) passed, 0 failed"
+echo "mpi: $((passed + 13)) passed, 0 failed"
