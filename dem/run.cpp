@@ -732,9 +732,16 @@ RunSummary run(const RunOptions& opt, std::ostream& log_to) {
   }
   if (opt.progress_on_terminal) log << "\n";
 #if DRUMSEG_HAVE_MPI
-  if (const auto* slabs = dynamic_cast<const SlabBackend*>(&engine->backend()))
-    log << "drumseg run: slab backend: " << slabs->ranks() << (slabs->ranks() == 1 ? " rank, " : " ranks, ")
-        << slabs->crossed() << " grains crossed a face, " << slabs->wrapped() << " of them the periodic ends\n";
+  if (const auto* slabs = dynamic_cast<const SlabBackend*>(&engine->backend())) {
+    const SlabBackend::Traffic t = slabs->traffic();
+    const int n = slabs->ranks();
+    const auto per = [&](double bytes, std::int64_t times) { return bytes / n / std::max<std::int64_t>(times, 1) / 1e3; };
+    log << "drumseg run: slab backend: " << n << (n == 1 ? " rank, " : " ranks, ") << slabs->crossed()
+        << " grains crossed a face, " << slabs->wrapped() << " of them the periodic ends; sent per rank: "
+        << per(t.step_bytes, t.steps) << " kB a step, " << per(t.rebuild_bytes, t.rebuilds) << " kB a rebuild, "
+        << per(t.gather_bytes, t.gathers) << " kB a gather (" << t.steps << " steps, " << t.rebuilds << " rebuilds, "
+        << t.gathers << " gathers)\n";
+  }
 #endif
   sum.steps = engine->step_count() - first;
   sum.wall_seconds = std::chrono::duration<double>(clock::now() - t_start).count();

@@ -149,6 +149,7 @@ void SlabBackend::exchange_ghosts() {
     out[k] = {p.x[i], p.y[i], p.z[i], p.vx[i], p.vy[i], p.vz[i], p.wx[i], p.wy[i], p.wz[i]};
   }
   const std::vector<Moving> in = exchange_at_most(out, down_, up_, motions_tag, ghosts_);
+  if (down_ >= 0) sent_.step_bytes += static_cast<double>(out.size() * sizeof(Moving));
   if (in.size() != ghosts_) throw std::logic_error("slab backend: the ghosts' count changed between list builds");
   Particles& q = local_.p;
   for (std::size_t k = 0; k < ghosts_; ++k) {
@@ -189,6 +190,7 @@ void SlabBackend::rebuild_slabs() {
     out.insert(out.end(), to[r].begin(), to[r].end());
   }
   MPI_Alltoall(send_counts.data(), 1, MPI_INT, recv_counts.data(), 1, MPI_INT, MPI_COMM_WORLD);
+  sent_.rebuild_bytes += static_cast<double>((out.size() - to[static_cast<std::size_t>(rank_)].size()) * sizeof(Grain));
   int bytes = 0;
   for (int r = 0; r < n; ++r) {
     recv_at[r] = bytes;
@@ -213,9 +215,10 @@ void SlabBackend::rebuild_slabs() {
   const std::size_t first = static_cast<std::size_t>(grid_.layer_first(first_layer + 1) - grid_.layer_first(first_layer));
   const std::vector<Grain> first_grains(own.begin(), own.begin() + static_cast<std::ptrdiff_t>(first));
   lay_out(own, exchange(first_grains, down_, up_, ghosts_tag));
+  if (down_ >= 0) sent_.rebuild_bytes += static_cast<double>(first_grains.size() * sizeof(Grain));
 }
 
-SlabBackend::BlockSums SlabBackend::exchange_block_sums() const {
+SlabBackend::BlockSums SlabBackend::exchange_block_sums() {
   // The ghosts' sums of each block (the pairs' -F on them, from zero in list order), for their
   // owner: the block's number, then a sum per ghost. Blocks in increasing order, as the pairs.
   std::vector<int> sent_blocks;
@@ -241,6 +244,7 @@ SlabBackend::BlockSums SlabBackend::exchange_block_sums() const {
   const std::size_t chunk = 1 + 6 * first_;
   const std::vector<double> in =
       exchange_at_most(message, up_, down_, partials_tag, static_cast<std::size_t>(block_count_) * chunk);
+  sent_.step_bytes += static_cast<double>(message.size() * sizeof(double));
   if (in.size() % chunk != 0)
     throw std::logic_error("slab backend: the block sums of a slab's first layer do not match its grains");
   BlockSums got;
@@ -323,6 +327,8 @@ void SlabBackend::gather() {
   }
   std::vector<Grain> all(static_cast<std::size_t>(total) / sizeof(Grain));
   MPI_Allgatherv(own.data(), bytes, MPI_BYTE, all.data(), counts.data(), at.data(), MPI_BYTE, MPI_COMM_WORLD);
+  ++sent_.gathers;
+  sent_.gather_bytes += static_cast<double>(bytes) * (n - 1);
   // The slabs follow one another in the global order of the last build.
   Local whole;
   whole.resize(all.size());
@@ -358,6 +364,7 @@ Advanced SlabBackend::advance(std::int64_t steps, double max_overlap) {
       rebuild_slabs();
       requested = false;
       ++rebuilds_;
+      ++sent_.rebuilds;
     } else {
       exchange_ghosts();
     }
@@ -365,6 +372,7 @@ Advanced SlabBackend::advance(std::int64_t steps, double max_overlap) {
     plain::kick(local_.p, h, own_, own_end());
     global_.set_step_count(global_.step_count() + 1);
     ++out.steps;
+    ++sent_.steps;
     // A NaN (compares false) is kept: it is above any limit.
     if (!std::isnan(out.max_overlap) && !(stats_.max_overlap <= out.max_overlap)) out.max_overlap = stats_.max_overlap;
     // Over the limit: one step more, then the run ends.
@@ -373,6 +381,12 @@ Advanced SlabBackend::advance(std::int64_t steps, double max_overlap) {
   count_contacts();
   gather();
   return out;
+}
+
+SlabBackend::Traffic SlabBackend::traffic() const {
+  double bytes[3] = {sent_.step_bytes, sent_.rebuild_bytes, sent_.gather_bytes};
+  MPI_Allreduce(MPI_IN_PLACE, bytes, 3, MPI_DOUBLE, MPI_SUM, MPI_COMM_WORLD);
+  return {sent_.steps, sent_.rebuilds, sent_.gathers, bytes[0], bytes[1], bytes[2]};
 }
 
 std::unique_ptr<Backend> make_slab_backend(EngineConfig config) { return std::make_unique<SlabBackend>(std::move(config)); }

@@ -77,6 +77,15 @@ public:
   int ranks() const { return slabs_.ranks(); }
   std::int64_t crossed() const { return crossed_; }
   std::int64_t wrapped() const { return wrapped_; }
+  // The bytes the ranks sent each other, summed over them: at the steps (the ghosts' positions and
+  // motions, the block sums of the ghosts), at the list rebuilds inside advance() (the grains that
+  // left their slab, the new ghosts), and in the gathers of the whole drum at the end of each call
+  // (each rank's slab, to every other rank). Collective: every rank calls it alike.
+  struct Traffic {
+    std::int64_t steps = 0, rebuilds = 0, gathers = 0;
+    double step_bytes = 0, rebuild_bytes = 0, gather_bytes = 0;
+  };
+  Traffic traffic() const;
 
   // A grain's whole record, as it travels between ranks.
   struct Grain {
@@ -124,7 +133,7 @@ private:
     std::vector<int> blocks;
     std::vector<plain::Sum> sums;
   };
-  BlockSums exchange_block_sums() const;
+  BlockSums exchange_block_sums();
   // The forces and torques on the own grains, in the CPU backend's order; stats_'s largest overlap
   // over all ranks, its contacts the rank's own until count_contacts() sums them.
   void forces();
@@ -148,6 +157,7 @@ private:
   std::int64_t contacts_ = 0;  // the rank's, at the last forces()
   std::int64_t rebuilds_ = 0;  // inside advance()
   std::int64_t crossed_ = 0, wrapped_ = 0;
+  Traffic sent_;  // this rank's
 };
 
 // The slab backend over `config`; throws std::invalid_argument in a build without MPI.
