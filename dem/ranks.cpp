@@ -21,13 +21,16 @@ bool running = false;  // MPI started by start()
 void start(int& argc, char**& argv) {
   // Open MPI's, MPICH's (Hydra) and PMIx launchers set these in each process they start.
   if (!std::getenv("OMPI_COMM_WORLD_SIZE") && !std::getenv("PMI_SIZE") && !std::getenv("PMIX_RANK")) return;
-  MPI_Init(&argc, &argv);
+  // The ranks' OpenMP threads call no MPI: only the main thread does.
+  int provided = 0;
+  MPI_Init_thread(&argc, &argv, MPI_THREAD_FUNNELED, &provided);
   running = true;
 }
 
 void require() {
   if (running) return;
-  MPI_Init(nullptr, nullptr);
+  int provided = 0;
+  MPI_Init_thread(nullptr, nullptr, MPI_THREAD_FUNNELED, &provided);
   running = true;
 }
 

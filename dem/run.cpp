@@ -17,6 +17,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <ctime>
 #include <filesystem>
 #include <fstream>
@@ -609,7 +610,10 @@ RunSummary run(const RunOptions& opt, std::ostream& log_to) {
   if (scene.drum.rotation_rate == 0)
     throw RunError(opt.scene_path + ": drum.rotation_rate: must be non-zero for a run (intervals are in rotations)",
                    exit_bad_input);
-  if (opt.threads > 0) omp_set_num_threads(opt.threads);
+  if (opt.threads > 0)
+    omp_set_num_threads(opt.threads);
+  else if (ranks::size() > 1 && !std::getenv("OMP_NUM_THREADS"))
+    omp_set_num_threads(1);  // the ranks share the cores: one thread each unless told more
 
   std::unique_ptr<Engine> engine;
   try {

@@ -9,7 +9,9 @@
 #include <mpi.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <ctime>
 #include <stdexcept>
 #include <string>
 
@@ -22,6 +24,10 @@ namespace {
 enum Tag : int { ghosts_tag = 1, motions_tag, partials_tag, counts_tag };
 
 int peer(int r) { return r < 0 ? MPI_PROC_NULL : r; }
+
+// Below this many pairs in a rank's list (at 2-5 pairs a grain, about CpuBackend's threshold of
+// 1,024 grains) a parallel region for their forces is taken to cost more than it saves; not measured.
+constexpr std::size_t parallel_pairs = 2048;
 
 // `out` sent to `dest` while as many items as `src` sends arrive (none from no rank).
 template <class T>
@@ -68,11 +74,11 @@ SlabBackend::Grain SlabBackend::record(const Particles& p, const std::vector<dou
 }
 
 void SlabBackend::Local::set(std::size_t i, const Grain& g) {
-  p.x[i] = g.x, p.y[i] = g.y, p.z[i] = g.z, p.vx[i] = g.vx, p.vy[i] = g.vy, p.vz[i] = g.vz;
-  p.wx[i] = g.wx, p.wy[i] = g.wy, p.wz[i] = g.wz, p.fx[i] = g.fx, p.fy[i] = g.fy, p.fz[i] = g.fz;
-  p.tx[i] = g.tx, p.ty[i] = g.ty, p.tz[i] = g.tz, p.radius[i] = g.radius, p.inv_mass[i] = g.inv_mass;
-  p.inv_inertia[i] = g.inv_inertia, rx[i] = g.rx, ry[i] = g.ry, rz[i] = g.rz;
-  p.id[i] = g.id, p.label[i] = g.label, p.species[i] = g.species;
+  p.x[i] = g.x; p.y[i] = g.y; p.z[i] = g.z; p.vx[i] = g.vx; p.vy[i] = g.vy; p.vz[i] = g.vz;
+  p.wx[i] = g.wx; p.wy[i] = g.wy; p.wz[i] = g.wz; p.fx[i] = g.fx; p.fy[i] = g.fy; p.fz[i] = g.fz;
+  p.tx[i] = g.tx; p.ty[i] = g.ty; p.tz[i] = g.tz; p.radius[i] = g.radius; p.inv_mass[i] = g.inv_mass;
+  p.inv_inertia[i] = g.inv_inertia; rx[i] = g.rx; ry[i] = g.ry; rz[i] = g.rz;
+  p.id[i] = g.id; p.label[i] = g.label; p.species[i] = g.species;
 }
 
 SlabBackend::SlabBackend(EngineConfig config) : global_(config), grid_(config), list_(config) {
@@ -155,8 +161,8 @@ void SlabBackend::exchange_ghosts() {
   for (std::size_t k = 0; k < ghosts_; ++k) {
     const std::size_t i = ghost_ + k;
     const Moving& m = in[k];
-    q.x[i] = m.x, q.y[i] = m.y, q.z[i] = m.z, q.vx[i] = m.vx, q.vy[i] = m.vy, q.vz[i] = m.vz;
-    q.wx[i] = m.wx, q.wy[i] = m.wy, q.wz[i] = m.wz;
+    q.x[i] = m.x; q.y[i] = m.y; q.z[i] = m.z; q.vx[i] = m.vx; q.vy[i] = m.vy; q.vz[i] = m.vz;
+    q.wx[i] = m.wx; q.wy[i] = m.wy; q.wz[i] = m.wz;
   }
 }
 
@@ -203,13 +209,17 @@ void SlabBackend::rebuild_slabs() {
   // positions the build's.
   const std::size_t m = arrived.size();
   std::vector<double> x(m), y(m), z(m);
-  for (std::size_t k = 0; k < m; ++k) x[k] = arrived[k].x, y[k] = arrived[k].y, z[k] = arrived[k].z;
+  for (std::size_t k = 0; k < m; ++k) {
+    x[k] = arrived[k].x;
+    y[k] = arrived[k].y;
+    z[k] = arrived[k].z;
+  }
   SpinBarrier barrier;
   grid_.sort(Team{0, 1, barrier}, m, x.data(), y.data(), z.data());
   std::vector<Grain> own(m);
   for (std::size_t k = 0; k < m; ++k) {
     own[k] = arrived[static_cast<std::size_t>(grid_.order()[k])];
-    own[k].rx = own[k].x, own[k].ry = own[k].y, own[k].rz = own[k].z;
+    own[k].rx = own[k].x; own[k].ry = own[k].y; own[k].rz = own[k].z;
   }
   const int first_layer = slabs_.first[rank_];
   const std::size_t first = static_cast<std::size_t>(grid_.layer_first(first_layer + 1) - grid_.layer_first(first_layer));
@@ -264,12 +274,25 @@ void SlabBackend::forces() {
   const std::size_t n = p.size();
   const kernel::PairLaw law = global_.pair_law();
   ContactStats stats;
-  // The touching pairs' forces, in list order.
+  // The touching pairs' forces, in list order: each thread's a contiguous part of the list, joined in
+  // thread order (a pair's force does not depend on who evaluates it; the sums below are serial).
+  const std::size_t np = pairs_.i.size();
+  by_thread_.resize(static_cast<std::size_t>(omp_get_max_threads()));
+  std::size_t used = 1;
+#pragma omp parallel if (np >= parallel_pairs)
+  {
+    const std::size_t t = static_cast<std::size_t>(omp_get_thread_num()), nt = static_cast<std::size_t>(omp_get_num_threads());
+    if (t == 0) used = nt;
+    std::vector<Touch>& mine = by_thread_[t];
+    mine.clear();
+    for (std::size_t k = np * t / nt; k < np * (t + 1) / nt; ++k) {
+      Touch c{pair_block_[k], pairs_.i[k], pairs_.j[k], {}};
+      if (plain::pair_force(p, law, cfg.periodic, c.i, c.j, nullptr, c.f)) mine.push_back(c);
+    }
+  }
   touch_.clear();
-  for (std::size_t k = 0; k < pairs_.i.size(); ++k) {
-    Touch t{pair_block_[k], pairs_.i[k], pairs_.j[k], {}};
-    if (!plain::pair_force(p, law, cfg.periodic, t.i, t.j, nullptr, t.f)) continue;
-    touch_.push_back(t);
+  for (std::size_t t = 0; t < used; ++t) touch_.insert(touch_.end(), by_thread_[t].begin(), by_thread_[t].end());
+  for (const Touch& t : touch_) {
     ++stats.contacts;
     stats.max_overlap = std::max(stats.max_overlap, t.f.overlap);
   }
@@ -304,7 +327,7 @@ void SlabBackend::forces() {
   for (std::size_t i = own_; i < own_end(); ++i) {
     plain::paper_walls(walls, q, i, sum_[i], stats);
     const plain::Sum& f = sum_[i];
-    q.fx[i] = f.fx, q.fy[i] = f.fy, q.fz[i] = f.fz, q.tx[i] = f.tx, q.ty[i] = f.ty, q.tz[i] = f.tz;
+    q.fx[i] = f.fx; q.fy[i] = f.fy; q.fz[i] = f.fz; q.tx[i] = f.tx; q.ty[i] = f.ty; q.tz[i] = f.tz;
   }
   // The largest overlap over all ranks at every step, for advance's limit; the contacts at the end
   // of the call (count_contacts), which is when contact_stats() is read.
@@ -361,7 +384,11 @@ Advanced SlabBackend::advance(std::int64_t steps, double max_overlap) {
                                               own_, own_end()));
     // A pair can close by the sum of both grains' displacements: rebuild at half the skin.
     if (d2 > half_skin * half_skin || requested) {
+      const auto t0 = std::chrono::steady_clock::now();
+      const std::clock_t c0 = std::clock();
       rebuild_slabs();
+      rebuild_time_.wall += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      rebuild_time_.cpu += static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
       requested = false;
       ++rebuilds_;
       ++sent_.rebuilds;
@@ -382,6 +409,8 @@ Advanced SlabBackend::advance(std::int64_t steps, double max_overlap) {
   gather();
   return out;
 }
+
+int SlabBackend::threads() const { return omp_get_max_threads(); }
 
 SlabBackend::Traffic SlabBackend::traffic() const {
   double bytes[3] = {sent_.step_bytes, sent_.rebuild_bytes, sent_.gather_bytes};

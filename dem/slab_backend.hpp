@@ -19,8 +19,12 @@
 // from those sums (0 + a is a) with its own pairs of the block. The pairs that wrap a periodic axis,
 // the last block, are the last rank's, with rank 0's first layer as its ghosts.
 //
+// Inside a rank the pairs' forces are evaluated on OpenMP's threads, each a contiguous part of the
+// list, joined in order; the sums, walls, kicks and drifts are serial.
+//
 // Not yet: the spring law (its per-contact history would have to cross slabs), the transverse cell
-// order (a drum shorter than its diameter), threads inside a rank, moving faces for load balance.
+// order (a drum shorter than its diameter), the threads' share of the sums, moving faces for load
+// balance.
 #pragma once
 
 #include "dem/cpu_backend.hpp"
@@ -68,9 +72,12 @@ public:
   std::string describe_worst_contact() const override { return global_.describe_worst_contact(); }
   ContactStats contact_stats() const override { return stats_; }
   std::int64_t rebuild_count() const override { return global_.rebuild_count() + rebuilds_; }
-  Elapsed rebuild_time() const override { return global_.rebuild_time(); }
+  Elapsed rebuild_time() const override {
+    const Elapsed whole = global_.rebuild_time();
+    return {whole.wall + rebuild_time_.wall, whole.cpu + rebuild_time_.cpu};
+  }
   std::size_t pair_count() const override { return global_.pair_count(); }
-  int threads() const override { return 1; }
+  int threads() const override;
 
   // The ranks, and the grains that moved to another rank's slab at the list rebuilds of advance(),
   // those across the periodic axis's ends among them (sums over all ranks).
@@ -152,10 +159,12 @@ private:
   LocalPairs pairs_;
   std::vector<int> pair_block_;  // per pair of pairs_
   std::vector<Touch> touch_;
+  std::vector<std::vector<Touch>> by_thread_;  // the threads' parts of touch_
   std::vector<plain::Sum> sum_, block_;  // per local grain: the force, one block's sums
   ContactStats stats_;
   std::int64_t contacts_ = 0;  // the rank's, at the last forces()
   std::int64_t rebuilds_ = 0;  // inside advance()
+  Elapsed rebuild_time_;       // theirs, this rank's
   std::int64_t crossed_ = 0, wrapped_ = 0;
   Traffic sent_;  // this rank's
 };

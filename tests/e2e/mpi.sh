@@ -1,6 +1,6 @@
 # The slab backend on MPI ranks (dem/slab_backend.hpp): the run file and the checkpoint are bitwise
 # those of the CPU backend on 1 thread for 1 (`--backend slab`, no launcher), 2 and 3 ranks, with
-# caps and around a periodic axis; grains thrown along the axis cross the slabs' faces and the
+# caps and around a periodic axis, and for 2 ranks of 2 threads; grains thrown along the axis cross the slabs' faces and the
 # periodic ends, and still give the CPU backend's run; a run checkpointed on 2 ranks resumes on 3
 # as if never stopped; a SIGTERM to one rank stops every rank at one checkpoint, which resumes
 # bitwise; so does the last checkpoint of a run one of whose ranks was killed; what the slabs cannot
@@ -29,6 +29,15 @@ for n in 2 3; do
   "${mpi[@]}" -np "$n" "$drumseg" run "$ring" -o "$work/ring_$n.h5" "${short[@]}" "${long[@]}" 2>/dev/null
   same_run "$work/ring.h5" "$work/ring_$n.h5"
 done
+
+# 2 ranks x 2 threads (each rank's ~3,400 pairs evaluated on its threads; OpenMP's threads wait
+# passively, since the ranks' threads oversubscribe the cores).
+wide=$src/tests/scenes/threads.toml
+brief=(--set time.rotations=0.01 --set fill.max_settle_time=0.02)
+"$drumseg" run "$wide" -o "$work/wide.h5" --threads 1 "${brief[@]}" 2>/dev/null
+"${mpi[@]}" -x OMP_WAIT_POLICY=passive -np 2 "$drumseg" run "$wide" -o "$work/wide_2x2.h5" --threads 2 "${brief[@]}" \
+  2>/dev/null
+same_run "$work/wide.h5" "$work/wide_2x2.h5"
 
 # Thrown along the axis at 0.3 m/s, half each way, the periodic drum's grains would travel 3 cm of its
 # 8 in the run's 0.1 s; in the dense bed they collide at once, and some 30 cross a face, half of them
@@ -90,4 +99,4 @@ expect_error 2 "spring\" on 2 ranks" "${mpi[@]}" -np 2 "$drumseg" run "$caps" -o
   --set contact.tangential=spring
 expect_error 2 "drum.length: 2 ranks" "${mpi[@]}" -np 2 "$drumseg" run "$ring" -o "$work/x.h5"
 [ ! -e "$work/x.h5" ] || fail "a refused run left a run file"
-echo "mpi: $((passed + 13)) passed, 0 failed"
+echo "mpi: $((passed + 14)) passed, 0 failed"
