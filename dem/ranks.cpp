@@ -2,6 +2,7 @@
 // started the process, else one rank.
 #include "dem/ranks.hpp"
 
+#include <algorithm>
 #include <cstdlib>
 
 #if DRUMSEG_HAVE_MPI
@@ -11,6 +12,13 @@
 namespace drumseg::dem::ranks {
 
 bool built() { return DRUMSEG_HAVE_MPI != 0; }
+
+int launched() {
+  // Open MPI's and MPICH's (Hydra) launchers set these in each process they start.
+  for (const char* name : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE"})
+    if (const char* v = std::getenv(name)) return std::max(1, std::atoi(v));
+  return 1;
+}
 
 #if DRUMSEG_HAVE_MPI
 

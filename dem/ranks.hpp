@@ -23,6 +23,9 @@ void finish();
 // others would wait for them forever.
 [[noreturn]] void abort(int code);
 
+// The ranks an MPI launcher started, as its environment says (1 without one), in either build.
+int launched();
+
 int rank();  // 0 without MPI
 int size();  // 1 without MPI
 bool writer();  // rank 0: the one that writes files and logs

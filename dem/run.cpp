@@ -619,6 +619,11 @@ RunSummary run(const RunOptions& opt, std::ostream& log_to) {
   try {
     EngineConfig config = engine_config(scene);
     config.backend = opt.backend;
+    if (!ranks::built() && ranks::launched() > 1)
+      throw RunError("this drumseg was built without MPI (DRUMSEG_MPI=OFF): it cannot run as the " +
+                         std::to_string(ranks::launched()) + " ranks of an MPI launcher, each of which would write " +
+                         opt.output,
+                     exit_bad_input);
     // Started by an MPI launcher on more than one rank, the run is the slab backend's.
     if (ranks::size() > 1) {
       if (opt.backend == EngineConfig::BackendKind::serial)
