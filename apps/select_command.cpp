@@ -44,6 +44,7 @@ void run_select(const coupling::FitCommandOptions& opt) {
       std::printf("%-18s failed: %s\n", c.model.c_str(), c.error.c_str());
   }
   std::printf("chosen: %s (%s); %.1f s; fits written to /fits/<model>\n", s.chosen.c_str(), s.reason.c_str(), seconds);
+  std::printf("AIC %s\n", s.margin_source.c_str());
 }
 
 void add_select(CLI::App& app) {

@@ -23,3 +23,7 @@ target_link_libraries(oscillation_power PRIVATE drumseg_fields PkgConfig::PLPLOT
 # Wall time of a Cahn-Hilliard fit with standard errors and profile intervals (bench/fit_speed.sh runs it).
 add_executable(fit_speed fit_speed.cpp)
 target_link_libraries(fit_speed PRIVATE drumseg_coupling)
+
+# The AIC margin of `select` by parametric bootstrap (bench/results/README.md says how to run it).
+add_executable(selection_margin selection_margin.cpp)
+target_link_libraries(selection_margin PRIVATE drumseg_coupling)

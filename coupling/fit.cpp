@@ -403,7 +403,8 @@ LeastSquaresEvaluation FitProblem::evaluate(const std::vector<double>& x, Jacobi
   // Reused only near the parameters they were integrated at: far from them (the minimisation's
   // first steps) they would point the steps elsewhere.
   bool reuse = need == Jacobian::updated && method == JacobianMethod::sensitivities && !start_columns_.empty();
-  for (std::size_t k = 0; k < np && reuse; ++k) reuse = std::abs(x[k] - start_columns_at_[k]) <= kReuseDistance;
+  for (std::size_t k = 0; k < x.size() && reuse; ++k)
+    reuse = std::abs(x[k] - start_columns_at_[k]) <= (k < np ? kReuseDistance : kProfileReuseDistance);
   // The columns integrated: the model parameters' only where the start profile's are reused.
   const std::size_t nx = reuse ? np : x.size();
   e.jacobian.resize(nx);
@@ -513,7 +514,7 @@ LeastSquaresEvaluation FitProblem::evaluate(const std::vector<double>& x, Jacobi
     e.approximate = true;
   } else {
     start_columns_.assign(e.jacobian.begin() + static_cast<std::ptrdiff_t>(np), e.jacobian.end());
-    start_columns_at_.assign(x.begin(), x.begin() + static_cast<std::ptrdiff_t>(np));
+    start_columns_at_ = x;
   }
   return e;
 }
@@ -695,11 +696,17 @@ FitRecord fit(const Observations& obs, const FitOptions& options) {
   };
   LevenbergOptions levenberg = options.levenberg;
   levenberg.lower = problem.lower_bounds();
-  LevenbergResult lm = levenberg_marquardt(lsq, problem.start_x(), levenberg);
+  levenberg.updated_jacobians = true;
+  levenberg.updated_when_near = true;
+  // Passes before the last only set the next one's weights: converged to a chi^2 change of one
+  // residual variance (~1 standard error along the flattest direction), on updated Jacobians.
+  LevenbergOptions first = levenberg;
+  if (problem.weights_follow_model()) first.chi2_tolerance = 1, first.exact_at_end = false;
+  LevenbergResult lm = levenberg_marquardt(lsq, problem.start_x(), first);
   // Iteratively reweighted: the counting sigma at the fitted model's c, then the fit again from
   // there (twice: the second pass moves the estimate by a small fraction of its error).
   for (int pass = 0; pass < 2 && problem.reweight(lm.x, &lm.at_x); ++pass)
-    lm = levenberg_marquardt(lsq, lm.x, levenberg, &lm.at_x);
+    lm = levenberg_marquardt(lsq, lm.x, pass == 1 ? levenberg : first, &lm.at_x);
   const Window& w = problem.window();
   // k model parameters, and the start profile's cells as nuisance parameters.
   const std::size_t k = problem.fitted().size(), nx = lm.x.size(), n = lm.at_x.residual.size();

@@ -154,6 +154,7 @@ private:
   std::vector<std::vector<double>> start_columns_;
   std::vector<double> start_columns_at_;
   static constexpr double kReuseDistance = 0.05;
+  static constexpr double kProfileReuseDistance = 0.25;
   std::vector<int> frames_;
   std::vector<Entry> entries_;
   std::size_t small_residuals_ = 0;

@@ -91,9 +91,9 @@ LevenbergResult levenberg_marquardt(const LeastSquaresProblem& problem, std::vec
     std::vector<bool> held(n, false);
     if (!opt.lower.empty())
       for (std::size_t p = 0; p < n; ++p) held[p] = res.x[p] <= opt.lower[p] && g[p] < 0;
-    bool accepted = false;
+    bool accepted = false, stale = false;
     // Retry the same linearisation with growing damping until a step lowers the cost.
-    for (int attempt = 0; attempt < 12 && !accepted; ++attempt) {
+    for (int attempt = 0; attempt < 12 && !accepted && !stale; ++attempt) {
       Matrix damped = a;
       for (std::size_t p = 0; p < n; ++p) damped[p * n + p] += lambda * std::max(a[p * n + p], 1e-300);
       std::vector<double> rhs = g;
@@ -120,6 +120,13 @@ LevenbergResult levenberg_marquardt(const LeastSquaresProblem& problem, std::vec
         if (!opt.lower.empty() && trial[p] < opt.lower[p]) trial[p] = opt.lower[p], dx[p] = trial[p] - res.x[p];
         small = small && std::abs(dx[p]) < opt.step_tolerance * (1 + std::abs(res.x[p]));
       }
+      // The decrease the linearisation predicts: |r|^2 - |r + J dx|^2 = 2 g.dx - dx^T A dx.
+      double predicted = 0;
+      for (std::size_t p = 0; p < n; ++p) {
+        double adx = 0;
+        for (std::size_t q = 0; q < n; ++q) adx += a[p * n + q] * dx[q];
+        predicted += 2 * g[p] * dx[p] - dx[p] * adx;
+      }
       LeastSquaresEvaluation e;
       try {
         e = problem(trial, Jacobian::none);
@@ -128,15 +135,32 @@ LevenbergResult levenberg_marquardt(const LeastSquaresProblem& problem, std::vec
         continue;
       }
       const double cost = squared_norm(e.residual);
+      // An approximate Jacobian whose step gains less than a quarter of what it predicts describes
+      // the residuals no longer: the exact one is computed (at the new x where the step lowered
+      // the cost, else here) rather than the damping grown on a stale linearisation.
+      const bool poor = res.at_x.approximate && !(cost < res.cost - 0.25 * predicted);
       if (cost < res.cost) {
         const double drop = res.cost - cost, decrease = drop / res.cost;
-        res.x = trial;
-        res.at_x = problem(res.x, exact ? Jacobian::exact : cheap);
-        res.cost = squared_norm(res.at_x.residual);
-        lambda = std::max(lambda / 3, 1e-12);
-        accepted = true;
         const double dof = std::max(1.0, static_cast<double>(res.at_x.residual.size()) - static_cast<double>(n));
-        res.converged = decrease < opt.cost_tolerance || small || drop < opt.chi2_tolerance * res.cost / dof;
+        const bool converging = decrease < opt.cost_tolerance || small || drop < opt.chi2_tolerance * res.cost / dof;
+        accepted = true;
+        if (converging && !res.at_x.approximate) {
+          // The exact Jacobian's own step gains less than the tolerance: converged here, where that
+          // Jacobian is, rather than one step on at the cost of another.
+          res.converged = true;
+          break;
+        }
+        // Updated Jacobians once the exact linearisation predicts the steps well (where asked).
+        const bool good = drop > 0.75 * predicted && lambda <= opt.lambda0;
+        const bool near = !opt.updated_when_near || res.at_x.approximate || good;
+        res.x = trial;
+        res.at_x = problem(res.x, exact || poor || !near ? Jacobian::exact : cheap);
+        res.cost = squared_norm(res.at_x.residual);
+        // Near (above), the steps are Gauss-Newton's but for the damping, which then shrinks faster.
+        lambda = std::max(lambda / (good ? 10 : 3), 1e-12);
+        res.converged = converging;
+      } else if (poor) {
+        stale = true;
       } else {
         if (small) {
           res.converged = true;  // no lower cost within the step tolerance: a minimum
@@ -146,18 +170,22 @@ LevenbergResult levenberg_marquardt(const LeastSquaresProblem& problem, std::vec
       }
     }
     if (opt.on_iteration) opt.on_iteration(res.iterations, res.cost);
+    if (stale) {
+      make_exact();
+      continue;
+    }
     // No step lowered the cost even with a damping grown by 4^12: the cost is at a minimum to the
     // precision the residuals are computed with, or the approximate Jacobian's direction was not
     // a descent.
     if (res.converged || !accepted) {
       res.converged = true;
-      if (make_exact()) {
+      if (opt.exact_at_end && make_exact()) {
         exact = true;
         res.converged = false;
       }
     }
   }
-  make_exact();
+  if (opt.exact_at_end) make_exact();
   return res;
 }
 

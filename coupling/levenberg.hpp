@@ -1,7 +1,8 @@
 // Levenberg-Marquardt for a least-squares problem min |r(x)|^2 with a Jacobian the caller supplies
 // (CVODES sensitivities or difference quotients): steps solve (J^T J + lambda diag(J^T J)) dx = -J^T r,
 // lambda shrinks after a step that lowers the cost and grows after one that does not (or whose
-// residual could not be computed: the evaluation throws).
+// residual could not be computed: the evaluation throws). A step from the exact Jacobian that would
+// lower the cost by less than the tolerances ends the minimisation where it is, at that Jacobian.
 #pragma once
 
 #include <functional>
@@ -44,9 +45,19 @@ struct LevenbergOptions {
   std::function<void(int iteration, double cost)> on_iteration;  // after each iteration
   // Steps from updated Jacobians (Jacobian::updated), and once they converge, steps from the exact
   // one until those converge too: the minimum is the same, the costly columns are computed less
-  // often. For minimisations that start near their minimum (a profile point from its neighbour's):
-  // from far, the updated steps can lead to another minimum or use up max_iterations.
+  // often. An updated Jacobian whose step gains less than 1/4 of its prediction is replaced by the
+  // exact one. Alone, for minimisations that start near their minimum (a profile point from its
+  // neighbour's): from far, the updated steps can lead to another minimum or use up
+  // max_iterations (then updated_when_near).
   bool updated_jacobians = false;
+  // With updated_jacobians: whether the steps end on the exact Jacobian (above). Without, they stop
+  // where the updated steps converge, at_x approximate: for a minimisation whose result only
+  // starts another (an iteratively reweighted fit's passes before the last).
+  bool exact_at_end = true;
+  // With updated_jacobians: an updated Jacobian only after an exact one whose undamped-like step
+  // (lambda <= lambda0) gained at least 3/4 of what it predicted, i.e. where the minimisation is
+  // near enough for the linearisation to hold; exact ones before (for a minimisation from far).
+  bool updated_when_near = false;
 };
 
 struct LevenbergResult {

@@ -55,9 +55,18 @@ void profile_chosen(const Observations& obs, FitOptions options, Candidate& c) {
 
 }  // namespace
 
-Selection select_model(const Observations& obs, const FitOptions& options, double margin) {
+Selection select_model(const Observations& obs, const FitOptions& options, std::optional<double> given) {
   Selection s;
-  s.margin = margin;
+  if (given) {
+    s.margin = *given;
+    s.margin_source = "given";
+  } else {
+    const CalibratedMargin c = calibrated_margin(obs.cells, static_cast<int>(resolve_window(obs, options).frames.size()),
+                                                 obs.small.noise / obs.phi_amp);
+    s.margin = c.margin;
+    s.margin_source = c.source;
+  }
+  const double margin = s.margin;  // leaving the baseline
   FitOptions ranking_options = options;
   ranking_options.profile = false;
   std::vector<Candidate> all{fit_candidate(obs, ranking_options, kFrozen)};
@@ -78,11 +87,12 @@ Selection select_model(const Observations& obs, const FitOptions& options, doubl
       why << c->model << " is the simplest model that fitted and converged";
       continue;
     }
-    const bool better_aic = c->aic_small < chosen->aic_small - margin;
+    const double needed = chosen->model == kFrozen ? margin : kModelMargin;
+    const bool better_aic = c->aic_small < chosen->aic_small - needed;
     const bool holdout_ok = !(c->fit.holdout_error > chosen->fit.holdout_error);
     if (better_aic && holdout_ok) {
       why.str("");
-      why << c->model << " lowers the AIC on c_small by " << chosen->aic_small - c->aic_small << " (> " << margin
+      why << c->model << " lowers the AIC on c_small by " << chosen->aic_small - c->aic_small << " (> " << needed
           << ") against " << chosen->model << " with a held-out error of " << c->fit.holdout_error << " (not worse than "
           << chosen->fit.holdout_error << ")";
       chosen = c;
@@ -114,7 +124,8 @@ Selection select_model(const Observations& obs, const FitOptions& options, doubl
 std::string selection_json(const Selection& s) {
   std::ostringstream o;
   o << "{\"chosen\": " << (s.chosen.empty() ? "null" : "\"" + s.chosen + "\"") << ", \"reason\": \"" << s.reason
-    << "\", \"aic_margin\": " << json_number(s.margin) << ", \"ranking\": [";
+    << "\", \"aic_margin\": " << json_number(s.margin) << ", \"margin_source\": \"" << s.margin_source
+    << "\", \"ranking\": [";
   for (std::size_t i = 0; i < s.ranking.size(); ++i) {
     const Candidate& c = s.ranking[i];
     o << (i ? ", " : "") << "{\"model\": \"" << c.model << "\"";

@@ -3,7 +3,9 @@
 #pragma once
 
 #include "coupling/fit.hpp"
+#include "coupling/selection_margin.hpp"
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -28,16 +30,20 @@ struct Candidate {
 struct Selection {
   std::vector<Candidate> ranking;  // the chosen model first, then by aic_small
   std::string chosen, reason;
+  // A dynamic model must lower the AIC on c_small below the frozen baseline's by more than this.
   double margin = 0;
+  std::string margin_source;  // where the margin comes from (calibrated_margin, or given)
 };
 
-// A more complex model must lower the AIC on c_small by more than this.
-inline constexpr double kAicMargin = 10;
+// The margin by which a more complex dynamic model must lower the AIC below a dynamic model's:
+// not calibrated (the bootstrap's null fields are the baseline's alone).
+inline constexpr double kModelMargin = 10;
 
 // `options.model` is ignored; `options.start` entries apply to the models that have them. The
 // candidates are fitted with curvature intervals; the chosen model is refitted from its estimate
-// with profile intervals when `options.profile`.
-Selection select_model(const Observations& obs, const FitOptions& options, double margin = kAicMargin);
+// with profile intervals when `options.profile`. The margin: the bootstrap's for the case's cells,
+// window frames and noise (calibrated_margin) unless given.
+Selection select_model(const Observations& obs, const FitOptions& options, std::optional<double> margin = {});
 std::string selection_json(const Selection& s);
 
 // Every successful fit but the frozen baseline's into /fits/<model>, and the choice and its reason

@@ -46,11 +46,11 @@ TEST(Select, OscillatingAransonTsimringDataSelectAransonTsimring) {
   EXPECT_EQ(s.chosen, "aranson_tsimring") << s.reason;
 }
 
-// The false-selection rate on fields without dynamics (the start profile held, 12 cells, run B's
-// counting noise with run C's frame correlation): select must keep the frozen baseline. For a model
-// with k more parameters nested in the data, a false choice needs chi^2_k > 10 + 2k (the margin
-// plus the penalty): p = 0.003 for k = 4 (cahn_hilliard with its plateau), so 8 seeds are expected
-// to give none; one of 8 is allowed (a rate of 12 %, far above the nominal one, would already show).
+// The false-selection rate on fields without dynamics (the start profile held, 12 cells, 28 frames,
+// run B's counting noise with run C's frame correlation): select must keep the frozen baseline. Its
+// margin is the bootstrap's for this grid point (coupling/selection_margin_table.inc, from other
+// seeds), which at most 5 % of null fields exceed: 8 seeds are expected to give 0.4 false choices,
+// one of 8 is allowed (two or more have probability 0.057 at a true rate of 5 %, 0.19 at 10 %).
 TEST(Select, FieldsWithoutDynamicsKeepTheFrozenBaseline) {
   testing::Truth t = testing::cahn_hilliard_truth();
   t.parameters.emplace_back("D0", 0.0);
