@@ -105,10 +105,7 @@ TEST(FitRecovery, AransonTsimringAtDemLikeNoise) {
   for (const auto& [name, n] : hits) EXPECT_GE(n, kHits) << name;
 }
 
-// Open (issue 31): at DEM-like noise D0 of core_mediated holds the truth within 2 stderr in only 42
-// of 50 seeds (43 with the noise correlation given exactly; every other parameter 47-49, 49 of 50
-// fits converged), so its curvature interval is too narrow there; the white-noise case below passes.
-TEST(FitRecovery, DISABLED_CoreMediatedAtDemLikeNoise) {
+TEST(FitRecovery, CoreMediatedAtDemLikeNoise) {
   const Truth t = dem_like(core_mediated_truth());
   const auto hits = coverage(t,
                              options_for(t, {{"D0", 1.5}, {"xi", 0.8}, {"eta", 0.0}, {"chi", 0.3}, {"core_range", 2.0},
