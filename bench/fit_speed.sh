@@ -66,7 +66,7 @@ timed "${cmd[@]}"
 row solve_example_256 "$wall" "$cpu" "$(what "401 frames")" "drumseg solve examples/continuum/cahn_hilliard.toml"
 for intervals in curvature profile; do
   timed "$drumseg" fit "$work/ch.h5" --model cahn_hilliard --intervals "$intervals" --json
-  detail=$(what "$(grep -o '"converged": [a-z]*' "$work/stdout" | head -n 1)")
+  detail=$(what "$(grep -o '"converged": [a-z]*' "$work/stdout" | head -n 1 | tr -d '"')")
   target=""
   [ "$intervals" = curvature ] && target=60
   row "fit_example_256_$intervals" "$wall" "$cpu" "$detail" "drumseg fit ch.h5 --model cahn_hilliard --intervals $intervals" $target
@@ -80,7 +80,7 @@ fi
 if [ -n "$run_c" ]; then
   cp "$run_c" "$work/run_c.h5"
   timed "$drumseg" select "$work/run_c.h5" --json
-  detail=$(what "$(grep -o '"chosen": "[a-z_]*"' "$work/stdout" | head -n 1)")
+  detail=$(what "$(grep -o '"chosen": "[a-z_]*"' "$work/stdout" | head -n 1 | tr -d '"')")
   row select_run_c "$wall" "$cpu" "$detail" "drumseg select $(basename "$run_c")" 120
 else
   row select_run_c - - "not run: no RUN_C.h5 given" "drumseg select RUN_C.h5" 120
