@@ -235,16 +235,16 @@ def one_grain(data, atom, out, cap):
     """The data file of ATOM alone, with a grain of the other species at rest on the axis (a scene
     needs both): where it was, or moved onto the low cap at the depth it had in the cylinder."""
     lines = open(data).read().split("\n")
-    st = {int(w[0]): (k, w) for k, section, w in data_lines(lines) if section == "Atoms"}
-    vel = {int(w[0]): w for k, section, w in data_lines(lines) if section == "Velocities"}
-    w = list(st[atom][1])
+    st = {int(w[0]): w for _, section, w in data_lines(lines) if section == "Atoms"}
+    vel = {int(w[0]): w for _, section, w in data_lines(lines) if section == "Velocities"}
+    w = list(st[atom])
     R = -float(next(l.split()[0] for l in lines if l.endswith("xlo xhi")))
     if cap:
         r = float(w[2]) / 2
         depth = math.hypot(float(w[4]), float(w[5])) + r - R
         w[4], w[5], w[6] = "0.01", "0.02", repr(r - depth)
     other = 3 - int(w[1])
-    o = next(v for k, v in sorted(st.items()) if int(v[1][1]) == other)[1]
+    o = next(v for _, v in sorted(st.items()) if int(v[1]) == other)
     L = float(next(l.split()[1] for l in lines if l.endswith("zlo zhi")))
     body = ["1 " + " ".join(w[1:]), "2 %d %s %s 0 0 %r" % (other, o[2], o[3], L / 2)]
     head = [lines[0], "", "2 atoms", "2 atom types", ""] + [l for l in lines if l.endswith(("xlo xhi", "ylo yhi", "zlo zhi"))]
