@@ -46,6 +46,54 @@ void print_prediction(const coupling::Prediction& p, bool json) {
   std::printf("CVODE: %ld steps in %.2f s\n", p.statistics.steps, p.wall_seconds);
 }
 
+std::string rotation_text(double r) {
+  if (std::isinf(r)) return "beyond the horizon";
+  char b[32];
+  std::snprintf(b, sizeof b, "%.4g", r);
+  return b;
+}
+
+std::string json_rotation(double r) { return std::isfinite(r) ? std::to_string(r) : "null"; }
+
+void print_band(const coupling::PredictionBand& b, const coupling::BandCoverage& c, bool json) {
+  const double pct = 100 * b.level;
+  if (json) {
+    std::printf(
+        "{\"band\": {\"level\": %.4g, \"draws\": %d, \"failed\": %d, \"redrawn\": %d, \"after_rotations\": %.10g, "
+        "\"merging_low\": %s, \"merging_median\": %s, \"merging_high\": %s, \"merging_fraction\": %.4g, "
+        "\"left_fraction\": %s, \"run_frames_after\": %zu, \"count_inside\": %zu, \"delta_seg_inside\": %zu, "
+        "\"run_merging_rotations\": %s, \"run_merging_position\": %s, \"merging_covered\": %s, \"side_agrees\": %s}}\n",
+        b.level, b.draws, b.failed, b.redrawn, b.after_rotations, json_rotation(b.merging_low).c_str(),
+        json_rotation(b.merging_median).c_str(), json_rotation(b.merging_high).c_str(), b.merging_fraction,
+        json_rotation(b.left_fraction).c_str(), c.frames, c.count_inside, c.delta_inside,
+        json_rotation(c.merging.rotations).c_str(), json_rotation(c.merging.position).c_str(),
+        c.merging_covered ? "true" : "false", c.side_agrees ? "true" : "false");
+    return;
+  }
+  std::printf("prediction band (%.0f %%, %d draws of the fit's parameters and start state with the run's counting noise; %d failed, %d redrawn):\n",
+              pct, b.draws, b.failed, b.redrawn);
+  if (b.merging_fraction == 0)
+    std::printf("  first merging after rotation %.4g: none in any draw by rotation %.6g\n", b.after_rotations,
+                b.rotations.back());
+  else
+    std::printf("  first merging after rotation %.4g: %s to %s (median %s); %.0f %% of the draws merge by rotation %.6g, "
+                "%.0f %% of those on the left\n",
+                b.after_rotations, rotation_text(b.merging_low).c_str(), rotation_text(b.merging_high).c_str(),
+                rotation_text(b.merging_median).c_str(), 100 * b.merging_fraction, b.rotations.back(), 100 * b.left_fraction);
+  if (c.frames == 0) {
+    std::printf("  the run has no frames after the fit's data to check the band against\n");
+    return;
+  }
+  std::printf("  the run after rotation %.4g: N inside the band in %zu of %zu frames, Delta_seg in %zu\n", b.after_rotations,
+              c.count_inside, c.frames, c.delta_inside);
+  if (std::isnan(c.merging.rotations))
+    std::printf("  the run's first merging after it: none by its end; %s\n", c.merging_covered ? "covered" : "not covered");
+  else
+    std::printf("  the run's first merging after it: rotation %.4g at z = %.3g m; %s%s\n", c.merging.rotations,
+                c.merging.position, c.merging_covered ? "covered" : "not covered",
+                b.merging_fraction == 0 ? "" : c.side_agrees ? ", on the side most draws give" : ", not on the side most draws give");
+}
+
 void add_predict(CLI::App& app) {
   auto opt = std::make_shared<coupling::PredictRunOptions>();
   auto json = std::make_shared<bool>(false);
@@ -62,6 +110,14 @@ void add_predict(CLI::App& app) {
       ->capture_default_str();
   cmd->add_flag("--force", opt->force,
                 "Integrate a fit whose dynamics are not determined (or that did not converge), labelled not a forecast");
+  cmd->add_option("--draws", opt->draws,
+                 "Prediction band: draws of the fit's parameters and start state, each with the run's counting noise (0: none)")
+      ->check(CLI::Range(0, 100000))
+      ->capture_default_str();
+  cmd->add_option("--level", opt->band.level, "The prediction band's central fraction of the draws")
+      ->check(CLI::Range(0.5, 0.999))
+      ->capture_default_str();
+  cmd->add_option("--seed", opt->band.seed, "Seed of the band's draws and noise")->capture_default_str();
   cmd->add_flag("--json", *json, "Machine-readable output");
   cmd->callback([opt, json]() {
     guarded("predict", [&] {
@@ -79,7 +135,9 @@ void add_predict(CLI::App& app) {
         if (frame == frames) std::cerr << "\n";
       };
       try {
-        print_prediction(coupling::predict_run(*opt, progress), *json);
+        const coupling::Prediction p = coupling::predict_run(*opt, progress);
+        print_prediction(p, *json);
+        if (p.band) print_band(*p.band, *p.coverage, *json);
       } catch (const continuum::SolveError& e) {
         throw dem::RunError(e.what(), e.exit_code());
       }

@@ -137,6 +137,24 @@ double FittedParameter::reach(double x_hat) const {
   return scale == Scale::log ? std::log(1000.0) : 10 * std::max(1.0, std::abs(x_hat));
 }
 
+const char* scale_name(FittedParameter::Scale s) {
+  using S = FittedParameter::Scale;
+  switch (s) {
+    case S::log: return "log";
+    case S::square: return "square";
+    case S::reciprocal: return "reciprocal";
+    case S::linear: break;
+  }
+  return "linear";
+}
+
+FittedParameter::Scale scale_from_name(const std::string& name) {
+  using S = FittedParameter::Scale;
+  for (S s : {S::linear, S::log, S::square, S::reciprocal})
+    if (name == scale_name(s)) return s;
+  throw std::invalid_argument("unknown parameter scale '" + name + "'");
+}
+
 const char* determination_name(Determination d) {
   switch (d) {
     case Determination::determined: return "determined";
@@ -579,6 +597,26 @@ std::vector<double> profiled_covariance(const std::vector<std::vector<double>>& 
   return cov;
 }
 
+std::vector<double> joint_covariance(const std::vector<std::vector<double>>& jacobian, double scale) {
+  const std::size_t nx = jacobian.size(), n = nx ? jacobian[0].size() : 0;
+  const auto N = static_cast<Eigen::Index>(nx);
+  Eigen::MatrixXd j(static_cast<Eigen::Index>(n), N);
+  for (std::size_t c = 0; c < nx; ++c)
+    for (std::size_t r = 0; r < n; ++r) j(static_cast<Eigen::Index>(r), static_cast<Eigen::Index>(c)) = jacobian[c][r];
+  const Eigen::MatrixXd a = j.transpose() * j;
+  Eigen::VectorXd d(N);
+  for (Eigen::Index i = 0; i < N; ++i) d(i) = a(i, i) > 0 ? 1 / std::sqrt(a(i, i)) : 0;
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(d.asDiagonal() * a * d.asDiagonal());
+  Eigen::VectorXd inv = Eigen::VectorXd::Zero(N);
+  for (Eigen::Index e = 0; e < N; ++e)
+    if (es.eigenvalues()(e) > 1e-12) inv(e) = 1 / es.eigenvalues()(e);
+  const Eigen::MatrixXd c = scale * d.asDiagonal() * es.eigenvectors() * inv.asDiagonal() * es.eigenvectors().transpose() * d.asDiagonal();
+  std::vector<double> out(nx * nx);
+  for (std::size_t r = 0; r < nx; ++r)
+    for (std::size_t q = 0; q < nx; ++q) out[r * nx + q] = c(static_cast<Eigen::Index>(r), static_cast<Eigen::Index>(q));
+  return out;
+}
+
 namespace {
 
 double squared_norm(const std::vector<double>& r) {
@@ -818,6 +856,9 @@ FitRecord fit(const Observations& obs, const FitOptions& options) {
   rec.holdout_error = hold_count > 0 ? std::sqrt(hold2 / hold_count) : std::nan("");
   rec.end_state = tr.y.back();
   rec.end_state_rotations = tr.times.back();
+  for (const FittedParameter& q : problem.fitted()) rec.fitted_scales.push_back(scale_name(q.scale));
+  rec.x_estimate = lm.x;
+  rec.x_covariance = joint_covariance(lm.at_x.jacobian, s2);
   return rec;
 }
 

@@ -73,6 +73,9 @@ struct FittedParameter {
   double reach(double x_hat) const;
 };
 
+const char* scale_name(FittedParameter::Scale s);
+FittedParameter::Scale scale_from_name(const std::string& name);  // throws std::invalid_argument
+
 // What the data say of one fitted parameter: its interval at the 2-sigma level of the profile
 // likelihood (Delta chi^2 = 4) or of the curvature; `determined` when bounded on both sides
 // within the reach, `bounded` on one side, `undetermined` on neither.
@@ -170,6 +173,12 @@ FitRecord fit(const Observations& obs, const FitOptions& options);
 // A parameter in a direction the data leave flat gets an infinite variance; the others keep theirs.
 std::vector<double> profiled_covariance(const std::vector<std::vector<double>>& jacobian, std::size_t parameters,
                                         double scale);
+
+// The covariance of every fitted variable in x, the start profile's cells included: `scale` times
+// the pseudo-inverse of A = J^T J in units of its diagonal (row-major, nx x nx). Directions the data
+// leave flat (eigenvalue below 1e-12 of the unit diagonal) are given no variance: a forecast
+// refuses a fit whose parameters lie in one, and a start cell no observation sees moves none.
+std::vector<double> joint_covariance(const std::vector<std::vector<double>>& jacobian, double scale);
 
 // JSON of a fit: parameters (name -> value, stderr), misfit, aic, bic, holdout_error, converged, ...
 std::string fit_json(const FitRecord& fit, const Observations& obs);

@@ -73,6 +73,14 @@ void write_fit(fields::h5::File& run, const FitRecord& fit) {
   if (!fit.residual.empty()) run.write(g + "/residual", fit.residual, {frames, cells});
   run.write(g + "/end_state", fit.end_state);
   run.set_attr(g + "/end_state", "rotations", fit.end_state_rotations);
+  if (!fit.x_estimate.empty()) {
+    std::string scales;
+    for (const std::string& s : fit.fitted_scales) scales += (scales.empty() ? "" : ",") + s;
+    run.write_string(g + "/fitted_scales", scales);
+    const auto nx = static_cast<hsize_t>(fit.x_estimate.size());
+    run.write(g + "/x_estimate", fit.x_estimate);
+    run.write(g + "/x_covariance", fit.x_covariance, {nx, nx});
+  }
 }
 
 FitRecord read_fit(const fields::h5::File& run, const std::string& model) {
@@ -132,6 +140,12 @@ FitRecord read_fit(const fields::h5::File& run, const std::string& model) {
   fit.residual = doubles_or_empty(run, g + "/residual");
   fit.end_state = run.read<double>(g + "/end_state");
   fit.end_state_rotations = run.attr_double(g + "/end_state", "rotations");
+  if (run.exists(g + "/fitted_scales")) {
+    std::istringstream scales(run.read_string(g + "/fitted_scales"));
+    for (std::string s; std::getline(scales, s, ',');) fit.fitted_scales.push_back(s);
+  }
+  fit.x_estimate = doubles_or_empty(run, g + "/x_estimate");
+  fit.x_covariance = doubles_or_empty(run, g + "/x_covariance");
   return fit;
 }
 

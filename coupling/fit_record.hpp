@@ -48,6 +48,11 @@ struct FitRecord {
   // the fit used (the held-out window's end), where a prediction continues.
   std::vector<double> end_state;
   double end_state_rotations = 0;
+  // The fitted variables at the estimate, x (per fitted parameter, on its scale: linear, log,
+  // square or reciprocal) then the start profile (u per cell), and their joint covariance
+  // [x x x], row-major: what a prediction band draws from. Empty in a record written before.
+  std::vector<std::string> fitted_scales;
+  std::vector<double> x_estimate, x_covariance;
 
   // Converged, and every fitted parameter determined: what a forecast may stand on.
   bool dynamics_determined() const;

@@ -15,6 +15,7 @@
 #include "continuum/integrate.hpp"
 #include "coupling/coarsening_law.hpp"
 #include "coupling/fit_record.hpp"
+#include "coupling/prediction_band.hpp"
 #include "fields/coarsening.hpp"
 #include "fields/run_fields.hpp"
 
@@ -56,6 +57,9 @@ struct Prediction {
   // and the output is an integration of the model at those values, not a forecast.
   bool forecast = true;
   std::string caveat;
+  // With --draws: the prediction band from the fit's uncertainty and the run against it.
+  std::optional<PredictionBand> band;
+  std::optional<BandCoverage> coverage;
 };
 
 using PredictProgress = std::function<void(std::size_t frame, std::size_t frames, double rotations)>;
@@ -79,6 +83,8 @@ struct PredictRunOptions {
   double until = 10000;  // rotations
   int uniform_frames = 256, geometric_frames = 256;
   bool force = false;  // integrate a fit whose dynamics are not determined (labelled: not a forecast)
+  int draws = 0;       // > 0: a prediction band from that many draws of the fit's uncertainty
+  BandSettings band;   // its level and seed (band.draws is set from draws)
 };
 
 // A prediction refused: the fit did not converge or did not determine every fitted parameter.

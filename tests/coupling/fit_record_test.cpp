@@ -50,6 +50,9 @@ TEST(FitRecord, RoundTripsThroughARunFile) {
   fit.residual = {0, 0, 0, 0, 0, -0.1};
   fit.end_state = {0.2, -0.1, 0.3};
   fit.end_state_rotations = 12;
+  fit.fitted_scales = {"log", "linear"};
+  fit.x_estimate = {1.0, 2.0, 0.5};
+  fit.x_covariance = {1, 0.1, 0, 0.1, 2, 0, 0, 0, 3};
   {
     fields::h5::File f = fields::h5::File::create(path.string());
     write_fit(f, fit);
@@ -83,6 +86,9 @@ TEST(FitRecord, RoundTripsThroughARunFile) {
   EXPECT_EQ(back.residual, fit.residual);
   EXPECT_EQ(back.end_state, fit.end_state);
   EXPECT_EQ(back.end_state_rotations, 12);
+  EXPECT_EQ(back.fitted_scales, fit.fitted_scales);
+  EXPECT_EQ(back.x_estimate, fit.x_estimate);
+  EXPECT_EQ(back.x_covariance, fit.x_covariance);
   EXPECT_THROW(read_fit(f, "aranson_tsimring"), std::invalid_argument);
   fs::remove(path);
 }
