@@ -55,19 +55,31 @@ std::string rotation_text(double r) {
 
 std::string json_rotation(double r) { return std::isfinite(r) ? std::to_string(r) : "null"; }
 
-void print_band(const coupling::PredictionBand& b, const coupling::BandCoverage& c, bool json) {
+// The band and one run against it: the fitted run (`against` empty) or another run of the scene.
+void print_band(const coupling::PredictionBand& b, const coupling::BandCoverage& c, bool json, const std::string& against) {
   const double pct = 100 * b.level;
   if (json) {
     std::printf(
-        "{\"band\": {\"level\": %.4g, \"draws\": %d, \"failed\": %d, \"redrawn\": %d, \"after_rotations\": %.10g, "
+        "{\"%s\": {%s%s%s\"level\": %.4g, \"draws\": %d, \"failed\": %d, \"redrawn\": %d, \"after_rotations\": %.10g, "
         "\"merging_low\": %s, \"merging_median\": %s, \"merging_high\": %s, \"merging_fraction\": %.4g, "
         "\"left_fraction\": %s, \"run_frames_after\": %zu, \"count_inside\": %zu, \"delta_seg_inside\": %zu, "
         "\"run_merging_rotations\": %s, \"run_merging_position\": %s, \"merging_covered\": %s, \"side_agrees\": %s}}\n",
-        b.level, b.draws, b.failed, b.redrawn, b.after_rotations, json_rotation(b.merging_low).c_str(),
+        against.empty() ? "band" : "against", against.empty() ? "" : "\"run\": \"", against.c_str(),
+        against.empty() ? "" : "\", ", b.level, b.draws, b.failed, b.redrawn, b.after_rotations, json_rotation(b.merging_low).c_str(),
         json_rotation(b.merging_median).c_str(), json_rotation(b.merging_high).c_str(), b.merging_fraction,
         json_rotation(b.left_fraction).c_str(), c.frames, c.count_inside, c.delta_inside,
         json_rotation(c.merging.rotations).c_str(), json_rotation(c.merging.position).c_str(),
         c.merging_covered ? "true" : "false", c.side_agrees ? "true" : "false");
+    return;
+  }
+  if (!against.empty()) {
+    std::printf("%s against the band: N inside in %zu of %zu frames after rotation %.4g, Delta_seg in %zu; first merging ",
+                against.c_str(), c.count_inside, c.frames, b.after_rotations, c.delta_inside);
+    if (std::isnan(c.merging.rotations)) std::printf("none by its end, %s\n", c.merging_covered ? "covered" : "not covered");
+    else
+      std::printf("at rotation %.4g, z = %.3g m: %s%s\n", c.merging.rotations, c.merging.position,
+                  c.merging_covered ? "covered" : "not covered",
+                  b.merging_fraction == 0 ? "" : c.side_agrees ? ", on the side most draws give" : ", not on the side most draws give");
     return;
   }
   std::printf("prediction band (%.0f %%, %d draws of the fit's parameters and start state with the run's counting noise; %d failed, %d redrawn):\n",
@@ -118,6 +130,8 @@ void add_predict(CLI::App& app) {
       ->check(CLI::Range(0.5, 0.999))
       ->capture_default_str();
   cmd->add_option("--seed", opt->band.seed, "Seed of the band's draws and noise")->capture_default_str();
+  cmd->add_option("--against", opt->against,
+                  "Other runs of the scene (other seeds, the same frames) whose N, Delta_seg and first merging are checked against the band");
   cmd->add_flag("--json", *json, "Machine-readable output");
   cmd->callback([opt, json]() {
     guarded("predict", [&] {
@@ -137,7 +151,8 @@ void add_predict(CLI::App& app) {
       try {
         const coupling::Prediction p = coupling::predict_run(*opt, progress);
         print_prediction(p, *json);
-        if (p.band) print_band(*p.band, *p.coverage, *json);
+        if (p.band) print_band(*p.band, *p.coverage, *json, "");
+        for (const auto& [file, coverage] : p.against) print_band(*p.band, coverage, *json, file);
       } catch (const continuum::SolveError& e) {
         throw dem::RunError(e.what(), e.exit_code());
       }

@@ -208,6 +208,7 @@ fields::RunFields read_prediction_fields(const h5::File& run, const std::string&
 
 Prediction predict_run(const PredictRunOptions& o, const PredictProgress& progress) {
   if (o.draws == 1) throw std::invalid_argument("--draws 1: a band needs at least 2 draws (0: none)");
+  if (!o.against.empty() && o.draws == 0) throw std::invalid_argument("--against needs a band (--draws N)");
   h5::File run = h5::File::open(o.run, h5::File::Mode::read_write);
   const auto rotations = run.read<double>("/fields/rotations");
   if (rotations.size() < 2) throw std::invalid_argument(o.run + ": fewer than 2 frames in /fields");
@@ -243,6 +244,13 @@ Prediction predict_run(const PredictRunOptions& o, const PredictProgress& progre
     p.band = prediction_band(fit, read_observations(run), data, beyond, b);
     p.coverage = band_coverage(*p.band, data);
     write_band(run, o.model, *p.band, *p.coverage);
+    for (const std::string& other : o.against) {
+      try {
+        p.against.emplace_back(other, band_coverage(*p.band, fields::read_run_fields(h5::File::open(other, h5::File::Mode::read_only))));
+      } catch (const std::invalid_argument& e) {
+        throw std::invalid_argument("--against " + other + ": " + e.what());
+      }
+    }
   }
   run.close();
   return p;

@@ -60,6 +60,7 @@ struct Prediction {
   // With --draws: the prediction band from the fit's uncertainty and the run against it.
   std::optional<PredictionBand> band;
   std::optional<BandCoverage> coverage;
+  std::vector<std::pair<std::string, BandCoverage>> against;  // --against: other runs' coverage
 };
 
 using PredictProgress = std::function<void(std::size_t frame, std::size_t frames, double rotations)>;
@@ -85,6 +86,7 @@ struct PredictRunOptions {
   bool force = false;  // integrate a fit whose dynamics are not determined (labelled: not a forecast)
   int draws = 0;       // > 0: a prediction band from that many draws of the fit's uncertainty
   BandSettings band;   // its level and seed (band.draws is set from draws)
+  std::vector<std::string> against;  // other runs of the scene (other seeds) checked against the band
 };
 
 // A prediction refused: the fit did not converge or did not determine every fitted parameter.

@@ -84,6 +84,7 @@ PredictionBand prediction_band(const FitRecord& fit, const Observations& obs, co
   PredictionBand band;
   band.level = settings.level;
   band.after_rotations = fit.holdout_to_rotations;
+  band.cells = cells;
   const double t0 = fit.from_rotations;
   const std::vector<double>& run_rotations = data.small.rotations;
   const std::size_t first = nearest_frame(run_rotations, t0);
@@ -225,11 +226,17 @@ PredictionBand prediction_band(const FitRecord& fit, const Observations& obs, co
 
 BandCoverage band_coverage(const PredictionBand& band, const fields::RunFields& data) {
   BandCoverage c;
+  if (data.small.n_z() != band.cells)
+    throw std::invalid_argument("it has " + std::to_string(data.small.n_z()) + " slices, the fitted run " + std::to_string(band.cells));
   const Seen s = analyse(data, band.after_rotations);
   const std::size_t first = nearest_frame(data.small.rotations, band.rotations.front());
-  for (std::size_t j = 0; j < band.run_frames; ++j) {
+  for (std::size_t j = 0; j < band.run_frames && first + j < data.small.n_t(); ++j) {
     if (!(band.rotations[j] > band.after_rotations)) continue;
     const std::size_t f = first + j;
+    // Another run (another seed of the scene) is compared frame by frame: its frames must be these.
+    if (std::abs(data.small.rotations[f] - band.rotations[j]) > 1e-6 * std::max(1.0, band.rotations[j]))
+      throw std::invalid_argument("its frames are not the fitted run's (rotation " + std::to_string(data.small.rotations[f]) +
+                                  " against " + std::to_string(band.rotations[j]) + ")");
     ++c.frames;
     c.count_inside += s.count[f] >= band.count_low[j] && s.count[f] <= band.count_high[j];
     c.delta_inside += s.delta[f] >= band.delta_low[j] && s.delta[f] <= band.delta_high[j];

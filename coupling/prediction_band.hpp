@@ -41,6 +41,7 @@ struct PredictionBand {
   double after_rotations = 0;    // where the fit's data end: what follows is predicted
   std::vector<double> rotations; // the run's frames from the fit's start, then the prediction's beyond
   std::size_t run_frames = 0;    // how many of `rotations` are the run's
+  std::size_t cells = 0;         // slices of the run (and cells of the model)
   // Per frame: the draws' quantiles (1 - level) / 2, 1/2, (1 + level) / 2.
   std::vector<double> count_low, count_median, count_high;
   std::vector<double> delta_low, delta_median, delta_high;
@@ -66,6 +67,8 @@ struct BandCoverage {
 PredictionBand prediction_band(const FitRecord& fit, const Observations& obs, const fields::RunFields& data,
                                const std::vector<double>& beyond, const BandSettings& settings);
 
+// `data`: the fitted run, or another run of the scene (another seed) on the same frames (to its own
+// end, if shorter); std::invalid_argument if its frames are not the band's.
 BandCoverage band_coverage(const PredictionBand& band, const fields::RunFields& data);
 
 void write_band(fields::h5::File& run, const std::string& model, const PredictionBand& band, const BandCoverage& coverage);

@@ -7,7 +7,7 @@ packages=(
   libeigen3-dev libsundials-dev libfftw3-dev libhdf5-dev
   libgtest-dev libcli11-dev libtomlplusplus-dev
   libplplot-dev plplot-driver-cairo
-  hdf5-tools
+  hdf5-tools python3
   openmpi-bin libopenmpi-dev
 )
 missing=()

@@ -147,6 +147,16 @@ TEST(PredictionBand, RefusesARecordWithoutItsCovarianceAndBadSettings) {
   s.draws = 10;
   s.level = 1;
   EXPECT_THROW(prediction_band(c.fit, c.obs, c.data, {}, s), std::invalid_argument);
+  // Another run checked against the band must have its frames and slices.
+  s.level = 0.9;
+  const PredictionBand band = prediction_band(c.fit, c.obs, c.data, {}, s);
+  fields::RunFields shifted = c.data;
+  for (double& r : shifted.small.rotations) r += 0.5;
+  EXPECT_THROW(band_coverage(band, shifted), std::invalid_argument);
+  fields::RunFields narrower = c.data;
+  narrower.small = fields::frames_between(c.data.small, 0, 300);
+  narrower.small.z.pop_back();
+  EXPECT_THROW(band_coverage(band, narrower), std::invalid_argument);
 }
 
 }  // namespace
