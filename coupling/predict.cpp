@@ -217,6 +217,7 @@ Prediction predict_run(const PredictRunOptions& o, const PredictProgress& progre
     throw std::invalid_argument("--until " + std::to_string(o.until) + " is not after the data's end at rotation " +
                                 std::to_string(data_end));
   const FitRecord fit = read_fit(run, o.model);
+  if (o.draws > 0) require_band_record(fit);
   const std::string why = fit.undetermined_reason();
   if (!why.empty() && !o.force)
     throw PredictionRefused("no forecast from /fits/" + o.model + ": " + why + " (--force integrates it anyway, labelled not a forecast)");

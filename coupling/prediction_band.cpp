@@ -66,15 +66,20 @@ std::size_t nearest_frame(const std::vector<double>& rotations, double t) {
 
 }  // namespace
 
+void require_band_record(const FitRecord& fit) {
+  const std::size_t k = fit.fitted.size(), nx = k + static_cast<std::size_t>(std::max(fit.cells, 0));
+  if (fit.x_estimate.size() != nx || fit.x_covariance.size() != nx * nx || fit.fitted_scales.size() != k)
+    throw std::invalid_argument("fit of " + fit.model +
+                                ": no joint covariance of its parameters and start state (fit it again to draw a prediction band)");
+}
+
 PredictionBand prediction_band(const FitRecord& fit, const Observations& obs, const fields::RunFields& data,
                                const std::vector<double>& beyond, const BandSettings& settings) {
   if (settings.draws < 2) throw std::invalid_argument("--draws " + std::to_string(settings.draws) + ": at least 2");
   if (!(settings.level > 0 && settings.level < 1))
     throw std::invalid_argument("--level " + std::to_string(settings.level) + ": must lie in (0, 1)");
+  require_band_record(fit);
   const std::size_t k = fit.fitted.size(), cells = static_cast<std::size_t>(fit.cells), nx = k + cells;
-  if (fit.x_estimate.size() != nx || fit.x_covariance.size() != nx * nx || fit.fitted_scales.size() != k)
-    throw std::invalid_argument("fit of " + fit.model +
-                                ": no joint covariance of its parameters and start state (fit it again to draw a prediction band)");
   if (static_cast<int>(cells) != obs.cells || data.small.n_z() != cells)
     throw std::invalid_argument("fit of " + fit.model + ": its grid has " + std::to_string(cells) + " cells, the run " +
                                 std::to_string(data.small.n_z()) + " slices");

@@ -62,6 +62,10 @@ struct BandCoverage {
   bool side_agrees = false;            // the DEM's side is the majority of the merging draws'
 };
 
+// Throws std::invalid_argument where the record cannot give a band: no joint covariance (a record
+// written before it was kept) or one whose size is not its parameters' and cells'.
+void require_band_record(const FitRecord& fit);
+
 // Throws std::invalid_argument for a record without its joint covariance (written before it was
 // kept) or whose sizes disagree with its model, and for settings out of range (naming the option).
 PredictionBand prediction_band(const FitRecord& fit, const Observations& obs, const fields::RunFields& data,

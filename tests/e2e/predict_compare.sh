@@ -16,6 +16,10 @@ expect_error 2 "nope.h5" "$drumseg" compare "$work/nope.h5"
 "$fixture" "$work/ch.h5" "$src/examples/continuum/cahn_hilliard.toml" grid.cells=64 drum.length=0.4 xi=0.02 D0=4e-4 \
   solver.rotations=40 solver.output_interval=0.5
 expect_error 2 "--until" "$drumseg" predict "$work/ch.h5" --model cahn_hilliard --until 40
+# A band needs the fit's joint covariance, which the fixture's record (not a fit) lacks; bad settings.
+expect_error 2 "no joint covariance of its parameters and start state" "$drumseg" predict "$work/ch.h5" --model cahn_hilliard --until 1000 --draws 5
+expect_error 2 "--draws 1" "$drumseg" predict "$work/ch.h5" --model cahn_hilliard --until 1000 --draws 1
+expect_error 2 "--against needs a band" "$drumseg" predict "$work/ch.h5" --model cahn_hilliard --until 1000 --against "$work/ch.h5"
 # A fit that does not determine its dynamics: refused with the reason, or integrated under --force
 # and labelled not a forecast.
 cp "$work/ch.h5" "$work/open.h5"
