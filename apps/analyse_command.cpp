@@ -102,7 +102,7 @@ std::string analysis_json(const fields::RunAnalysis& a) {
     for (const auto& b : a.core->bands) with_core += b.had_core;
     js << "{\"threshold\": " << jnum(a.core->threshold) << ", \"any\": " << (a.core->any_core ? "true" : "false")
        << ", \"any_whole\": " << (a.core->any_whole ? "true" : "false") << ", \"bands_with_core\": " << with_core << ", \"loss\": " << jnum(a.core->loss_rotations)
-       << "}";
+       << ", \"strongest_minimum\": " << jnum(a.core->strongest_minimum) << "}";
   } else {
     js << "null";
   }

@@ -86,7 +86,10 @@ CoreSummary radial_core(const std::vector<std::vector<Band>>& frames, const Band
       if (bc.minimum.back() > threshold) frame_has_core[f] = 1;
     }
   }
+  s.strongest_minimum = std::nan("");
   for (BandCore& bc : s.bands) {
+    for (double v : bc.minimum)
+      if (!std::isnan(v) && !(v <= s.strongest_minimum)) s.strongest_minimum = v;
     for (double v : bc.fraction) bc.had_core = bc.had_core || v > threshold;
     const std::size_t i = start_of_final_loss(bc.minimum, threshold);
     bc.loss_rotations = bc.had_core && i < bc.minimum.size() ? bc.rotations[i] : std::nan("");

@@ -33,6 +33,9 @@ struct CoreSummary {
   bool any_core = false;          // some L-band had a core (its mean above the threshold) at some frame
   bool any_whole = false;         // some L-band's central minimum was above it at some frame; if none
                                   // ever was, loss_rotations is the record's first frame
+  // The largest central minimum of any L-band in any frame (NaN: no L-band): the strongest the
+  // line through the core ever was at its thinnest point, an upper bound where no core is whole.
+  double strongest_minimum = 0;
 };
 
 CoreSummary radial_core(const std::vector<std::vector<Band>>& frames, const BandHistory& history,

@@ -93,6 +93,7 @@ TEST(RadialCore, LossFromTheCentralMinimum) {
   EXPECT_DOUBLE_EQ(s.bands[0].loss_rotations, 5);
   EXPECT_TRUE(std::isnan(s.bands[0].mean_loss_rotations));
   EXPECT_DOUBLE_EQ(s.loss_rotations, 5);
+  EXPECT_NEAR(s.strongest_minimum, 0.8, 1e-12);  // before the centre's fall
   // Averaged over 3 frames, the centre reads (0.8 + 0.3 + 0.3) / 3 at rotation 5, still below 0.5,
   // and (0.8 + 0.8 + 0.3) / 3 = 0.63 at rotation 4: the loss stays at 5.
   const CoreSummary smooth = radial_core(frames, follow_bands(frames, k.c.rotations), k.core, 0.5, 3);
