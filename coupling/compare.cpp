@@ -109,6 +109,9 @@ std::vector<Cell> column(const Picture& p) {
     cells.push_back(missing(p.core_absent));
   else if (!p.late->core->any_core)
     cells.push_back(missing("no L-band ever had a core"));
+  else if (!p.late->core->any_whole)
+    cells.push_back(missing("no L-band's core ever whole: its central minimum at most " + num(p.late->core->strongest_minimum) +
+                            ", the threshold " + num(p.late->core->threshold)));
   else if (std::isnan(p.late->core->loss_rotations))
     cells.push_back(missing("an L-band keeps its core to rotation " + num(r_late.back())));
   else

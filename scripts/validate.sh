@@ -14,13 +14,14 @@
 #     --draws N        prediction-band draws (default 200)
 #     --intervals M    profile or curvature (default curvature: the table reads the covariance)
 #     --out FILE       the markdown table (default: standard output); FILE.jsonl gets every row
+#     --table ROWS     no fits: the tables again from an earlier FILE.jsonl
 # The run files are not changed (each is fitted in a temporary copy). Needs python3.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 drumseg=${DRUMSEG:-$root/build/apps/drumseg}
 die() { echo "validate: $*" >&2; exit 2; }
 
-to=60 lead="" models=cahn_hilliard,aranson_tsimring,core_mediated draws=200 intervals=curvature out=""
+to=60 lead="" models=cahn_hilliard,aranson_tsimring,core_mediated draws=200 intervals=curvature out="" rows_in=""
 runs=()
 while [ $# -gt 0 ]; do
   case $1 in
@@ -30,83 +31,12 @@ while [ $# -gt 0 ]; do
     --draws) draws=${2:?--draws needs a number}; shift ;;
     --intervals) intervals=${2:?--intervals needs profile or curvature}; shift ;;
     --out) out=${2:?--out needs a file}; shift ;;
+    --table) rows_in=${2:?--table needs a rows file}; shift ;;
     -*) die "$1: unknown option" ;;
     *) runs+=("$1") ;;
   esac
   shift
 done
-[ ${#runs[@]} -gt 0 ] || die "usage: scripts/validate.sh [--to ROT] [--lead ROT] [--models LIST] [--draws N] [--intervals M] [--out FILE] RUN.h5..."
-[ -x "$drumseg" ] || die "$drumseg: not built (scripts/build.sh)"
-command -v python3 >/dev/null || die "python3 is needed (scripts/setup.sh installs it)"
-for r in "${runs[@]}"; do [ -f "$r" ] || die "$r: no such run file"; done
-
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-rows=$work/rows.jsonl
-: >"$rows"
-for r in "${runs[@]}"; do
-  id=$(basename "$r" .h5)
-  # The window: --to, or --lead rotations before the run's first merging where that is earlier.
-  end=$to
-  if [ -n "$lead" ]; then
-    first=$("$drumseg" analyse "$r" 2>/dev/null | python3 -c '
-import json, sys
-ev = [e["rotations"] for e in json.load(sys.stdin)["events"] if e["type"] == "merging"]
-print(min(ev) if ev else "")')
-    if [ -n "$first" ]; then
-      end=$(python3 -c "print(min($to, $first - $lead))")
-    fi
-  fi
-  for m in ${models//,/ }; do
-    copy=$work/$id.$m.h5
-    cp "$r" "$copy"
-    chmod u+w "$copy"
-    echo "validate: $id $m: fit to rotation $end" >&2
-    fit_json=$work/fit.json predict_json=$work/predict.json
-    if ! "$drumseg" fit "$copy" --model "$m" --to "$end" --holdout-to "$end" --intervals "$intervals" --json >"$fit_json" 2>"$work/fit.err"; then
-      echo "validate: $id $m: the fit failed: $(tail -1 "$work/fit.err")" >&2
-      echo '{}' >"$fit_json"
-    fi
-    predicted=1
-    until=$(python3 -c "import sys; print(max(float(sys.argv[1]) + 1, 120))" "$end")
-    # The other seeds of the scene (NAME_sK beside NAME_sSEED) are checked against the band too.
-    others=()
-    for o in "${runs[@]}"; do
-      oid=$(basename "$o" .h5)
-      [ "$oid" != "$id" ] && [ "${oid%_s*}" = "${id%_s*}" ] && others+=(--against "$o")
-    done
-    "$drumseg" predict "$copy" --model "$m" --until "$until" --draws "$draws" "${others[@]}" --json >"$predict_json" 2>"$work/predict.err" || predicted=0
-    compare_json=$work/compare.json
-    if [ $predicted = 1 ]; then "$drumseg" compare "$copy" --json >"$compare_json" 2>/dev/null || echo '{}' >"$compare_json"; else echo '{}' >"$compare_json"; fi
-    python3 - "$id" "$m" "$end" "$fit_json" "$predict_json" "$predicted" "$work/predict.err" "$compare_json" >>"$rows" <<'PY'
-import json, sys
-run, model, end, fit_path, predict_path, predicted, err, compare_path = sys.argv[1:]
-fit = json.load(open(fit_path)) if open(fit_path).read().strip() else {}
-row = {"run": run, "model": model, "window_end": float(end)}
-row["converged"] = fit.get("converged")
-row["determined"] = fit.get("dynamics_determined")
-row["misfit"] = fit.get("misfit")
-if predicted == "1":
-    lines = [json.loads(l) for l in open(predict_path) if l.strip()]
-    band = next(l["band"] for l in lines if "band" in l)
-    row.update(band)
-    row["against"] = [l["against"] for l in lines if "against" in l]
-    # The comparison's event rows: the DEM's column and the model's (fitted field, then prediction).
-    table = json.load(open(compare_path))
-    row["events"] = {}
-    for r in table.get("rows", []):
-        key = next((k for k in ("band birth", "merging times", "coarsening arrest", "radial-core loss", "final band count")
-                    if r["quantity"].startswith(k)), None)
-        if key:
-            row["events"][key] = {"dem": r["cells"][0], "model": r["cells"][1]}
-else:
-    row["refused"] = open(err).read().strip().splitlines()[-1] if open(err).read().strip() else "no forecast"
-print(json.dumps(row))
-PY
-    rm -f "$copy"
-  done
-done
-
 table() {
   python3 - "$rows" <<'PY'
 import json, math, sys
@@ -135,7 +65,10 @@ print("| run | model | window end | determined | first merging after it: band (m
 print("|---|---|---|---|---|---|---|---|---|---|---|")
 for r in rows:
     if "refused" in r:
-        print(f"| {r['run']} | {r['model']} | {r['window_end']:.4g} | {r['determined']} | no forecast: {r['refused']} | | | | | | |")
+        # The reason alone: predict's "no forecast from /fits/M: " and its --force hint are on every such row.
+        why = r["refused"]
+        why = why.split(": ", 2)[-1] if why.startswith("drumseg predict: no forecast from") else why
+        print(f"| {r['run']} | {r['model']} | {r['window_end']:.4g} | {r['determined']} | no forecast: {why.split(' (--force')[0]} | | | | | | |")
         continue
     dem = "none" if r["run_merging_rotations"] is None else f"{r['run_merging_rotations']:.4g} at z = {r['run_merging_position']:.3g} m"
     left = "" if r["left_fraction"] is None else f", {100 * r['left_fraction']:.0f} % left"
@@ -202,13 +135,93 @@ for key in ("band birth", "merging times", "coarsening arrest", "radial-core los
         if got:
             mean = sum(got) / len(got)
             sd = (sum((v - mean) ** 2 for v in got) / (len(got) - 1)) ** 0.5 if len(got) > 1 else float("nan")
-            text = f"{mean:.4g} +- {sd:.2g}"
+            text = f"{mean:.4g} +- {sd:.2g}" if len(got) > 1 else f"{mean:.4g}"
         else:
-            text = "n/a (" + vals[0][2] + ")"
+            why = vals[0][2]
+            text = why if why.startswith("n/a") else "n/a (" + why + ")"
         label = "first merging after the window" if key == "merging times" else key
         print(f"| {label} | {who} | {text} | {len(got)} of {len(vals)} |")
 PY
 }
+if [ -n "$rows_in" ]; then
+  [ -f "$rows_in" ] || die "$rows_in: no such rows file"
+  rows=$rows_in
+  table
+  exit 0
+fi
+[ ${#runs[@]} -gt 0 ] || die "usage: scripts/validate.sh [--to ROT] [--lead ROT] [--models LIST] [--draws N] [--intervals M] [--out FILE] RUN.h5... | --table ROWS.jsonl"
+[ -x "$drumseg" ] || die "$drumseg: not built (scripts/build.sh)"
+command -v python3 >/dev/null || die "python3 is needed (scripts/setup.sh installs it)"
+for r in "${runs[@]}"; do [ -f "$r" ] || die "$r: no such run file"; done
+
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+rows=$work/rows.jsonl
+: >"$rows"
+for r in "${runs[@]}"; do
+  id=$(basename "$r" .h5)
+  # The window: --to, or --lead rotations before the run's first merging where that is earlier.
+  end=$to
+  if [ -n "$lead" ]; then
+    first=$("$drumseg" analyse "$r" 2>/dev/null | python3 -c '
+import json, sys
+ev = [e["rotations"] for e in json.load(sys.stdin)["events"] if e["type"] == "merging"]
+print(min(ev) if ev else "")')
+    if [ -n "$first" ]; then
+      end=$(python3 -c "print(min($to, $first - $lead))")
+    fi
+  fi
+  for m in ${models//,/ }; do
+    copy=$work/$id.$m.h5
+    cp "$r" "$copy"
+    chmod u+w "$copy"
+    echo "validate: $id $m: fit to rotation $end" >&2
+    fit_json=$work/fit.json predict_json=$work/predict.json
+    if ! "$drumseg" fit "$copy" --model "$m" --to "$end" --holdout-to "$end" --intervals "$intervals" --json >"$fit_json" 2>"$work/fit.err"; then
+      echo "validate: $id $m: the fit failed: $(tail -1 "$work/fit.err")" >&2
+      echo '{}' >"$fit_json"
+    fi
+    predicted=1
+    until=$(python3 -c "import sys; print(max(float(sys.argv[1]) + 1, 120))" "$end")
+    # The other seeds of the scene (NAME_sK beside NAME_sSEED) are checked against the band too.
+    others=()
+    for o in "${runs[@]}"; do
+      oid=$(basename "$o" .h5)
+      [ "$oid" != "$id" ] && [ "${oid%_s*}" = "${id%_s*}" ] && others+=(--against "$o")
+    done
+    "$drumseg" predict "$copy" --model "$m" --until "$until" --draws "$draws" "${others[@]}" --json >"$predict_json" 2>"$work/predict.err" || predicted=0
+    compare_json=$work/compare.json
+    if [ $predicted = 1 ]; then "$drumseg" compare "$copy" --json >"$compare_json" 2>/dev/null || echo '{}' >"$compare_json"; else echo '{}' >"$compare_json"; fi
+    python3 - "$id" "$m" "$end" "$fit_json" "$predict_json" "$predicted" "$work/predict.err" "$compare_json" >>"$rows" <<'PY'
+import json, sys
+run, model, end, fit_path, predict_path, predicted, err, compare_path = sys.argv[1:]
+fit = json.load(open(fit_path)) if open(fit_path).read().strip() else {}
+row = {"run": run, "model": model, "window_end": float(end)}
+row["converged"] = fit.get("converged")
+row["determined"] = fit.get("dynamics_determined")
+row["misfit"] = fit.get("misfit")
+if predicted == "1":
+    lines = [json.loads(l) for l in open(predict_path) if l.strip()]
+    band = next(l["band"] for l in lines if "band" in l)
+    row.update(band)
+    row["against"] = [l["against"] for l in lines if "against" in l]
+    # The comparison's event rows: the DEM's column and the model's (fitted field, then prediction).
+    table = json.load(open(compare_path))
+    row["events"] = {}
+    for r in table.get("rows", []):
+        key = next((k for k in ("band birth", "merging times", "coarsening arrest", "radial-core loss", "final band count")
+                    if r["quantity"].startswith(k)), None)
+        if key:
+            row["events"][key] = {"dem": r["cells"][0], "model": r["cells"][1]}
+else:
+    why = open(err).read().strip().splitlines()
+    row["refused"] = why[-1] if why else "no forecast"
+print(json.dumps(row))
+PY
+    rm -f "$copy"
+  done
+done
+
 if [ -n "$out" ]; then
   table >"$out"
   cp "$rows" "$out.jsonl"
