@@ -1,5 +1,5 @@
 # End-to-end tests of the drumseg program on tiny scenes (seconds each).
-foreach(name restart restart_spring kill_resume kill_stress threads backends bad_input contacts report continuum_solve fit_select export_state initial_wall reproduce paraview ensemble stop_settling)
+foreach(name restart restart_spring kill_resume kill_stress threads backends bad_input contacts report continuum_solve fit_select export_state initial_wall reproduce paraview ensemble stop_settling validate)
   add_test(NAME e2e_${name}
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/${name}.sh $<TARGET_FILE:drumseg> ${CMAKE_SOURCE_DIR})
   set_tests_properties(e2e_${name} PROPERTIES TIMEOUT 300)
