@@ -168,7 +168,7 @@ import json, sys
 ev = [e["rotations"] for e in json.load(sys.stdin)["events"] if e["type"] == "merging"]
 print(min(ev) if ev else "")')
     if [ -n "$first" ]; then
-      end=$(python3 -c "print(min($to, $first - $lead))")
+      end=$(python3 -c "print(f\"{min($to, $first - $lead):.6g}\")")
     fi
   fi
   for m in ${models//,/ }; do
