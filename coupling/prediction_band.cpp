@@ -112,6 +112,8 @@ PredictionBand prediction_band(const FitRecord& fit, const Observations& obs, co
 
   // The noise: each slice's solid volume (small-grain volumes) at the run's frames, its mean beyond.
   const bool counts = !obs.small.volume.empty() && obs.small.volume_ratio > 0;
+  if (counts && obs.small.volume.size() < (first + band.run_frames) * cells)
+    throw std::invalid_argument("prediction band: the observations hold fewer frames than the run");
   std::vector<double> mean_volume(cells, 0.0);
   if (counts) {
     std::vector<int> n(cells, 0);
