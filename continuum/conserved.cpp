@@ -4,17 +4,18 @@
 
 namespace drumseg::continuum {
 
-ConservedOperator::ConservedOperator(int stride, const Grid& grid, double xi, double wall_slope)
-    : stride_(stride), cells_(grid.cells), dz_(grid.dz()), xi2_(xi * xi), slope_(wall_slope) {}
+ConservedOperator::ConservedOperator(int stride, const Grid& grid, double xi, double wall_slope, int field, int coupled)
+    : stride_(stride), cells_(grid.cells), field_(field), coupled_(coupled), dz_(grid.dz()), xi2_(xi * xi),
+      slope_(wall_slope) {}
 
 std::vector<double> ConservedOperator::chemical_potential(const double* y, const ConservedTerms& t) const {
   const int n = cells_;
   std::vector<double> mu(n);
   const double c = xi2_ / (dz_ * dz_);
   for (int i = 0; i < n; ++i) {
-    const double u = y[stride_ * i];
-    const double left = i > 0 ? y[stride_ * (i - 1)] : u + slope_ * dz_;
-    const double right = i < n - 1 ? y[stride_ * (i + 1)] : u + slope_ * dz_;
+    const double u = y[stride_ * i + field_];
+    const double left = i > 0 ? y[stride_ * (i - 1) + field_] : u + slope_ * dz_;
+    const double right = i < n - 1 ? y[stride_ * (i + 1) + field_] : u + slope_ * dz_;
     mu[i] = t.g[i] - c * (right - 2 * u + left);
   }
   return mu;
@@ -25,42 +26,48 @@ void ConservedOperator::rate(const std::vector<double>& mu, const ConservedTerms
   for (int i = 0; i < cells_; ++i) {
     const double up = i < cells_ - 1 ? t.mobility[i] * (mu[i + 1] - mu[i]) : 0.0;
     const double down = i > 0 ? t.mobility[i - 1] * (mu[i] - mu[i - 1]) : 0.0;
-    ydot[stride_ * i] = (up - down) * inv;
+    ydot[stride_ * i + field_] = (up - down) * inv;
   }
+}
+
+// The curvature stencil; a wall cell's ghost follows it, so its diagonal is c, not 2c.
+double ConservedOperator::dmu(const ConservedTerms& t, int k, int j) const {
+  const double c = xi2_ / (dz_ * dz_);
+  if (j == k) return t.dg_du[k] + ((k == 0 || k == cells_ - 1) ? c : 2 * c);
+  return -c;
+}
+
+void ConservedOperator::potential_jacobian(int row, int i, const ConservedTerms& t, double factor,
+                                           JacobianSink& jac) const {
+  for (int j = i - 1; j <= i + 1; ++j)
+    if (j >= 0 && j < cells_) jac.add(row, stride_ * j + field_, factor * dmu(t, i, j));
+  if (!t.dg_dv.empty()) jac.add(row, stride_ * i + coupled_, factor * t.dg_dv[i]);
 }
 
 void ConservedOperator::jacobian(const std::vector<double>& mu, const ConservedTerms& t,
                                  JacobianSink& jac) const {
   const int n = cells_;
   const double inv = 1 / (dz_ * dz_);
-  const double c = xi2_ * inv;
-  const bool coupled = !t.dg_dv.empty();
   const bool variable = !t.dmob_left.empty();
-  // d mu_k / d u_j: the curvature stencil; a wall cell's ghost follows it, so its diagonal is c, not 2c.
-  auto dmu = [&](int k, int j) {
-    if (j == k) return t.dg_du[k] + ((k == 0 || k == n - 1) ? c : 2 * c);
-    return -c;
-  };
+  auto at = [&](int cell) { return stride_ * cell + field_; };
   for (int i = 0; i < n; ++i) {
     const double m_up = i < n - 1 ? t.mobility[i] : 0.0;
     const double m_down = i > 0 ? t.mobility[i - 1] : 0.0;
     for (int k = i - 1; k <= i + 1; ++k) {
       if (k < 0 || k >= n) continue;
       const double g_ik = (k == i ? -(m_up + m_down) : (k > i ? m_up : m_down)) * inv;
-      for (int j = k - 1; j <= k + 1; ++j)
-        if (j >= 0 && j < n) jac.add(stride_ * i, stride_ * j, g_ik * dmu(k, j));
-      if (coupled) jac.add(stride_ * i, stride_ * k + 1, g_ik * t.dg_dv[k]);
+      potential_jacobian(at(i), k, t, g_ik, jac);
     }
     if (!variable) continue;
     if (i < n - 1) {
       const double d = (mu[i + 1] - mu[i]) * inv;
-      jac.add(stride_ * i, stride_ * i, t.dmob_left[i] * d);
-      jac.add(stride_ * i, stride_ * (i + 1), t.dmob_right[i] * d);
+      jac.add(at(i), at(i), t.dmob_left[i] * d);
+      jac.add(at(i), at(i + 1), t.dmob_right[i] * d);
     }
     if (i > 0) {
       const double d = -(mu[i] - mu[i - 1]) * inv;
-      jac.add(stride_ * i, stride_ * (i - 1), t.dmob_left[i - 1] * d);
-      jac.add(stride_ * i, stride_ * i, t.dmob_right[i - 1] * d);
+      jac.add(at(i), at(i - 1), t.dmob_left[i - 1] * d);
+      jac.add(at(i), at(i), t.dmob_right[i - 1] * d);
     }
   }
 }

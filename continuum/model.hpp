@@ -20,7 +20,7 @@ struct Grid {
 
 // A model parameter: a plain key of the model file, and a name the fit reports.
 struct Parameter {
-  enum class Rule { any, positive, non_negative, flag };
+  enum class Rule { any, positive, non_negative, fraction, flag };  // fraction: 0 < value < 1
   std::string name;
   double value;
   Rule rule;

@@ -206,6 +206,7 @@ void read_parameters(const toml::table& root, ModelFile& f, Model& model, const 
     }
     if (q.rule == Parameter::Rule::positive) require(v > 0, rep, q.name, "> 0", v);
     if (q.rule == Parameter::Rule::non_negative) require(v >= 0, rep, q.name, ">= 0", v);
+    if (q.rule == Parameter::Rule::fraction) require(v > 0 && v < 1, rep, q.name, "> 0 and < 1", v);
     f.parameters.emplace_back(q.name, v);
   }
   for (const auto& [key, node] : root) {

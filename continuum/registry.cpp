@@ -15,6 +15,7 @@ const Entry kModels[] = {
     {"cahn_hilliard", make_cahn_hilliard},
     {"aranson_tsimring", make_aranson_tsimring},
     {"core_mediated", make_core_mediated},
+    {"radial_core", make_radial_core},
 };
 
 }  // namespace

@@ -13,6 +13,7 @@ namespace drumseg::continuum {
 std::unique_ptr<Model> make_cahn_hilliard(const Grid& grid);
 std::unique_ptr<Model> make_aranson_tsimring(const Grid& grid);
 std::unique_ptr<Model> make_core_mediated(const Grid& grid);
+std::unique_ptr<Model> make_radial_core(const Grid& grid);
 
 // Throws std::invalid_argument naming the known models for an unknown name.
 std::unique_ptr<Model> make_model(const std::string& name, const Grid& grid);

@@ -48,6 +48,7 @@ std::vector<Case> cases() {
       {"cahn_hilliard", {{"eta", 0.5}, {"degenerate_mobility", 1}}},
       {"aranson_tsimring", {{"eta", -0.4}, {"alpha", 3}, {"gamma", 0.05}, {"nu", 0.05}, {"theta0", 1.9}}},
       {"core_mediated", {{"eta", 0.3}, {"chi", 0.6}, {"core_lifetime", 30}}},
+      {"radial_core", {{"eta", 0.3}, {"core_range", 1}, {"core_diffusivity", 1}}},
   };
   std::vector<Case> out;
   for (const auto& [name, p] : models)

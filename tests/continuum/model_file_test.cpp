@@ -9,7 +9,7 @@ namespace drumseg::continuum {
 namespace {
 
 const char* const kExamples[] = {"cahn_hilliard", "aranson_tsimring_oscillating", "aranson_tsimring_stationary",
-                                 "core_mediated_arrest"};
+                                 "core_mediated_arrest", "radial_core_arrest"};
 
 TEST(ModelFile, CanonicalRecordReadsBackToTheSameKeys) {
   for (const char* name : kExamples) {
