@@ -110,6 +110,33 @@ TEST_P(CoreMediatedDispersion, GrowthRateMatchesTheory) {
 INSTANTIATE_TEST_SUITE_P(Modes, CoreMediatedDispersion,
                          ::testing::Values(CoreCase{0.0, 4}, CoreCase{0.8, 2}, CoreCase{0.8, 4}, CoreCase{0.8, 12}));
 
+// radial_core about a uniform shell u0 and its core in exchange equilibrium w0: with
+// H = [[3 u0^2 - 1 + xi^2 k^2, -r chi], [-chi, beta (1 + l_c^2 k^2)]] (d mu / d(u, w)) and the
+// transport and exchange K = [[D0 m0 k^2 + Gamma / (1 - f), -Gamma / (1 - f)], [-Gamma / f, D_c w0 k^2 + Gamma / f]],
+// A(k) = -K H (docs/models.md). Constant shell mobility (m0 = 1), so that the mobilities are the
+// theory's exactly; the core's D0 * floor is part of its mobility. Sampled 0.1 rotation apart, so
+// that at n = 20 the faster eigenvector (rate -90) is still resolved above atol.
+TEST(RadialCoreDispersion, GrowthRateMatchesTheory) {
+  const double chi = 0.8, beta = 2, range = 1.5, wr = 0.3, exchange = 0.5, dc = 3, f = 0.3, floor = 0.01, u0 = 0.1;
+  for (int mode : {2, 8, 20}) {
+    auto m = make("radial_core", kGrid, {{"chi", chi}, {"beta", beta}, {"core_range", range}, {"core_excess", wr},
+                                         {"exchange_rate", exchange}, {"core_diffusivity", dc}, {"core_fraction", f},
+                                         {"degenerate_mobility", 0}, {"mobility_floor", floor}});
+    const double k2 = std::pow(wavenumber(mode), 2), r = f / (1 - f);
+    const double w0 = (u0 * u0 * u0 - u0 + chi * u0 + beta * wr) / (beta + r * chi);
+    const double h[2][2] = {{3 * u0 * u0 - 1 + k2, -r * chi}, {-chi, beta * (1 + range * range * k2)}};
+    const double k[2][2] = {{k2 + exchange / (1 - f), -exchange / (1 - f)},
+                            {-exchange / f, (dc * w0 + floor) * k2 + exchange / f}};
+    double a[2][2];
+    for (int i = 0; i < 2; ++i)
+      for (int j = 0; j < 2; ++j) a[i][j] = -(k[i][0] * h[0][j] + k[i][1] * h[1][j]);
+    const std::complex<double> theory = leading_eigenvalue(a[0][0], a[0][1], a[1][0], a[1][1]);
+    const std::complex<double> measured = measured_rate(*m, mode_state(*m, u0, mode, kAmplitude), mode, 0.1);
+    EXPECT_NEAR(measured.real(), theory.real(), kTolerance * std::abs(theory.real())) << "mode " << mode;
+    EXPECT_NEAR(measured.imag(), 0.0, 1e-9) << "mode " << mode;
+  }
+}
+
 }  // namespace
 
 }  // namespace drumseg::continuum::test
