@@ -22,9 +22,9 @@ namespace drumseg::continuum::test {
 namespace {
 
 // The example's drum (examples/continuum/radial_core_arrest.toml): 128 xi, 256 cells, small-grain
-// end bands; frames every 20 rotations to 16000.
+// end bands; frames every 20 rotations to 20000.
 const Grid kGrid{256, 128.0};
-constexpr double kEnd = 16000, kFrame = 20;
+constexpr double kEnd = 20000, kFrame = 20;
 const std::map<std::string, double> kCore = {{"eta", 0.5}, {"phi_amp", 0.45}};
 
 struct Solved {
@@ -33,14 +33,14 @@ struct Solved {
 };
 
 // The model's fields as a run file holds them, from a random start (noise 0.05 about `mean`).
-Solved solve_run(Model& m, std::int64_t seed, double mean = 0.0, double end = kEnd) {
+Solved solve_run(Model& m, std::int64_t seed, double mean = 0.0) {
   ModelFile file;
   file.grid = m.grid();
   file.initial.mean = mean;
   file.initial.noise = 0.05;
   file.initial.seed = seed;
   std::vector<double> times;
-  for (double t = kFrame; t <= end * (1 + 1e-12); t += kFrame) times.push_back(t);
+  for (double t = kFrame; t <= kEnd * (1 + 1e-12); t += kFrame) times.push_back(t);
   Solved r;
   fields::SpaceTimeField shape;
   for (int i = 0; i < kGrid.cells; ++i) shape.z.push_back(kGrid.centre(i));
@@ -87,10 +87,19 @@ Analysis analyse(const fields::RunFields& f) {
 
 int final_count(const Analysis& a) { return a.coarsening.count.back(); }
 
+// The example's model from seed `seed`, solved once for the tests that read it.
+const Solved& with_core(int seed) {
+  static std::map<int, Solved> runs;
+  if (!runs.count(seed)) {
+    auto m = make("radial_core", kGrid, kCore);
+    runs.emplace(seed, solve_run(*m, seed));
+  }
+  return runs.at(seed);
+}
+
 TEST(RadialCore, CoarseningStopsWithinAMergingTimeOfTheCoresLoss) {
   for (int seed = 1; seed <= 3; ++seed) {
-    auto m = make("radial_core", kGrid, kCore);
-    const Solved run = solve_run(*m, seed);
+    const Solved& run = with_core(seed);
     const Analysis a = analyse(run.fields);
     ASSERT_TRUE(a.core && a.core->any_core) << "seed " << seed;
     const double loss = a.core->loss_rotations;
@@ -136,11 +145,10 @@ TEST(RadialCore, WithoutTheExchangeNoCoarseningGoesThroughTheCore) {
   // core's coupling still shifts the pattern the bands are born with.
   for (int seed = 1; seed <= 2; ++seed) {
     auto off = make("radial_core", kGrid, {{"eta", 0.5}, {"phi_amp", 0.45}, {"exchange_rate", 0}});
-    auto on = make("radial_core", kGrid, kCore);
     auto ch = make("cahn_hilliard", kGrid, {{"eta", 0.5}, {"phi_amp", 0.45}, {"degenerate_mobility", 1}});
     const int n_off = final_count(analyse(solve_run(*off, seed).fields));
     const int n_ch = final_count(analyse(solve_run(*ch, seed).fields));
-    const int n_on = final_count(analyse(solve_run(*on, seed).fields));
+    const int n_on = final_count(analyse(with_core(seed).fields));
     std::cout << "seed " << seed << " at " << kEnd << ": " << n_off << " bands without the exchange, " << n_ch
               << " in Cahn-Hilliard, " << n_on << " with the exchange\n";
     EXPECT_GE(n_off, n_ch - 2) << "seed " << seed;
@@ -169,7 +177,7 @@ TEST(RadialCore, AMixedShellKeepsItsCore) {
               << " (theory " << 0.5 + 0.45 * w0 << ")\n";
     EXPECT_LT(contrast, 1e-3) << "the shell did not stay mixed";
     EXPECT_GT(lowest, run.fields.mixed_small_fraction);
-    // After 16000 rotations the core sits at its equilibrium: the start's noise (+-0.05, variance
+    // After 20000 rotations the core sits at its equilibrium: the start's noise (+-0.05, variance
     // 8e-4) shifts the uniform end state by at most ~ |w0''| var(u) / 2 = 7e-4 in w, 3e-4 in
     // core_small; 1e-3 leaves a margin for that and no room for a decay.
     EXPECT_NEAR(core.at(last, 0), 0.5 + 0.45 * w0, 1e-3);
