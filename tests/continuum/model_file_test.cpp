@@ -34,6 +34,8 @@ TEST(ModelFile, BadInputNamesTheKeyOnOneLine) {
   };
   EXPECT_EQ(message(base + "[solver]\nrtol = -1\n"), "m.toml: solver.rtol: must be > 0 (got -1.0)");
   EXPECT_EQ(message(base, {"xi=0"}), "--set xi: xi: must be > 0 (got 0.0)");
+  EXPECT_EQ(message("model = \"radial_core\"\n[grid]\ncells = 16\n", {"core_fraction=1"}),
+            "--set core_fraction: core_fraction: must be > 0 and < 1 (got 1.0)");
   EXPECT_EQ(message("chi = 1\n" + base), "m.toml: chi: unknown key (not a parameter of cahn_hilliard)");
   EXPECT_EQ(message(base + "[grid2]\n"), "m.toml: grid2: unknown section");
   EXPECT_EQ(message("degenerate_mobility = 1\n" + base), "m.toml: degenerate_mobility: expected true or false");
