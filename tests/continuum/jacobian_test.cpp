@@ -66,8 +66,8 @@ INSTANTIATE_TEST_SUITE_P(
                       JacCase{"aranson_tsimring", {{"eta", 0.2}, {"alpha", 3}, {"gamma", 0.3}, {"nu", 0.4}, {"theta0", 1.5}}},
                       JacCase{"core_mediated", {{"eta", 0.5}, {"chi", 0.6}, {"core_range", 2}, {"core_lifetime", 10}}},
                       JacCase{"core_mediated", {{"degenerate_mobility", 1}, {"chi", 0.6}, {"core_lifetime", 10}}},
-                      JacCase{"radial_core", {{"eta", 0.4}, {"chi", 0.8}, {"core_range", 1.5}, {"core_fraction", 0.4}}},
-                      JacCase{"radial_core", {{"degenerate_mobility", 0}, {"beta", 3}, {"exchange_rate", 2.5}, {"core_excess", -0.1}}}));
+                      JacCase{"radial_core", {{"eta", 0.4}, {"chi", 0.8}, {"core_range", 1.5}, {"core_fraction", 0.4}, {"core_diffusivity", 2}}},
+                      JacCase{"radial_core", {{"degenerate_mobility", 0}, {"beta", 3}, {"exchange_rate", 2.5}, {"core_excess", -0.1}, {"core_diffusivity", 2}}}));
 
 }  // namespace
 
