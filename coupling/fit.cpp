@@ -39,6 +39,10 @@ std::vector<FittedParameter> fitted_parameters(const Model& m, const Observation
   } else if (m.name() == "core_mediated") {
     names.insert(names.end(), {"chi", "core_range", "exchange_rate"});
     if (obs.core) names.push_back("core_lifetime");
+  } else if (m.name() == "radial_core") {
+    names.insert(names.end(), {"chi", "core_range", "exchange_rate", "core_diffusivity"});
+    // The core's own excess is seen only where the core is measured.
+    if (obs.core) names.push_back("core_excess");
   }
   const bool plateau = options.plateau == Plateau::fitted || (options.plateau == Plateau::automatic && !obs.small.sigma.empty());
   if (plateau) names.push_back("phi_amp");
@@ -52,7 +56,8 @@ std::vector<FittedParameter> fitted_parameters(const Model& m, const Observation
     // log chi at chi = 0, which holds the minimisation in the uncoupled model. Its core's lag ~1 /
     // exchange_rate vanishes smoothly in the fast limit, where the cost is flat in log rate.
     const bool positive = q.rule == Parameter::Rule::positive || q.rule == Parameter::Rule::non_negative;
-    out.push_back({n, n == "chi" ? S::square : n == "exchange_rate" ? S::reciprocal : positive ? S::log : S::linear});
+    const bool squared = n == "chi" && m.name() == "core_mediated";
+    out.push_back({n, squared ? S::square : n == "exchange_rate" ? S::reciprocal : positive ? S::log : S::linear});
   }
   return out;
 }
@@ -88,6 +93,11 @@ void default_start(Model& m, const Observations& obs, const Window& w) {
     m.set_parameter("core_range", obs.length / 8);
     m.set_parameter("exchange_rate", 10 / span);
     m.set_parameter("core_lifetime", 10 * std::max(w.holdout_to, span));
+  } else if (m.name() == "radial_core") {
+    // The core conducts 20 times the shell's D0 (the model's default ratio) over a drum's eighth.
+    m.set_parameter("core_range", obs.length / 8);
+    m.set_parameter("exchange_rate", 10 / span);
+    m.set_parameter("core_diffusivity", 20 * 4 * xi * xi / span);
   }
 }
 
