@@ -47,6 +47,7 @@ struct AtCase {
   double c0, gamma;
   int mode;
   bool oscillating;
+  double angle_flux = 0;
 };
 
 class AransonTsimringDispersion : public ::testing::TestWithParam<AtCase> {};
@@ -57,10 +58,11 @@ TEST_P(AransonTsimringDispersion, GrowthRateAndFrequencyMatchTheory) {
   // theta0 so that the quench theta_bar - theta_c of the mixture is tau.
   const double theta0 = theta_c + tau - alpha * c.c0;
   auto m = make("aranson_tsimring", kGrid, {{"D0", d0}, {"xi", xi}, {"alpha", alpha}, {"gamma", c.gamma}, {"nu", nu},
-                                            {"theta_c", theta_c}, {"theta0", theta0}});
+                                            {"theta_c", theta_c}, {"theta0", theta0}, {"angle_flux", c.angle_flux}});
   const double k2 = std::pow(wavenumber(c.mode), 2);
-  const std::complex<double> theory = leading_eigenvalue(d0 * k2 * (tau - 3 * c.c0 * c.c0 - xi * xi * k2),
-                                                         d0 * c.c0 * k2, c.gamma * alpha, -(c.gamma + nu * k2));
+  const double coupling = (d0 * c.c0 - c.angle_flux * (1 - c.c0 * c.c0)) * k2;
+  const std::complex<double> theory = leading_eigenvalue(d0 * k2 * (tau - 3 * c.c0 * c.c0 - xi * xi * k2), coupling,
+                                                         c.gamma * alpha, -(c.gamma + nu * k2));
   ASSERT_EQ(std::abs(theory.imag()) > 0, c.oscillating) << "the case is not in the regime it claims";
   // Sample well inside half a period so that the propagator's eigenvalue has an unambiguous phase.
   const double dt = c.oscillating ? 1.0 / std::abs(theory.imag()) : 1.0;
@@ -71,10 +73,14 @@ TEST_P(AransonTsimringDispersion, GrowthRateAndFrequencyMatchTheory) {
 
 // Hopf: asymmetric mixture with alpha c0 < 0 and slow angle relaxation (growing oscillation at
 // n = 6, decaying real modes at n = 12); stationary: alpha c0 > 0, faster relaxation (growing at
-// n = 5, decaying at n = 16).
+// n = 5, decaying at n = 16). With the angle flux (kappa alpha = 1.5 > 0): Hopf at equal volumes
+// (c0 = 0, growing at n = 6, decaying oscillation at n = 10) and off them (c0 = 0.3, n = 10, decaying),
+// where the mobility 1 - c0^2 enters.
 INSTANTIATE_TEST_SUITE_P(Regimes, AransonTsimringDispersion,
                          ::testing::Values(AtCase{-0.3, 0.05, 6, true}, AtCase{-0.3, 0.05, 12, false},
-                                           AtCase{0.2, 0.5, 5, false}, AtCase{0.2, 0.5, 16, false}));
+                                           AtCase{0.2, 0.5, 5, false}, AtCase{0.2, 0.5, 16, false},
+                                           AtCase{0.0, 0.05, 6, true, 0.5}, AtCase{0.0, 0.05, 10, true, 0.5},
+                                           AtCase{0.3, 0.05, 10, true, 0.5}));
 
 TEST(AransonTsimringDispersion, HopfModeGrowsWhileOscillating) {
   // The regime check itself: at n = 6 the theory gives a growing oscillation (sigma > 0, Omega > 0).

@@ -64,6 +64,8 @@ INSTANTIATE_TEST_SUITE_P(
     ::testing::Values(JacCase{"cahn_hilliard", {{"eta", 0.4}, {"D0", 0.8}, {"xi", 0.7}}},
                       JacCase{"cahn_hilliard", {{"eta", -0.3}, {"degenerate_mobility", 1}, {"mobility_floor", 0.05}}},
                       JacCase{"aranson_tsimring", {{"eta", 0.2}, {"alpha", 3}, {"gamma", 0.3}, {"nu", 0.4}, {"theta0", 1.5}}},
+                      JacCase{"aranson_tsimring", {{"eta", 0.2}, {"alpha", -0.4}, {"gamma", 0.3}, {"theta0", 1.5},
+                                                   {"angle_flux", -0.7}}},
                       JacCase{"core_mediated", {{"eta", 0.5}, {"chi", 0.6}, {"core_range", 2}, {"core_lifetime", 10}}},
                       JacCase{"core_mediated", {{"degenerate_mobility", 1}, {"chi", 0.6}, {"core_lifetime", 10}}}));
 
