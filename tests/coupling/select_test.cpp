@@ -21,9 +21,9 @@ TEST(Select, CahnHilliardDataSelectCahnHilliard) {
   EXPECT_EQ(s.chosen, "cahn_hilliard") << s.reason;
 }
 
-// The oscillating case of examples/continuum/aranson_tsimring_oscillating.toml (c0 = -0.3,
-// alpha = 3, gamma = nu = 0.05, angle_unit = 0.05) on a small grid: standing waves with a period
-// of ~80 rotations, over two periods.
+// The asymmetric-mixture Hopf case of docs/models.md (c0 = -0.3, alpha = 3, gamma = nu = 0.05,
+// angle_unit = 0.05, no angle flux) on a small grid: standing waves with a period of ~80 rotations,
+// over two periods.
 TEST(Select, OscillatingAransonTsimringDataSelectAransonTsimring) {
   testing::Truth t;
   t.model = "aranson_tsimring";
