@@ -20,6 +20,8 @@ add_library(drumseg_fields
   slice_noise.cpp
   noise_floor.cpp
   oscillation_power.cpp
+  counting_noise.cpp
+  limit_cycle.cpp
 )
 target_include_directories(drumseg_fields PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(drumseg_fields PUBLIC HDF5::HDF5 PkgConfig::FFTW3)
