@@ -27,3 +27,8 @@ target_link_libraries(fit_speed PRIVATE drumseg_coupling)
 # The AIC margin of `select` by parametric bootstrap (bench/results/README.md says how to run it).
 add_executable(selection_margin selection_margin.cpp)
 target_link_libraries(selection_margin PRIVATE drumseg_coupling)
+
+# The oscillating example's period at saturation against the friction-contrast coupling (bench/results/README.md says how to run it).
+add_executable(oscillation_period oscillation_period.cpp ${CMAKE_SOURCE_DIR}/apps/figures.cpp)
+target_link_libraries(oscillation_period PRIVATE drumseg_continuum PkgConfig::PLPLOT)
+target_compile_definitions(oscillation_period PRIVATE DRUMSEG_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
