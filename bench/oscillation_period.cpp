@@ -7,8 +7,7 @@
 // oscillating). Writes DIR/oscillation_period.csv and DIR/oscillation_period.png.
 // Usage: oscillation_period DIR [ROTATIONS (default 160)]
 #include "apps/figures.hpp"
-#include "continuum/integrate.hpp"
-#include "continuum/model_file.hpp"
+#include "continuum/solve.hpp"
 #include "fields/counting_noise.hpp"
 #include "fields/limit_cycle.hpp"
 #include "fields/oscillation.hpp"
@@ -65,17 +64,7 @@ std::string number(double v) {
 Row measure(double kappa, double rotations, const fields::CountingNoise& noise) {
   const continuum::ModelFile f =
       continuum::read_model_file(kExample, {"angle_flux=" + number(kappa), "solver.rotations=" + number(rotations)});
-  auto m = f.make_model();
-  const continuum::Trajectory tr = continuum::solve(*m, continuum::initial_state(f, *m), 0.0, f.output_times(), f.solver);
-  fields::SpaceTimeField c;
-  c.length = f.grid.length;
-  for (int i = 0; i < f.grid.cells; ++i) c.z.push_back(f.grid.centre(i));
-  std::vector<double> row(f.grid.cells);
-  for (std::size_t k = 0; k < tr.times.size(); ++k) {
-    m->output_field(0, tr.times[k], tr.y[k].data(), row.data());
-    c.rotations.push_back(tr.times[k]);
-    c.values.insert(c.values.end(), row.begin(), row.end());
-  }
+  const fields::SpaceTimeField c = continuum::solve_small_fraction(f);
   Row r{kappa, kappa * parameter(f, "alpha") / parameter(f, "D0"), 0, 0, 0, 1, 0, linear_period(f)};
   // Pooled over 20 rotations, longer than the periods charted (docs/models.md).
   r.saturated_from = fields::saturation_start(c, 20);

@@ -1,6 +1,7 @@
 #include "continuum/solve.hpp"
 
 #include "continuum/bands.hpp"
+#include "continuum/integrate.hpp"
 #include "fields/h5.hpp"
 #include "fields/metrics.hpp"
 
@@ -151,6 +152,21 @@ SolveSummary solve_model_file(const SolveOptions& opt, std::ostream& progress) {
   out.close();
   std::filesystem::rename(tmp, opt.output);
   return sum;
+}
+
+fields::SpaceTimeField solve_small_fraction(const ModelFile& file) {
+  auto m = file.make_model();
+  const Trajectory tr = solve(*m, initial_state(file, *m), 0.0, file.output_times(), file.solver);
+  fields::SpaceTimeField c;
+  c.length = file.grid.length;
+  for (int i = 0; i < file.grid.cells; ++i) c.z.push_back(file.grid.centre(i));
+  std::vector<double> row(file.grid.cells);
+  for (std::size_t k = 0; k < tr.times.size(); ++k) {
+    m->output_field(0, tr.times[k], tr.y[k].data(), row.data());
+    c.rotations.push_back(tr.times[k]);
+    c.values.insert(c.values.end(), row.begin(), row.end());
+  }
+  return c;
 }
 
 }  // namespace drumseg::continuum

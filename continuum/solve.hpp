@@ -5,6 +5,7 @@
 #pragma once
 
 #include "continuum/model_file.hpp"
+#include "fields/space_time.hpp"
 
 #include <ostream>
 #include <string>
@@ -33,6 +34,10 @@ struct SolveSummary {
 };
 
 SolveSummary solve_model_file(const SolveOptions& options, std::ostream& progress);
+
+// The file's c_small on its frames (the initial state first), integrated in memory: for the tests
+// and benches that analyse a model's field without a run file.
+fields::SpaceTimeField solve_small_fraction(const ModelFile& file);
 
 // Fraction of phi_amp by which c_small must depart from its mean before bands are counted.
 inline constexpr double kBandContrast = 0.1;

@@ -3,8 +3,7 @@
 // over the frames where the bands have reached 90 % of their final amplitude. The friction-driven
 // angle flux makes the saturated bands oscillate at equal volumes; without it (angle_flux = 0), and
 // in the stationary example, nothing is flagged.
-#include "continuum/model_file.hpp"
-#include "continuum/integrate.hpp"
+#include "continuum/solve.hpp"
 #include "fields/counting_noise.hpp"
 #include "fields/h5.hpp"
 #include "fields/limit_cycle.hpp"
@@ -21,22 +20,9 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 
-// The model's c_small on its output frames (the first frame is the initial state).
 fields::SpaceTimeField model_field(const std::string& file_name, const std::vector<std::string>& overrides) {
-  const ModelFile f =
-      read_model_file(std::string(DRUMSEG_SOURCE_DIR) + "/examples/continuum/" + file_name, overrides);
-  auto m = f.make_model();
-  const Trajectory tr = solve(*m, initial_state(f, *m), 0.0, f.output_times(), f.solver);
-  fields::SpaceTimeField c;
-  c.length = f.grid.length;
-  for (int i = 0; i < f.grid.cells; ++i) c.z.push_back(f.grid.centre(i));
-  std::vector<double> row(f.grid.cells);
-  for (std::size_t k = 0; k < tr.times.size(); ++k) {
-    m->output_field(0, tr.times[k], tr.y[k].data(), row.data());
-    c.rotations.push_back(tr.times[k]);
-    c.values.insert(c.values.end(), row.begin(), row.end());
-  }
-  return c;
+  return solve_small_fraction(
+      read_model_file(std::string(DRUMSEG_SOURCE_DIR) + "/examples/continuum/" + file_name, overrides));
 }
 
 struct Verdict {
