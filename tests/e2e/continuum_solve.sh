@@ -17,6 +17,13 @@ for name in cahn_hilliard aranson_tsimring_oscillating aranson_tsimring_stationa
   passed=$((passed + 1))
 done
 h5ls "$work/aranson_tsimring_oscillating.h5/fields/angle" >/dev/null || fail "aranson_tsimring: /fields/angle missing"
+# The oscillating example in full (0.3 s) through the CLI: `spectrum` flags its saturated frames (from
+# rotation 27, tests/continuum/saturated_oscillation_test.cpp), and not with the angle flux off.
+osc=$ex/aranson_tsimring_oscillating.toml
+"$drumseg" solve "$osc" -o "$work/osc_full.h5" 2>/dev/null
+"$drumseg" spectrum "$work/osc_full.h5" --from 27 --json | grep -qF '"oscillating": true' || fail "the oscillating example is not flagged"
+"$drumseg" solve "$osc" -o "$work/osc_off.h5" --set angle_flux=0 2>/dev/null
+"$drumseg" spectrum "$work/osc_off.h5" --from 27 --json | grep -qF '"oscillating": false' || fail "angle_flux = 0 is flagged"
 h5ls "$work/core_mediated_arrest.h5/fields/core_small" >/dev/null || fail "core_mediated: /fields/core_small missing"
 h5dump -a /scene/chi "$work/core_mediated_arrest.h5" | grep -q "0.7" || fail "core_mediated: /scene chi attribute"
 passed=$((passed + 1))
