@@ -18,17 +18,8 @@ namespace {
 constexpr double kUntil = 600;  // rotations of the rest
 
 TEST(Predict, FromAFitToTheFirstPartPredictsTheRestsBandCount) {
-  testing::Truth t = testing::cahn_hilliard_truth(24);
-  // Five bands of unequal widths from a smooth start: the narrowest (about 2.5 xi) is squeezed
-  // out by its neighbours long after the data end.
-  t.profile.resize(t.cells);
-  const double edges[] = {5.5, 8.0, 14.0, 19.0};
-  for (int i = 0; i < t.cells; ++i) {
-    const double x = (i + 0.5) * t.length / t.cells;
-    int side = 0;
-    for (double e : edges) side += x > e;
-    t.profile[i] = side % 2 ? -0.4 : 0.4;
-  }
+  // The narrowest of five bands is squeezed out by its neighbours long after the data end.
+  testing::Truth t = testing::five_band_truth();
   const Observations obs = testing::synthetic(t, 1);
   FitOptions o;
   o.model = t.model;

@@ -63,15 +63,7 @@ struct Calibration {
 // The five-band Cahn-Hilliard truth of predict_fit_test over 300 rotations with counting noise, its
 // first 14 rotations fitted, and the observations as a DEM run's slice counts.
 Calibration calibration() {
-  testing::Truth t = testing::cahn_hilliard_truth(24);
-  t.profile.resize(t.cells);
-  const double edges[] = {5.5, 8.0, 14.0, 19.0};
-  for (int i = 0; i < t.cells; ++i) {
-    const double x = (i + 0.5) * t.length / t.cells;
-    int side = 0;
-    for (double e : edges) side += x > e;
-    t.profile[i] = side % 2 ? -0.4 : 0.4;
-  }
+  testing::Truth t = testing::five_band_truth();
   t.until = 300;
   t.interval = 1;
   t.slice_volume = testing::kRunBSliceVolume;

@@ -58,6 +58,21 @@ inline Truth cahn_hilliard_truth(int cells = 12) {
   return t;
 }
 
+// Five Cahn-Hilliard bands of unequal widths on 24 cells from a smooth start: the narrowest (about
+// 2.5 xi) is squeezed out by its neighbours long after 14 rotations.
+inline Truth five_band_truth() {
+  Truth t = cahn_hilliard_truth(24);
+  t.profile.resize(t.cells);
+  const double edges[] = {5.5, 8.0, 14.0, 19.0};
+  for (int i = 0; i < t.cells; ++i) {
+    const double x = (i + 0.5) * t.length / t.cells;
+    int side = 0;
+    for (double e : edges) side += x > e;
+    t.profile[i] = side % 2 ? -0.4 : 0.4;
+  }
+  return t;
+}
+
 inline std::vector<double> default_profile(int cells, double mean) {
   std::vector<double> u(cells);
   for (int i = 0; i < cells; ++i) {
