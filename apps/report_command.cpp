@@ -61,6 +61,12 @@ std::string coupling_sections(const fields::h5::File& run, const fields::RunAnal
     p.arrested = run.attr_int(g, "arrested") != 0;
     p.arrest_rotations = run.attr_double(g, "arrest_rotations");
     p.forecast = !run.has_attr(g, "forecast") || run.attr_int(g, "forecast") != 0;
+    if (run.exists(g + "/band")) {
+      p.band_rotations = run.read<double>(g + "/band/rotations");
+      p.band_low = run.read<double>(g + "/band/count_low");
+      p.band_high = run.read<double>(g + "/band/count_high");
+      p.band_level = run.attr_double(g + "/band", "level");
+    }
     predictions.push_back(std::move(p));
   }
   Figure prediction_figure{"prediction.png", "Predicted band count N(t) and coarsening law", !predictions.empty(), ""};

@@ -333,6 +333,7 @@ void plot_prediction(const fields::RunAnalysis& a, const std::vector<PredictedCo
     t1 = std::max(t1, std::log10(p.rotations.back()));
     if (dem_t.empty()) t0 = std::log10(p.rotations.front());
     for (double n : p.count) top = std::max(top, n);
+    for (double n : p.band_high) top = std::max(top, n);
   }
   top += 1;
   // Legend lines first: the frame leaves room above it for one line each.
@@ -345,6 +346,9 @@ void plot_prediction(const fields::RunAnalysis& a, const std::vector<PredictedCo
     legend.push_back({name + ": " + (p.arrested ? "arrest at " + fixed(p.arrest_rotations, 0) + " rot (vertical line)"
                                                    : std::string("no arrest by the end")),
                       colour});
+    if (!p.band_rotations.empty())
+      legend.push_back({name + ": dotted, the " + fixed(100 * p.band_level, 0) + " % band of N (draws with the counting noise)",
+                        colour});
   }
   auto pls = page(png, 900, 720);
   pls->vpor(0.1, 0.95, 0.1, 0.88 - 0.035 * static_cast<double>(legend.size()));
@@ -364,6 +368,14 @@ void plot_prediction(const fields::RunAnalysis& a, const std::vector<PredictedCo
     plot_series(*pls, std::vector<double>(lt.begin() + 1, lt.end()), std::vector<double>(law.begin() + 1, law.end()), colour);
     pls->lsty(1);
     if (p.arrested) vertical_line(*pls, std::log10(p.arrest_rotations), 0, top, colour, 3);
+    std::vector<double> bt, lo, hi;
+    for (std::size_t j = 0; j < p.band_rotations.size(); ++j)
+      if (p.band_rotations[j] > 0)
+        bt.push_back(std::log10(p.band_rotations[j])), lo.push_back(p.band_low[j]), hi.push_back(p.band_high[j]);
+    pls->lsty(3);
+    plot_series(*pls, bt, lo, colour);
+    plot_series(*pls, bt, hi, colour);
+    pls->lsty(1);
   }
   top_legend(*pls, legend, 1.0);  // clear of the frame: model names have descenders
 }

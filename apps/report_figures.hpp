@@ -32,6 +32,9 @@ struct PredictedCount {
   double arrest_rotations = 0;
   bool arrested = false;
   bool forecast = true;  // false: integrated from a fit that did not determine its dynamics (--force)
+  // The prediction band of N (predict --draws), from the fit's start; empty when none was drawn.
+  std::vector<double> band_rotations, band_low, band_high;
+  double band_level = 0;
 };
 void plot_prediction(const fields::RunAnalysis& a, const std::vector<PredictedCount>& predictions, const std::string& png);
 
