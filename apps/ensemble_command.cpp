@@ -114,7 +114,7 @@ void spacetime(const std::vector<Group>& groups, const std::string& png) {
   std::size_t columns = 1;
   for (const Group& g : groups) columns = std::max(columns, g.members.size());
   const std::size_t rows = groups.size();
-  auto pls = page(png, static_cast<int>(std::max<std::size_t>(3, columns) * 300), static_cast<int>(380 * rows + 60));
+  auto pls = page(png, static_cast<int>(std::max<std::size_t>(3, columns) * 360), static_cast<int>(480 * rows + 60));
   grey_map(*pls);
   for (std::size_t r = 0; r < rows; ++r)
     for (std::size_t c = 0; c < groups[r].members.size(); ++c) {
@@ -126,11 +126,12 @@ void spacetime(const std::vector<Group>& groups, const std::string& png) {
       for (std::size_t i = 0; i < v.size(); ++i) v[i] = mean > 0 ? f.values[i] / mean : 0;
       const double w = 1.0 / static_cast<double>(columns), h = 0.94 / static_cast<double>(rows);
       const double x = static_cast<double>(c) * w, y = 0.94 - static_cast<double>(r + 1) * h;
-      pls->vpor(x + 0.3 * w, x + w - 0.08 * w, y + 0.18 * h, y + h - 0.12 * h);
+      pls->vpor(x + 0.3 * w, x + w - 0.08 * w, y + 0.24 * h, y + h - 0.12 * h);
       pls->wind(0, f.length * cm, f.rotations.front(), f.rotations.back());
       draw_image(*pls, f, v, 0, 2);
       pls->col0(ink);
-      pls->box("bcnst", 0, 0, "bcnstv", 0, 0);
+      // Ticks at half the drum's length: the panels are narrow, and finer labels run into each other.
+      pls->box("bcnst", f.length * cm / 2, 0, "bcnstv", 0, 0);
       pls->mtex("t", 1.0, 0.5, 0.5, m.name.name.c_str());
       pls->mtex("b", 2.6, 0.5, 0.5, "z [cm]");
       if (c == 0) pls->mtex("l", 3.7, 0.5, 0.5, "t [rotations]");
