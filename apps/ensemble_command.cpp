@@ -89,7 +89,8 @@ void seed_key(plstream& pls, const Group& g) {
   // One line of coloured seed names: PLplot has no inline colour change, so each is placed in turn.
   pls.col0(ink);
   pls.mtex("t", 0.6, 0.0, 0.0, g.name.c_str());
-  double at = 0.18;
+  // The seeds start after the group's name, at about 0.028 of the panel's width a character.
+  double at = std::max(0.18, 0.028 * (static_cast<double>(g.name.size()) + 1.5));
   for (const Member* m : g.members) {
     if (m->name.seed.empty()) continue;
     pls.col0(seed_colour(g, m));
