@@ -122,7 +122,7 @@ void add_predict(CLI::App& app) {
       ->capture_default_str();
   cmd->add_flag("--force", opt->force,
                 "Integrate a fit whose dynamics are not determined (or that did not converge), labelled not a forecast");
-  cmd->add_option("--draws", opt->draws,
+  cmd->add_option("--draws", opt->band.draws,
                  "Prediction band: draws of the fit's parameters and start state, each with the run's counting noise (0: none)")
       ->check(CLI::Range(0, 100000))
       ->capture_default_str();

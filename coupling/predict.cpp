@@ -207,8 +207,8 @@ fields::RunFields read_prediction_fields(const h5::File& run, const std::string&
 }
 
 Prediction predict_run(const PredictRunOptions& o, const PredictProgress& progress) {
-  if (o.draws == 1) throw std::invalid_argument("--draws 1: a band needs at least 2 draws (0: none)");
-  if (!o.against.empty() && o.draws == 0) throw std::invalid_argument("--against needs a band (--draws N)");
+  if (o.band.draws == 1) throw std::invalid_argument("--draws 1: a band needs at least 2 draws (0: none)");
+  if (!o.against.empty() && o.band.draws == 0) throw std::invalid_argument("--against needs a band (--draws N)");
   h5::File run = h5::File::open(o.run, h5::File::Mode::read_write);
   const auto rotations = run.read<double>("/fields/rotations");
   if (rotations.size() < 2) throw std::invalid_argument(o.run + ": fewer than 2 frames in /fields");
@@ -217,7 +217,7 @@ Prediction predict_run(const PredictRunOptions& o, const PredictProgress& progre
     throw std::invalid_argument("--until " + std::to_string(o.until) + " is not after the data's end at rotation " +
                                 std::to_string(data_end));
   const FitRecord fit = read_fit(run, o.model);
-  if (o.draws > 0) require_band_record(fit);
+  if (o.band.draws > 0) require_band_record(fit);
   const std::string why = fit.undetermined_reason();
   if (!why.empty() && !o.force)
     throw PredictionRefused("no forecast from /fits/" + o.model + ": " + why + " (--force integrates it anyway, labelled not a forecast)");
@@ -236,13 +236,11 @@ Prediction predict_run(const PredictRunOptions& o, const PredictProgress& progre
   if (run.has_attr("/scene", "drum.rotation_rate")) spr = 1 / run.attr_double("/scene", "drum.rotation_rate");
   else if (run.exists("/fields/t")) spr = run.read<double>("/fields/t").back() / data_end;
   write_prediction(run, p, spr);
-  if (o.draws > 0) {
-    BandSettings b = o.band;
-    b.draws = o.draws;
+  if (o.band.draws > 0) {
     std::vector<double> beyond;
     for (std::size_t j = 0; j < p.fields.small.n_t(); ++j)
       if (p.fields.small.rotations[j] > data_end) beyond.push_back(p.fields.small.rotations[j]);
-    p.band = prediction_band(fit, read_observations(run), data, beyond, b);
+    p.band = prediction_band(fit, read_observations(run), data, beyond, o.band);
     p.coverage = band_coverage(*p.band, data);
     write_band(run, o.model, *p.band, *p.coverage);
     for (const std::string& other : o.against) {

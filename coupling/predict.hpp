@@ -84,8 +84,8 @@ struct PredictRunOptions {
   double until = 10000;  // rotations
   int uniform_frames = 256, geometric_frames = 256;
   bool force = false;  // integrate a fit whose dynamics are not determined (labelled: not a forecast)
-  int draws = 0;       // > 0: a prediction band from that many draws of the fit's uncertainty
-  BandSettings band;   // its level and seed (band.draws is set from draws)
+  // band.draws > 0: a prediction band from that many draws of the fit's uncertainty (0: none).
+  BandSettings band{.draws = 0};
   std::vector<std::string> against;  // other runs of the scene (other seeds) checked against the band
 };
 

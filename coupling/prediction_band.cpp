@@ -5,9 +5,9 @@
 #include "coupling/compare.hpp"
 #include "coupling/fit.hpp"
 #include "fields/band_history.hpp"
+#include "fields/counting_noise.hpp"
 #include "fields/noise_floor.hpp"
 #include "fields/segregation_series.hpp"
-#include "fields/slice_noise.hpp"
 
 #include <Eigen/Dense>
 
@@ -56,6 +56,30 @@ double upper_rank(const std::vector<double>& sorted, double level) {
   return sorted[static_cast<std::size_t>(std::ceil(q))];
 }
 double median_rank(const std::vector<double>& sorted) { return sorted[(sorted.size() - 1) / 2]; }
+
+// c over the run's frames and beyond with the observation's noise: the counting noise where the run
+// has counts (AR(1) over the run's frames, independent beyond), else white at the run's level.
+fields::SpaceTimeField observed(const fields::SpaceTimeField& c, std::size_t run_frames, bool counts,
+                                fields::CountingNoise noise, double level, std::uint64_t seed) {
+  if (!counts) {
+    fields::SpaceTimeField out = c;
+    std::mt19937_64 rng(seed);
+    std::normal_distribution<double> normal;
+    for (double& v : out.values) v = std::clamp(v, 0.0, 1.0) + noise.scale * level * normal(rng);
+    return out;
+  }
+  const double end = c.rotations[run_frames - 1];
+  noise.seed = seed;
+  fields::SpaceTimeField out = fields::with_counting_noise(fields::frames_between(c, c.rotations.front(), end), noise);
+  if (run_frames < c.n_t()) {
+    noise.rho = 0;
+    noise.seed = seed + 1;
+    const fields::SpaceTimeField later = fields::with_counting_noise(fields::frames_between(c, c.rotations[run_frames], c.rotations.back()), noise);
+    out.rotations.insert(out.rotations.end(), later.rotations.begin(), later.rotations.end());
+    out.values.insert(out.values.end(), later.values.begin(), later.values.end());
+  }
+  return out;
+}
 
 std::size_t nearest_frame(const std::vector<double>& rotations, double t) {
   std::size_t best = 0;
@@ -110,26 +134,28 @@ PredictionBand prediction_band(const FitRecord& fit, const Observations& obs, co
   const Eigen::MatrixXd root = es.eigenvectors() * es.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal();
   const Eigen::Map<const Eigen::VectorXd> x_hat(fit.x_estimate.data(), static_cast<Eigen::Index>(nx));
 
-  // The noise: each slice's solid volume (small-grain volumes) at the run's frames, its mean beyond.
+  // The noise (fields/counting_noise.hpp): each slice's mean solid volume over the run, in small-grain
+  // volumes, AR(1) along the run's frames as the fit whitened them, independent beyond them.
   const bool counts = !obs.small.volume.empty() && obs.small.volume_ratio > 0;
-  if (counts && obs.small.volume.size() < (first + band.run_frames) * cells)
-    throw std::invalid_argument("prediction band: the observations hold fewer frames than the run");
-  std::vector<double> mean_volume(cells, 0.0);
+  fields::CountingNoise noise;
   if (counts) {
+    noise.volumes.assign(cells, 0.0);
     std::vector<int> n(cells, 0);
     for (std::size_t e = 0; e < obs.small.volume.size(); ++e)
-      if (obs.small.volume[e] > 0) mean_volume[e % cells] += obs.small.volume[e], ++n[e % cells];
-    for (std::size_t i = 0; i < cells; ++i) mean_volume[i] = n[i] ? mean_volume[i] / n[i] : 0;
+      if (obs.small.volume[e] > 0) noise.volumes[e % cells] += obs.small.volume[e], ++n[e % cells];
+    for (std::size_t i = 0; i < cells; ++i) noise.volumes[i] = n[i] ? noise.volumes[i] / n[i] : 0;
+    noise.volume_ratio = obs.small.volume_ratio;
   }
-  const double rho = std::clamp(fit.frame_correlation, 0.0, kMaxCorrelation);
-  const double scale = std::isfinite(fit.noise_scale) && fit.noise_scale > 0 ? fit.noise_scale : 1.0;
+  noise.rho = std::clamp(fit.frame_correlation, 0.0, kMaxCorrelation);
+  noise.rho_step = band.run_frames > 1 ? band.rotations[1] - band.rotations[0] : 1;
+  noise.scale = std::isfinite(fit.noise_scale) && fit.noise_scale > 0 ? fit.noise_scale : 1.0;
 
   std::mt19937_64 rng(settings.seed);
   std::normal_distribution<double> normal;
   continuum::SolverSettings solver;
   solver.max_steps = 20000;  // as in the fit: a draw that stiffens beyond this fails, counted
   std::vector<std::vector<double>> count(frames), delta(frames);
-  std::vector<double> x(nx), row(cells), eps(cells, 0.0);
+  std::vector<double> x(nx), row(cells);
   Eigen::VectorXd z(static_cast<Eigen::Index>(nx));
   for (int d = 0; d < settings.draws; ++d) {
     std::vector<double> p(k);
@@ -155,34 +181,13 @@ PredictionBand prediction_band(const FitRecord& fit, const Observations& obs, co
     std::vector<double> y0(static_cast<std::size_t>(model->size()));
     model->state_from_profile(std::span<const double>(x).subspan(k), y0);
 
-    fields::SpaceTimeField n_small;
-    n_small.z = data.small.z;
-    n_small.length = data.small.length;
-    fields::SpaceTimeField n_large = n_small;
-    std::fill(eps.begin(), eps.end(), 0.0);
+    fields::SpaceTimeField c;
+    c.z = data.small.z;
+    c.length = data.small.length;
     const auto frame = [&](double t, const std::vector<double>& y) {
-      const std::size_t j = n_small.rotations.size();
       model->output_field(0, t, y.data(), row.data());
-      n_small.rotations.push_back(t);
-      n_large.rotations.push_back(t);
-      const bool in_run = j < band.run_frames;
-      for (std::size_t i = 0; i < cells; ++i) {
-        // AR(1) along the run's frames (the fit's whitening), independent beyond them.
-        const double w = normal(rng);
-        eps[i] = j == 0 || !in_run ? w : rho * eps[i] + std::sqrt(1 - rho * rho) * w;
-        const double c = std::clamp(row[i], 0.0, 1.0);
-        if (!counts) {
-          n_small.values.push_back(c + scale * obs.small.noise * eps[i]);
-          n_large.values.push_back(0);
-          continue;
-        }
-        const double v_run = in_run ? obs.small.volume[(first + j) * cells + i] : 0;
-        const double v = v_run > 0 ? v_run : mean_volume[i];
-        const double sd = v > 0 ? std::sqrt(fields::volume_fraction_variance(c, v, 1, obs.small.volume_ratio)) : 0;
-        const double cn = std::clamp(c + scale * sd * eps[i], 0.0, 1.0);
-        n_small.values.push_back(std::round(cn * v));
-        n_large.values.push_back(std::round((1 - cn) * v / obs.small.volume_ratio));
-      }
+      c.rotations.push_back(t);
+      c.values.insert(c.values.end(), row.begin(), row.end());
     };
     try {
       continuum::integrate(*model, y0, t0, times, solver, frame);
@@ -190,11 +195,20 @@ PredictionBand prediction_band(const FitRecord& fit, const Observations& obs, co
       ++band.failed;
       continue;
     }
-    if (n_small.n_t() != frames) throw std::logic_error("prediction band: a draw gave the wrong number of frames");
+    if (c.n_t() != frames) throw std::logic_error("prediction band: a draw gave the wrong number of frames");
     fields::RunFields f;
-    f.small = std::move(n_small);
+    f.small = observed(c, band.run_frames, counts, noise, obs.small.noise, rng());
     f.mixed_small_fraction = data.mixed_small_fraction;
-    if (counts) f.noise = fields::mixture_noise(f.small, n_large, 1, obs.small.volume_ratio);
+    if (counts) {
+      // As a DEM run records them: small and large counts of each slice's solid volume.
+      fields::SpaceTimeField large = f.small;
+      for (std::size_t e = 0; e < f.small.values.size(); ++e) {
+        const double v = noise.volumes[e % cells], cn = std::clamp(f.small.values[e], 0.0, 1.0);
+        f.small.values[e] = std::round(cn * v);
+        large.values[e] = std::round((1 - cn) * v / noise.volume_ratio);
+      }
+      f.noise = fields::mixture_noise(f.small, large, 1, noise.volume_ratio);
+    }
     const Seen s = analyse(f, band.after_rotations);
     for (std::size_t j = 0; j < frames; ++j) {
       count[j].push_back(s.count[j]);

@@ -23,12 +23,12 @@ std::vector<double> slice_volumes(const h5::File& run, double volume_ratio) {
 
 SpaceTimeField with_counting_noise(const SpaceTimeField& c, const CountingNoise& noise) {
   c.check("counting noise");
-  if (noise.volumes.empty() || c.n_t() < 2 || !(noise.rho >= 0 && noise.rho < 1) || !(noise.rho_step > 0))
-    throw std::invalid_argument("counting noise: need slice volumes, two frames and 0 <= rho < 1");
+  if (noise.volumes.empty() || (c.n_t() < 2 && noise.rho > 0) || !(noise.rho >= 0 && noise.rho < 1) || !(noise.rho_step > 0))
+    throw std::invalid_argument("counting noise: need slice volumes, 0 <= rho < 1 and, with rho > 0, two frames");
   double mean_volume = 0;
   for (double v : noise.volumes) mean_volume += v / static_cast<double>(noise.volumes.size());
   const std::size_t nz = c.n_z();
-  const double rho = std::pow(noise.rho, (c.rotations[1] - c.rotations[0]) / noise.rho_step);
+  const double rho = noise.rho > 0 ? std::pow(noise.rho, (c.rotations[1] - c.rotations[0]) / noise.rho_step) : 0.0;
   const double innovation = std::sqrt(1 - rho * rho);
   std::mt19937_64 rng(noise.seed);
   std::normal_distribution<double> normal(0, 1);
@@ -41,7 +41,7 @@ SpaceTimeField with_counting_noise(const SpaceTimeField& c, const CountingNoise&
       if (f > 0) e[j] = rho * e[j] + innovation * normal(rng);
       const double x = std::clamp(c.at(f, j), 0.0, 1.0);
       const double volume = nz == noise.volumes.size() ? noise.volumes[j] : mean_volume;
-      noisy.values[f * nz + j] += e[j] * std::sqrt(volume_fraction_variance(x, volume, 1, noise.volume_ratio));
+      noisy.values[f * nz + j] += noise.scale * e[j] * std::sqrt(volume_fraction_variance(x, volume, 1, noise.volume_ratio));
     }
   return noisy;
 }

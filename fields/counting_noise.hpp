@@ -22,10 +22,12 @@ struct CountingNoise {
   double rho = 0.9;             // lag-1 autocorrelation over `rho_step` rotations
   double rho_step = 0.1;
   std::uint64_t seed = 1;
+  double scale = 1;             // the noise's sd in units of the random mixture's (a fit's residual scale)
 };
 
 // c (volume fractions) plus the noise; the variance is taken at c clamped to [0, 1]. Frames must be
-// equally spaced; the lag-1 correlation at their spacing dt is rho^(dt / rho_step).
+// equally spaced; the lag-1 correlation at their spacing dt is rho^(dt / rho_step) (any spacing,
+// and a single frame, with rho = 0).
 SpaceTimeField with_counting_noise(const SpaceTimeField& c, const CountingNoise& noise);
 
 }  // namespace drumseg::fields

@@ -104,7 +104,7 @@ TEST(PredictionBand, CoversTheTruthsMergingAndSegregationAndAnOverconfidentOneDo
   const BandCoverage cov = band_coverage(band, c.data);
   ASSERT_GT(cov.frames, 250u);
   ASSERT_FALSE(std::isnan(cov.merging.rotations)) << "the observed truth should merge after rotation 14";
-  // 14 rotations of data leave the merging's time wide open (measured: 102 to beyond 300, the truth
+  // 14 rotations of data leave the merging's time wide open (measured: 100 to beyond 300, the truth
   // at 247), but not its place.
   EXPECT_TRUE(cov.merging_covered) << "observed merging at " << cov.merging.rotations << ", band [" << band.merging_low
                                    << ", " << band.merging_high << "]";
@@ -113,7 +113,7 @@ TEST(PredictionBand, CoversTheTruthsMergingAndSegregationAndAnOverconfidentOneDo
   const double count = static_cast<double>(cov.count_inside) / cov.frames;
   // Nominal 0.9 per frame. The frames' noise is nearly independent (rho 0.33), so over ~290 frames
   // the noise alone keeps the fraction within a few hundredths of it; the fitted trajectory's own
-  // error is shared by all frames and may shift it further: 0.75 allows that (measured 0.93 and 1).
+  // error is shared by all frames and may shift it further: 0.75 allows that (measured 0.94 and 1).
   EXPECT_GT(delta, 0.75) << cov.delta_inside << " of " << cov.frames;
   EXPECT_GT(count, 0.75) << cov.count_inside << " of " << cov.frames;
 
